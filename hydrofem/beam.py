@@ -1,0 +1,242 @@
+"""Doubly-clamped Euler-Bernoulli beam under axial tension: natural frequencies, mode shapes,
+modal spring constants.
+
+Theory (Bokaian 1990; paper Sec. III, refs. ari:2021 and barbish:2022). With x in [0, 1] the
+axial coordinate normalised by the length L, the free vibrations W(x) e^{-i omega t} obey
+
+    W'''' - 2 U W'' - Omega^2 W = 0,   U = F_T L^2 / (2 E I),   Omega^2 = rho_s A omega^2 L^4 / (E I),
+
+with W = W' = 0 at x = 0 and x = 1. The characteristic roots are +-alpha (hyperbolic) and
++-i beta (trigonometric) with
+
+    alpha^2 - beta^2 = 2 U,   alpha beta = Omega,
+
+and the clamped-clamped frequency equation is
+
+    2 alpha beta (1 - cosh(alpha) cos(beta)) + (alpha^2 - beta^2) sinh(alpha) sin(beta) = 0.
+
+For U = 0 it reduces to cosh(lambda) cos(lambda) = 1; for U -> inf to the string, beta_n = n pi.
+Mode n has exactly one root beta_n in (n pi, (n + 1) pi) for every U >= 0, which is how we bracket
+it: no mode can be skipped or found twice.
+
+Numerical stability. For this beam alpha reaches ~30-50, and the textbook mode shape
+A (cosh alpha x - cos beta x) + B (sinh alpha x - (alpha/beta) sin beta x) subtracts numbers of
+size e^{alpha} to get O(1): 6-13 % error in k_n for n >= 8 in double precision. We instead write
+the hyperbolic part with the decaying exponentials e^{-alpha x} and e^{-alpha (1 - x)} only (see
+:func:`_mode_shape_unnormalised`), which never exceed 1, so nothing cancels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ._validation import (
+    require_count,
+    require_nonnegative,
+    require_position,
+    require_positive,
+)
+
+# A mode whose |phi_n(x0)| (normalised, rms 1) is below this is treated as having a node at x0:
+# its spring constant is infinite and it contributes nothing. 1e-9 corresponds to
+# k_n > 1e18 m omega_n^2, far beyond any physical stiffness.
+NODE_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class Beam:
+    """A doubly-clamped rectangular beam of an isotropic elastic material under axial tension.
+
+    Parameters
+    ----------
+    length : float
+        Length L in m.
+    width : float
+        Width b in m (the in-plane size; the fluid flows round it).
+    thickness : float
+        Thickness h in m (the direction of the flexural motion).
+    density : float
+        Mass density rho_s in kg/m^3.
+    youngs_modulus : float
+        Young's modulus E in Pa.
+    tension : float, optional
+        Axial tension force F_T in N (>= 0). Default 0.
+    """
+
+    length: float
+    width: float
+    thickness: float
+    density: float
+    youngs_modulus: float
+    tension: float = 0.0
+
+    def __post_init__(self):
+        for name, unit in (("length", "m"), ("width", "m"), ("thickness", "m"),
+                           ("density", "kg/m^3"), ("youngs_modulus", "Pa")):
+            object.__setattr__(self, name, require_positive(name, getattr(self, name), unit))
+        object.__setattr__(self, "tension", require_nonnegative("tension", self.tension, "N"))
+
+    # ----------------------------------------------------------------- derived properties
+    @property
+    def cross_section_area(self) -> float:
+        """A = b h in m^2."""
+        return self.width * self.thickness
+
+    @property
+    def mass(self) -> float:
+        """Total mass m = rho_s b h L in kg."""
+        return self.density * self.cross_section_area * self.length
+
+    @property
+    def second_moment(self) -> float:
+        """Second moment of area for bending in the thickness direction, I = b h^3 / 12, in m^4."""
+        return self.width * self.thickness**3 / 12.0
+
+    @property
+    def tension_parameter(self) -> float:
+        """Nondimensional tension U = F_T L^2 / (2 E I) (paper Table ``tab:beam``)."""
+        return self.tension * self.length**2 / (2.0 * self.youngs_modulus * self.second_moment)
+
+    @property
+    def frequency_scale(self) -> float:
+        """sqrt(E I / (rho_s A L^4)) in rad/s, so that omega_n = Omega_n * frequency_scale."""
+        return float(np.sqrt(self.youngs_modulus * self.second_moment
+                             / (self.density * self.cross_section_area * self.length**4)))
+
+    # ----------------------------------------------------------------- modes
+    def wavenumbers(self, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
+        """Nondimensional characteristic roots (alpha_n, beta_n) of the first ``n_modes`` modes."""
+        n_modes = require_count("n_modes", n_modes)
+        betas = _trigonometric_roots(self.tension_parameter, n_modes)
+        return np.sqrt(betas**2 + 2.0 * self.tension_parameter), betas
+
+    def natural_frequencies(self, n_modes: int) -> np.ndarray:
+        """Natural frequencies f_n in vacuum, in Hz (paper Table ``tab:fn-kn``, column f_n^(t)).
+
+        f_n = alpha_n beta_n sqrt(E I / (rho_s A L^4)) / (2 pi).
+        """
+        return self.angular_frequencies(n_modes) / (2.0 * np.pi)
+
+    def angular_frequencies(self, n_modes: int) -> np.ndarray:
+        """Natural angular frequencies omega_n in rad/s."""
+        alpha, beta = self.wavenumbers(n_modes)
+        return alpha * beta * self.frequency_scale
+
+    def mode_shapes(self, x, n_modes: int) -> np.ndarray:
+        """Mode shapes phi_n(x), shape (n_modes, len(x)), normalised to int_0^1 phi_n^2 dx = 1.
+
+        Parameters
+        ----------
+        x : array_like
+            Axial positions normalised by the length, in [0, 1].
+        n_modes : int
+            Number of modes (>= 1).
+
+        The sign is fixed so that phi_n > 0 next to the clamp at x = 0.
+        """
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        if np.any((x < 0.0) | (x > 1.0)) or not np.all(np.isfinite(x)):
+            raise ValueError("x must lie in [0, 1] (axial position normalised by the length)")
+        alpha, beta = self.wavenumbers(n_modes)
+        norms = np.array([_mode_norm(a, b) for a, b in zip(alpha, beta)])
+        phi = _mode_shape_unnormalised(x[None, :], alpha[:, None], beta[:, None])
+        return phi / norms[:, None]
+
+    def spring_constants(self, x0, n_modes: int) -> np.ndarray:
+        """Modal spring constants k_n(x0) = m omega_n^2 / phi_n(x0)^2 in N/m (paper eq. ``eq:gx``).
+
+        Parameters
+        ----------
+        x0 : float
+            Position of force and measurement, normalised by the length, in (0, 1).
+        n_modes : int
+            Number of modes.
+
+        Returns ``inf`` for a mode that has a node at x0 (|phi_n(x0)| < ``NODE_TOLERANCE``, and
+        exactly for even n at x0 = 1/2 by symmetry): that mode is not excited and not seen there.
+        """
+        x0 = require_position("x0", x0)
+        phi = self.mode_shapes([x0], n_modes)[:, 0]
+        n = np.arange(1, phi.size + 1)
+        node = np.abs(phi) < NODE_TOLERANCE
+        if x0 == 0.5:
+            node |= n % 2 == 0  # antisymmetric modes vanish exactly at the midpoint
+        with np.errstate(divide="ignore"):
+            k = self.mass * self.angular_frequencies(n_modes) ** 2 / phi**2
+        k[node] = np.inf
+        return k
+
+    def effective_masses(self, x0, n_modes: int) -> np.ndarray:
+        """Modal effective masses m_n(x0) = k_n / omega_n^2 = m / phi_n(x0)^2 in kg (inf at a node)."""
+        return self.spring_constants(x0, n_modes) / self.angular_frequencies(n_modes) ** 2
+
+
+# --------------------------------------------------------------------------- root finding
+def _frequency_equation(beta: float, tension_parameter: float) -> float:
+    """Clamped-clamped frequency equation divided by cosh(alpha): finite for any alpha."""
+    alpha = np.sqrt(beta**2 + 2.0 * tension_parameter)
+    sech = np.exp(-alpha) * 2.0 / (1.0 + np.exp(-2.0 * alpha))
+    tanh = np.tanh(alpha)
+    return (2.0 * alpha * beta * (sech - np.cos(beta))
+            + 2.0 * tension_parameter * tanh * np.sin(beta))
+
+
+@lru_cache(maxsize=256)
+def _trigonometric_roots_cached(tension_parameter: float, n_modes: int) -> tuple[float, ...]:
+    roots = []
+    for n in range(1, n_modes + 1):
+        lo, hi = n * np.pi, (n + 1) * np.pi
+        roots.append(brentq(_frequency_equation, lo, hi, args=(tension_parameter,),
+                            xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
+    return tuple(roots)
+
+
+def _trigonometric_roots(tension_parameter: float, n_modes: int) -> np.ndarray:
+    """beta_n, n = 1..n_modes: the unique root of the frequency equation in (n pi, (n+1) pi)."""
+    return np.array(_trigonometric_roots_cached(float(tension_parameter), int(n_modes)))
+
+
+# --------------------------------------------------------------------------- mode shapes
+def _mode_shape_unnormalised(x, alpha, beta):
+    """phi(x) up to a constant, in a form that cannot cancel catastrophically.
+
+    Textbook form (with C = -A, D = -(alpha/beta) B from the clamp at x = 0):
+        phi = cosh(a x) - cos(b x) - r (sinh(a x) - (a/b) sin(b x)),
+        r = (cosh a - cos b) / (sinh a - (a/b) sin b)          (clamp at x = 1).
+    Since cosh(a x) - r sinh(a x) = e^{a x} (1 - r)/2 + e^{-a x} (1 + r)/2, and
+    e^{a} (1 - r)/2 = (cos b - (a/b) sin b - e^{-a}) / D with
+    D = 1 - e^{-2a} - 2 (a/b) sin(b) e^{-a}, we evaluate
+        phi = c1 e^{-a (1-x)} + (1 + r)/2 e^{-a x} - cos(b x) + r (a/b) sin(b x),
+    where every exponential is <= 1 and r = (1 + e^{-2a} - 2 cos(b) e^{-a}) / D.
+    """
+    ea = np.exp(-alpha)
+    ratio = alpha / beta
+    denom = 1.0 - ea**2 - 2.0 * ratio * np.sin(beta) * ea
+    r = (1.0 + ea**2 - 2.0 * np.cos(beta) * ea) / denom
+    c1 = (np.cos(beta) - ratio * np.sin(beta) - ea) / denom
+    return (c1 * np.exp(-alpha * (1.0 - x)) + 0.5 * (1.0 + r) * np.exp(-alpha * x)
+            - np.cos(beta * x) + r * ratio * np.sin(beta * x))
+
+
+def _mode_norm(alpha: float, beta: float) -> float:
+    """Signed sqrt(int_0^1 phi^2 dx) of the unnormalised shape (sign makes phi > 0 near x = 0).
+
+    Composite Gauss-Legendre: uniform panels resolve the trigonometric part and geometrically
+    graded panels of size ~1/alpha resolve the boundary layers e^{-alpha x}, e^{-alpha (1 - x)}.
+    """
+    nodes, weights = np.polynomial.legendre.leggauss(16)
+    n_uniform = int(np.ceil(beta / np.pi)) * 4 + 4
+    layer = np.minimum(np.geomspace(1e-3, 40.0, 24) / alpha, 0.5)
+    edges = np.unique(np.concatenate([np.linspace(0.0, 1.0, n_uniform + 1), layer, 1.0 - layer]))
+    a, b = edges[:-1, None], edges[1:, None]
+    xs = (0.5 * (b - a) * nodes + 0.5 * (a + b)).ravel()
+    ws = (0.5 * (b - a) * weights).ravel()
+    phi = _mode_shape_unnormalised(xs, alpha, beta)
+    # Sign: phi'' (0) = alpha^2 + beta^2 - (terms)... simpler: look just off the clamp.
+    x_probe = min(1e-3, 0.1 / max(alpha, beta))
+    sign = np.sign(_mode_shape_unnormalised(np.array([x_probe]), alpha, beta)[0])
+    return float(sign * np.sqrt(np.sum(ws * phi**2)))

@@ -1,0 +1,255 @@
+"""The multimode thermal noise spectrum G_W(x0, omega) of a beam in fluid (paper eq. ``eq:gx``).
+
+    G_W(x0, omega) = 4 k_B T sum_n  1 / (k_n(x0) omega_n)
+                     * w_n T0 Gamma''(omega) / ([1 - w_n^2 (1 + T0 Gamma'(omega))]^2
+                                               + [w_n^2 T0 Gamma''(omega)]^2),
+
+with w_n = omega / omega_n, T0 = pi rho_f b / (4 rho_s h) the mass-loading parameter and Gamma the
+hydrodynamic function of any model (Sader's convention). Each term is the fluctuation-dissipation
+spectrum of one mode, a harmonic oscillator with frequency-dependent added mass T0 Gamma' and
+damping T0 Gamma''; it is the one-sided PSD per Hz: the integral over f from 0 to infinity of
+each term is k_B T / k_n(x0) (equipartition).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from ._validation import require_count, require_position, require_positive, require_positive_array
+from .beam import Beam
+from .constants import BOLTZMANN
+from .fluid import Fluid
+
+
+def mass_loading(beam: Beam, fluid: Fluid) -> float:
+    """Nondimensional mass-loading parameter T0 = pi rho_f b / (4 rho_s h) (paper eq. ``eq:gx``)."""
+    return np.pi * fluid.density * beam.width / (4.0 * beam.density * beam.thickness)
+
+
+def modal_psd(omega, gamma, natural_omegas, spring_constants, mass_loading, temperature):
+    """Modal terms of eq. ``eq:gx``, one-sided PSD per Hz in m^2/Hz, shape (n_modes, len(omega)).
+
+    Parameters
+    ----------
+    omega : ndarray
+        Angular frequencies in rad/s.
+    gamma : ndarray
+        Hydrodynamic function Gamma(omega) (complex, Sader convention), same shape as omega.
+    natural_omegas : ndarray
+        omega_n in rad/s.
+    spring_constants : ndarray
+        k_n(x0) in N/m; ``inf`` (a node) gives an identically zero term.
+    mass_loading : float
+        T0.
+    temperature : float
+        T in K.
+    """
+    loading = 1.0 + mass_loading * gamma.real  # 1 + T0 Gamma'
+    damping = mass_loading * gamma.imag  # T0 Gamma''
+    amplitude = 4.0 * BOLTZMANN * temperature / (spring_constants * natural_omegas)
+    w = omega[None, :] / natural_omegas[:, None]
+    w2 = w * w
+    # in-place arithmetic: this is the hot loop of every spectrum, sweep and transform
+    real = 1.0 - w2 * loading
+    real *= real
+    w2 *= damping
+    w2 *= w2
+    real += w2  # denominator
+    w *= damping
+    w *= amplitude[:, None]
+    w /= real
+    return w
+
+
+@dataclass(frozen=True)
+class Peak:
+    """The peak of mode ``mode`` in the total noise spectrum.
+
+    Attributes
+    ----------
+    mode : int
+        Mode number n (1-based).
+    frequency : float
+        Peak frequency f_p,n in Hz.
+    psd : float
+        G_W at the peak in m^2/Hz (multiply by 1e27 for the paper's nm^2/GHz).
+    is_maximum : bool
+        True if the total spectrum has a local maximum belonging to this mode; then
+        (frequency, psd) is that maximum. False if the mode is masked by its neighbours (common
+        in water) or not excited: then (frequency, psd) is the maximum of the mode's own term.
+    quality_factor : float
+        Q_n = (1/T0 + Gamma'(omega_p)) / Gamma''(omega_p) at the peak (Sader 1998, eq. 24).
+    is_node : bool
+        True if x0 is a node of this mode (k_n = inf): the mode is not seen and psd is 0.
+    """
+
+    mode: int
+    frequency: float
+    psd: float
+    is_maximum: bool
+    quality_factor: float
+    is_node: bool = False
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """A sampled noise spectrum, with everything needed to evaluate it anywhere else.
+
+    Attributes
+    ----------
+    frequencies : ndarray
+        f in Hz.
+    psd : ndarray
+        Total one-sided PSD G_W(x0, f) in m^2/Hz.
+    modal_psd : ndarray
+        Modal terms, shape (n_modes, len(frequencies)), m^2/Hz; ``psd`` is their sum.
+    """
+
+    frequencies: np.ndarray
+    psd: np.ndarray
+    modal_psd: np.ndarray
+    beam: Beam = field(repr=False)
+    fluid: Fluid = field(repr=False)
+    model: object = field(repr=False)
+    x0: float = 0.5
+    temperature: float = 298.0
+    spring_constants: np.ndarray = field(repr=False, default=None)
+    natural_frequencies: np.ndarray = field(repr=False, default=None)
+
+    @property
+    def n_modes(self) -> int:
+        return self.modal_psd.shape[0]
+
+    @property
+    def mass_loading(self) -> float:
+        return mass_loading(self.beam, self.fluid)
+
+    def gamma(self, frequencies) -> np.ndarray:
+        """Gamma of the spectrum's model at frequencies f (Hz)."""
+        omega = 2.0 * np.pi * np.asarray(frequencies, dtype=float)
+        return np.asarray(self.model.gamma(self.fluid.reynolds(omega, self.beam.width)))
+
+    def evaluate(self, frequencies) -> np.ndarray:
+        """Modal terms at arbitrary frequencies f (Hz), shape (n_modes, len(f)), m^2/Hz."""
+        f = require_positive_array("frequencies", frequencies, "Hz")
+        omega = 2.0 * np.pi * f
+        return modal_psd(omega, np.atleast_1d(self.gamma(f)), 2.0 * np.pi * self.natural_frequencies,
+                         self.spring_constants, self.mass_loading, self.temperature)
+
+    def quality_factors(self, frequencies) -> np.ndarray:
+        """Q(f) = (1/T0 + Gamma'(f)) / Gamma''(f) (Sader 1998 eq. 24), evaluated at f in Hz."""
+        g = np.atleast_1d(self.gamma(frequencies))
+        return (1.0 / self.mass_loading + g.real) / g.imag
+
+    def peaks(self) -> list[Peak]:
+        """One :class:`Peak` per mode, located on the continuous spectrum (not the sampling grid).
+
+        The peak of mode n is the highest local maximum of the *total* spectrum between the
+        geometric midpoints to the neighbouring modes' own peaks (this is what the paper's
+        tables report), refined to machine-level precision with a bounded scalar search.
+        """
+        own = [self._own_peak(n) for n in range(self.n_modes)]
+        finite = [n for n in range(self.n_modes) if np.isfinite(self.spring_constants[n])]
+        out = []
+        for n in range(self.n_modes):
+            f_own, g_own = own[n]
+            if n not in finite:
+                out.append(Peak(n + 1, f_own, 0.0, False, float(self.quality_factors(f_own)[0]),
+                                is_node=True))
+                continue
+            i = finite.index(n)
+            lo = np.sqrt(own[finite[i - 1]][0] * f_own) if i > 0 else f_own / 4.0
+            hi = np.sqrt(own[finite[i + 1]][0] * f_own) if i + 1 < len(finite) else f_own * 4.0
+            found = self._total_maximum(lo, hi)
+            if found is None:
+                out.append(Peak(n + 1, f_own, g_own, False, float(self.quality_factors(f_own)[0])))
+            else:
+                out.append(Peak(n + 1, found[0], found[1], True,
+                                float(self.quality_factors(found[0])[0])))
+        return out
+
+    # ------------------------------------------------------------------ internals
+    def _own_peak(self, n: int) -> tuple[float, float]:
+        """Frequency (Hz) and value of the maximum of mode n's own term (node: value 0)."""
+        fn = self.natural_frequencies[n]
+        grid = np.geomspace(fn / 50.0, fn * 1.5, 3001)
+        k = self.spring_constants.copy()
+        node = not np.isfinite(k[n])
+        if node:  # locate where the mode *would* peak, with a unit stiffness
+            k[n] = 1.0
+
+        def term(f):
+            omega = 2.0 * np.pi * np.atleast_1d(f)
+            return modal_psd(omega, np.atleast_1d(self.gamma(np.atleast_1d(f))),
+                             2.0 * np.pi * self.natural_frequencies[n : n + 1], k[n : n + 1],
+                             self.mass_loading, self.temperature)[0]
+
+        values = term(grid)
+        f_best = _refine_maximum(term, grid, int(np.argmax(values)))
+        return f_best, 0.0 if node else float(term(f_best)[0])
+
+    def _total(self, f) -> np.ndarray:
+        return self.evaluate(np.atleast_1d(f)).sum(axis=0)
+
+    def _total_maximum(self, lo: float, hi: float):
+        grid = np.geomspace(lo, hi, 4001)
+        values = self._total(grid)
+        interior = np.flatnonzero((values[1:-1] > values[:-2]) & (values[1:-1] >= values[2:])) + 1
+        if interior.size == 0:
+            return None
+        j = int(interior[np.argmax(values[interior])])
+        f_best = _refine_maximum(self._total, grid, j)
+        return f_best, float(self._total(f_best)[0])
+
+
+def _refine_maximum(func, grid: np.ndarray, j: int) -> float:
+    """Refine a grid maximum at index j of func (in log f) with a bounded Brent search."""
+    a, b = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
+    res = minimize_scalar(lambda s: -func(np.exp(s))[0], bounds=(np.log(a), np.log(b)),
+                          method="bounded", options={"xatol": 1e-12})
+    return float(np.exp(res.x))
+
+
+def noise_spectrum(beam: Beam, fluid: Fluid, model, x0: float, frequencies, n_modes: int = 11,
+                   temperature: float = 298.0) -> Spectrum:
+    """Multimode thermal noise spectrum G_W(x0, f) of paper eq. ``eq:gx``.
+
+    Parameters
+    ----------
+    beam : Beam
+        The beam (SI units).
+    fluid : Fluid
+        The surrounding fluid.
+    model : object with ``gamma(reynolds)``
+        Hydrodynamic model, e.g. ``SaderBlade()`` or a FEM table at one floor gap.
+    x0 : float
+        Position of measurement (and of the FDT force), normalised by the length, in (0, 1).
+    frequencies : array_like
+        Frequencies f in Hz (> 0).
+    n_modes : int
+        Number of modes in the sum (default 11, as in the paper).
+    temperature : float
+        Temperature T in K (default 298 K, as in the paper).
+
+    Returns
+    -------
+    Spectrum
+        ``psd`` is the one-sided PSD per Hz in m^2/Hz (the paper's nm^2/GHz is 1e-27 m^2/Hz).
+    """
+    x0 = require_position("x0", x0)
+    n_modes = require_count("n_modes", n_modes)
+    temperature = require_positive("temperature", temperature, "K")
+    f = require_positive_array("frequencies", frequencies, "Hz")
+    k = beam.spring_constants(x0, n_modes)
+    fn = beam.natural_frequencies(n_modes)
+    omega = 2.0 * np.pi * f
+    gamma = np.atleast_1d(np.asarray(model.gamma(fluid.reynolds(omega, beam.width))))
+    if not np.all(np.isfinite(gamma)):
+        raise ValueError(f"hydrodynamic model {model!r} returned non-finite Gamma")
+    terms = modal_psd(omega, gamma, 2.0 * np.pi * fn, k, mass_loading(beam, fluid), temperature)
+    return Spectrum(frequencies=f, psd=terms.sum(axis=0), modal_psd=terms, beam=beam, fluid=fluid,
+                    model=model, x0=x0, temperature=temperature, spring_constants=k,
+                    natural_frequencies=fn)

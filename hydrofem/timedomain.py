@@ -1,0 +1,216 @@
+"""Time domain: the thermal autocorrelation and the deterministic ring-down (paper eqs. ``eq:auto``,
+``eq:noise``).
+
+The fluctuation-dissipation theorem links the equilibrium autocorrelation of the displacement at
+x0 to the one-sided noise spectrum (eq. ``eq:noise`` inverted),
+
+    C(t) = <w(x0, 0) w(x0, t)> = int_0^inf G_W(x0, f) cos(2 pi f t) df,
+
+and to the ring-down W(x0, t) after a static force F0 at x0 is removed at t = 0 (eq. ``eq:auto``),
+
+    W(x0, t) = (F0 / (k_B T)) C(t).
+
+Quadrature. G_W has sharp peaks (Q ~ 30-200 in air) on top of a tail that spans ~16 decades, so
+no uniform grid works. We integrate G_W exactly against cos(2 pi f t) on each panel of a graded
+frequency grid with G_W linear on the panel (a Filon rule), Richardson-extrapolated against the
+same rule on every other sample: the error is that of interpolating G_W only, independent of t,
+so long times need no finer grid. The grid
+(:func:`quadrature_frequencies`) is dense on every peak, geometric on the flanks and the tails,
+from 1e-6 f_1 to 100 f_N, and smooth, so the extrapolation removes the leading error. The integral over [0, f_min] takes G_W constant. ``resolution`` scales the
+density of all grids; C(0) reproduces equipartition k_B T sum_n 1/k_n(x0) and C(t) is invariant
+under refinement (tests/test_timedomain.py gives the measured figures).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validation import require_positive
+from .constants import BOLTZMANN
+from .spectrum import noise_spectrum
+
+#: Frequency band integrated, relative to the first and the last natural frequency.
+LOW_CUTOFF = 1e-6
+HIGH_CUTOFF = 100.0
+#: Quadrature samples per unit asinh((f - f_n)/w_n) round each peak, and per e-fold of f.
+PEAK_DENSITY = 25.0
+LOG_DENSITY = 60.0
+
+
+def quadrature_frequencies(spectrum, resolution: float = 1.0) -> np.ndarray:
+    """Graded frequency grid (Hz) resolving every peak of ``spectrum`` and its broadband tail.
+
+    The samples are equally spaced in the smooth, increasing coordinate
+
+        Phi(f) = a sum_n asinh((f - f_n) / w_n) + b ln f,
+
+    (f_n, w_n: peak frequency and half-width of each excited mode), i.e. the sample density is
+    a / sqrt(w_n^2 + (f - f_n)^2) round every peak plus b per e-fold everywhere. Because the map is
+    smooth, the interpolation error has a clean h^2 expansion, which the Richardson step in
+    :func:`cosine_transform` removes.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        Any spectrum of the beam/fluid/model/x0 at hand (only its parameters are used).
+    resolution : float
+        Density multiplier (1: default; 2 halves every spacing).
+    """
+    resolution = require_positive("resolution", resolution)
+    a, b = PEAK_DENSITY * resolution, LOG_DENSITY * resolution
+    fn = spectrum.natural_frequencies
+    f_lo, f_hi = LOW_CUTOFF * fn[0], HIGH_CUTOFF * fn[-1]
+    centres, widths = [], []
+    for n in range(spectrum.n_modes):
+        if np.isfinite(spectrum.spring_constants[n]):  # a node contributes nothing
+            f_p, _ = spectrum._own_peak(n)
+            centres.append(f_p)
+            widths.append(f_p / (2.0 * max(float(spectrum.quality_factors(f_p)[0]), 0.5)))
+    centres, widths = np.array(centres)[:, None], np.array(widths)[:, None]
+
+    def phi(f):
+        return a * np.arcsinh((f - centres) / widths).sum(axis=0) + b * np.log(f)
+
+    def density(f):
+        return a * (1.0 / np.sqrt(widths**2 + (f - centres) ** 2)).sum(axis=0) + b / f
+
+    lo, hi = phi(np.array([f_lo]))[0], phi(np.array([f_hi]))[0]
+    targets = np.linspace(lo, hi, int(np.ceil(hi - lo)) + 1)
+    # invert Phi: interpolate on a fine log grid, then polish with Newton to machine precision
+    aux = np.geomspace(f_lo, f_hi, 20001)
+    f = np.exp(np.interp(targets, phi(aux), np.log(aux)))
+    for _ in range(4):
+        f = np.clip(f - (phi(f) - targets) / density(f), f_lo, f_hi)
+    f[0], f[-1] = f_lo, f_hi
+    return f
+
+
+def cosine_transform(frequencies, values, times) -> np.ndarray:
+    """int_0^inf G(f) cos(2 pi f t) df for G sampled at ``frequencies`` (Filon rule, extrapolated).
+
+    G is interpolated linearly between samples, taken constant on [0, frequencies[0]] and zero
+    beyond frequencies[-1]; each panel is integrated against the cosine exactly. The rule on the
+    full grid and on every other sample are combined by Richardson extrapolation,
+    (4 C_h - C_2h) / 3, which cancels the O(h^2) interpolation error.
+
+    Parameters
+    ----------
+    frequencies : ndarray
+        Increasing frequencies f_j in Hz (an odd number of samples keeps both ends in C_2h).
+    values : ndarray
+        G(f_j), any unit U; the result is in U Hz.
+    times : ndarray
+        Times t >= 0 in s.
+    """
+    f = np.asarray(frequencies, dtype=float)
+    g = np.asarray(values, dtype=float)
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    if f.size % 2 == 0:  # keep the last sample in the coarse rule
+        f, g = np.append(f, f[-1] * (1 + 1e-9)), np.append(g, g[-1])
+    fine = _filon_linear(f, g, t)
+    coarse = _filon_linear(f[::2], g[::2], t)
+    return (4.0 * fine - coarse) / 3.0
+
+
+def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Exact integral of the piecewise-linear interpolant of g times cos(2 pi f t), plus [0, f0].
+
+    Summed by parts, the panel integrals telescope to one cosine per sample:
+        C(t) = G_N sin(w f_N)/w + (1/w^2) [s_{N-1} cos(w f_N) - s_0 cos(w f_0)
+               - sum_{j=1}^{N-1} (s_j - s_{j-1}) cos(w f_j)],      w = 2 pi t,
+    with s_j the slope on panel j (the constant piece on [0, f_0] cancels the G_0 sin(w f_0)/w
+    term). This cancels for small w, where the panel-by-panel form is used instead.
+    """
+    slope = np.diff(g) / np.diff(f)
+    kinks = np.diff(slope)
+    omega = 2.0 * np.pi * t
+    # roundoff of the telescoped form ~ eps * sum|kinks| / w^2; keep it below 1e-12 of int G
+    total = np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(f)) + g[0] * f[0]
+    safe = omega**2 * 1e-12 * total > 1e3 * np.finfo(float).eps * (np.abs(kinks).sum()
+                                                                     + abs(slope[0]) + abs(slope[-1]))
+    out = np.empty(t.shape)
+    chunk = max(1, int(4e6 // f.size))
+    idx = np.flatnonzero(safe)
+    for start in range(0, idx.size, chunk):
+        sel = idx[start : start + chunk]
+        w = omega[sel, None]
+        cos_nodes = np.cos(w * f[None, :])
+        acc = slope[-1] * cos_nodes[:, -1] - slope[0] * cos_nodes[:, 0] - cos_nodes[:, 1:-1] @ kinks
+        out[sel] = g[-1] * np.sin(w[:, 0] * f[-1]) / w[:, 0] + acc / w[:, 0] ** 2
+    idx = np.flatnonzero(~safe)
+    centre, half = 0.5 * (f[1:] + f[:-1]), 0.5 * np.diff(f)
+    mean = 0.5 * (g[1:] + g[:-1])
+    for start in range(0, idx.size, max(1, chunk // 4)):
+        sel = idx[start : start + max(1, chunk // 4)]
+        w = omega[sel, None]
+        x = w * half
+        sx, cx = np.sin(x), np.cos(x)
+        small = x < 1e-3
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sinc = np.where(small, 1.0 - x**2 / 6.0, sx / x)
+            jfun = np.where(small, x / 3.0 - x**3 / 30.0, (sx - x * cx) / x**2)
+        panels = (mean * np.cos(w * centre) * 2.0 * half * sinc
+                  - slope * np.sin(w * centre) * 2.0 * half**2 * jfun)
+        w0 = w[:, 0] * f[0]
+        low = g[0] * f[0] * np.where(w0 < 1e-8, 1.0 - w0**2 / 6.0, np.sin(w0) / np.maximum(w0, 1e-300))
+        out[sel] = panels.sum(axis=1) + low
+    return out
+
+
+def _validated_times(times) -> np.ndarray:
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    if t.size == 0 or not np.all(np.isfinite(t)) or np.any(t < 0):
+        raise ValueError("times must be finite and >= 0 (in s)")
+    return t
+
+
+def autocorrelation(beam, fluid, model, x0, times, n_modes: int = 11, temperature: float = 298.0,
+                    resolution: float = 1.0) -> np.ndarray:
+    """Thermal autocorrelation C(t) = <w(x0, 0) w(x0, t)> in m^2 (inverse of paper eq. ``eq:noise``).
+
+    Parameters
+    ----------
+    beam, fluid, model
+        As for :func:`hydrofem.noise_spectrum`.
+    x0 : float
+        Normalised position in (0, 1).
+    times : array_like
+        Times t >= 0 in s.
+    n_modes : int
+        Modes in the sum (default 11).
+    temperature : float
+        T in K (default 298).
+    resolution : float
+        Density multiplier of the quadrature grid (see :func:`quadrature_frequencies`).
+    """
+    t = _validated_times(times)
+    probe = noise_spectrum(beam, fluid, model, x0, [beam.natural_frequencies(1)[0]], n_modes,
+                           temperature)
+    f = quadrature_frequencies(probe, resolution)
+    g = noise_spectrum(beam, fluid, model, x0, f, n_modes, temperature).psd
+    c = cosine_transform(f, g, t)
+    return c.reshape(np.shape(times)) if np.ndim(times) else float(c[0])
+
+
+def static_compliance(beam, x0, n_modes: int = 11) -> float:
+    """Static deflection per unit force at x0, sum_n 1 / k_n(x0), in m/N (paper Sec. III)."""
+    return float(np.sum(1.0 / beam.spring_constants(x0, n_modes)))
+
+
+def ringdown(beam, fluid, model, x0, times, initial_deflection: float = 1e-9, n_modes: int = 11,
+             temperature: float = 298.0, resolution: float = 1.0) -> np.ndarray:
+    """Deterministic ring-down W(x0, t) in m after removing a static force at x0 (eq. ``eq:auto``).
+
+    W(x0, t) = (F0 / (k_B T)) C(t) with F0 = initial_deflection / sum_n (1 / k_n(x0)) the force
+    that holds the (n_modes-mode) beam at W(x0, 0) = initial_deflection.
+
+    Parameters
+    ----------
+    initial_deflection : float
+        W(x0, 0) in m (default 1 nm, the paper's choice; any small value: the response is linear).
+    Other parameters as for :func:`autocorrelation`.
+    """
+    initial_deflection = require_positive("initial_deflection", initial_deflection, "m")
+    force = initial_deflection / static_compliance(beam, x0, n_modes)
+    c = autocorrelation(beam, fluid, model, x0, times, n_modes, temperature, resolution)
+    return force / (BOLTZMANN * temperature) * c

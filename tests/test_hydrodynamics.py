@@ -1,0 +1,93 @@
+"""Sader's analytic hydrodynamic functions against independent references."""
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+from hydrofem import AIR, WATER, Fluid
+from hydrofem.hydrodynamics import BLADE_FIT_RANGE, HydrodynamicModel, SaderBlade, SaderCylinder
+
+
+def _gamma_c_mpmath(re):
+    mp.mp.dps = 40
+    root = mp.sqrt(1j * mp.mpf(re))
+    z = -1j * root
+    return complex(1 + 4j * mp.besselk(1, z) / (root * mp.besselk(0, z)))
+
+
+@pytest.mark.parametrize("re", [1e-8, 1e-5, 3e-3, 0.1, 1.0, 7.7, 1e2, 1e4, 1e6])
+def test_cylinder_matches_mpmath(re):
+    # Both the Chebyshev fast path and the Bessel path agree with 40-digit mpmath to 1e-12
+    # (the fast path is built to 1e-13; the margin covers the mpmath/scipy argument rounding).
+    assert SaderCylinder().gamma(re) == pytest.approx(_gamma_c_mpmath(re), rel=1e-12)
+
+
+def test_cylinder_large_re_asymptote():
+    # Gamma_c -> 1 + 2 sqrt(2) (1 + i) / sqrt(Re), next term O(1/Re) (Sader 1998, eq. 18 expanded).
+    re = np.array([1e4, 1e6, 1e8])
+    g = SaderCylinder().gamma(re)
+    asym = 1 + 2 * np.sqrt(2) * (1 + 1j) / np.sqrt(re)
+    assert np.all(np.abs(g - asym) < 5.0 / re)
+
+
+def test_cylinder_finite_to_huge_re():
+    g = SaderCylinder().gamma(np.logspace(-12, 12, 241))
+    assert np.all(np.isfinite(g)) and np.all(g.imag > 0) and np.all(g.real > 0)
+
+
+def test_blade_finite_positive_and_continuous():
+    re = np.logspace(-8, 8, 3201)
+    g = SaderBlade().gamma(re)
+    assert np.all(np.isfinite(g)) and np.all(g.real > 0) and np.all(g.imag > 0)
+    for edge in BLADE_FIT_RANGE:  # continuous across the ends of Sader's fit range
+        lo, hi = SaderBlade().gamma(np.array([edge * (1 - 1e-9), edge * (1 + 1e-9)]))
+        assert abs(lo - hi) < 1e-7 * abs(lo)
+    # beyond the fit: added mass -> constant, damping -> 0 like 1/sqrt(Re)
+    g_hi = SaderBlade().gamma(np.array([1e6, 1e8]))
+    assert g_hi[0].imag / g_hi[1].imag == pytest.approx(10.0, rel=1e-12)
+    assert g_hi[1].real == pytest.approx(1.0, abs=0.01)
+
+
+def test_blade_against_sader_values():
+    # Omega(Re) at tau = 0 is the ratio of constant terms (eq. 21): 0.91324 - 0.024134 i.
+    g = SaderBlade().gamma(1.0) / SaderCylinder().gamma(1.0)
+    assert g == pytest.approx(0.91324 - 0.024134j, rel=1e-12)
+
+
+def test_models_share_the_interface():
+    for model in (SaderBlade(), SaderCylinder()):
+        assert isinstance(model, HydrodynamicModel)
+        out = model.gamma(np.ones((2, 3)))
+        assert out.shape == (2, 3) and out.dtype == complex
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, np.inf, [1.0, -2.0]])
+def test_bad_reynolds(bad):
+    with pytest.raises(ValueError, match="reynolds"):
+        SaderBlade().gamma(bad)
+
+
+def test_fluid_presets_and_numbers():
+    # Table tab:fluid-prop: delta_s,1 = 0.97 um (air, 2.486 MHz), 0.52 um (water, 0.556 MHz).
+    assert AIR.stokes_length(2 * np.pi * 2.486e6) == pytest.approx(0.97e-6, abs=0.005e-6)
+    assert WATER.stokes_length(2 * np.pi * 0.556e6) == pytest.approx(0.52e-6, abs=0.005e-6)
+    omega = 2 * np.pi * 1e6
+    re = AIR.reynolds(omega, 0.9e-6)
+    assert re == pytest.approx(1.23 * omega * 0.81e-12 / (4 * 1.79e-5), rel=1e-14)
+    assert AIR.omega_from_reynolds(re, 0.9e-6) == pytest.approx(omega, rel=1e-14)
+
+
+@pytest.mark.parametrize("kwargs, name", [({"density": 0.0}, "density"),
+                                          ({"viscosity": -1e-3}, "viscosity"),
+                                          ({"mean_free_path": -1.0}, "mean_free_path")])
+def test_bad_fluid(kwargs, name):
+    params = {"density": 1.0, "viscosity": 1e-5, **kwargs}
+    with pytest.raises(ValueError, match=name):
+        Fluid(**params)
+
+
+def test_bad_frequency_for_fluid():
+    with pytest.raises(ValueError, match="omega"):
+        AIR.reynolds(-1.0, 1e-6)
+    with pytest.raises(ValueError, match="width"):
+        AIR.reynolds(1.0, 0.0)

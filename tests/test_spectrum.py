@@ -1,0 +1,120 @@
+"""Noise spectrum eq. gx against the paper's theory columns and against equipartition."""
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from hydrofem import AIR, BOLTZMANN, WATER, noise_spectrum
+from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
+from hydrofem.paper import AIR_QUARTER_PEAK_MHZ, AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
+
+
+@pytest.fixture(scope="module")
+def air_quarter(paper_beam_module):
+    f = np.geomspace(1e5, 6e7, 20000)
+    return noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.25, f)
+
+
+@pytest.fixture(scope="module")
+def paper_beam_module():
+    from hydrofem.paper import PAPER_BEAM
+
+    return PAPER_BEAM
+
+
+def test_air_quarter_peak_frequencies_match_theory_column(air_quarter):
+    # Table tab:air-x0p25-fn, theory for l_f = 10 um (= unbounded Sader blade), printed to 4-5
+    # significant digits: 0.05 % covers the printing and our continuous peak location.
+    f = np.array([p.frequency for p in air_quarter.peaks()]) / 1e6
+    np.testing.assert_allclose(f, AIR_QUARTER_PEAK_MHZ["theory_10um"], rtol=5e-4)
+
+
+def test_air_quarter_peak_values_match_theory_column(air_quarter):
+    # Table tab:air-x0p25-gwn, theory, l_f = 10 um; nm^2/GHz = 1e-27 m^2/Hz. Values printed with
+    # 3-5 significant digits (0.116 is +-0.4 % by rounding alone for 0.11587 / 0.11626):
+    # 0.3 % on the 4-digit ones, 0.5 % on the 3-digit ones.
+    peaks = air_quarter.peaks()
+    assert all(p.is_maximum for p in peaks)
+    g = np.array([p.psd for p in peaks]) * 1e27
+    ref = AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ["theory_10um"]
+    three_digit = np.array([r in (0.116, 0.230) for r in ref])
+    np.testing.assert_allclose(g[~three_digit], ref[~three_digit], rtol=3e-3)
+    np.testing.assert_allclose(g[three_digit], ref[three_digit], rtol=5e-3)
+
+
+def test_peaks_do_not_depend_on_sampling_grid(paper_beam_module):
+    coarse = noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.25, np.geomspace(1e6, 5e7, 50))
+    fine = noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.25, np.geomspace(1e6, 5e7, 5000))
+    for a, b in zip(coarse.peaks(), fine.peaks()):
+        assert a.frequency == pytest.approx(b.frequency, rel=1e-9)
+        assert a.psd == pytest.approx(b.psd, rel=1e-12)
+
+
+def test_first_peak_and_stokes_lengths_of_fluid_table(paper_beam_module):
+    # Table tab:fluid-prop: f_p,1 = 2.486 MHz (air), 0.556 MHz (water), the first peak of the
+    # total spectrum at x0 = 1/4 (in water it depends on x0: the overlapping mode 2 pulls it from
+    # 0.5474 MHz, mode 1 alone, to 0.5557 MHz). The paper's air value sits 0.026 % above our
+    # 2.48535 (also in tab:air-x0p25-fn), inside the 0.05 % we allow for frequency columns.
+    for fluid in (AIR, WATER):
+        s = noise_spectrum(paper_beam_module, fluid, SaderBlade(), 0.25, [1e6])
+        f1 = s.peaks()[0].frequency / 1e6
+        assert f1 == pytest.approx(FLUID_TABLE[fluid.name]["peak_frequency_mhz"], rel=5e-4)
+
+
+def test_air_quality_factor(paper_beam_module):
+    # The paper quotes Q_1 = 26.5 in air; Sader's Q at the peak is 26.76 (within 1 %; the
+    # paper's value comes from the ring-down, see test_timedomain).
+    s = noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.25, [1e6])
+    assert s.peaks()[0].quality_factor == pytest.approx(26.5, rel=0.011)
+
+
+def test_modal_terms_integrate_to_equipartition(paper_beam_module):
+    # Each term integrates to k_B T / k_n (FDT + Kramers-Kronig; exact for the causal Gamma_c).
+    s = noise_spectrum(paper_beam_module, WATER, SaderCylinder(), 0.25, [1e6], n_modes=3)
+    for n in range(3):
+        def term(f, n=n):
+            return s.evaluate([f])[n, 0]
+        fn = s.natural_frequencies[n]
+        total = sum(quad(term, a, b, limit=400, epsrel=1e-10)[0]
+                    for a, b in ((1e-3, fn / 10), (fn / 10, 10 * fn), (10 * fn, 1e4 * fn)))
+        assert total == pytest.approx(BOLTZMANN * 298 / s.spring_constants[n], rel=1e-4)
+
+
+def test_nodes_contribute_zero(paper_beam_module):
+    s = noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.5, np.geomspace(1e6, 5e7, 200))
+    assert np.all(s.modal_psd[1::2] == 0.0)
+    peaks = s.peaks()
+    assert all(p.is_node and p.psd == 0.0 and np.isfinite(p.frequency) for p in peaks[1::2])
+    assert np.allclose(s.psd, s.modal_psd.sum(axis=0))
+
+
+def test_water_masked_modes_are_flagged(paper_beam_module):
+    # In water (Q ~ 1-3) the modes overlap; a mode without its own maximum is flagged, and then
+    # holds the maximum of its own term, never a neighbour's value.
+    s = noise_spectrum(paper_beam_module, WATER, SaderBlade(), 0.25, [1e6])
+    peaks = s.peaks()
+    assert peaks[0].is_maximum
+    for p in peaks:
+        if not p.is_maximum:
+            own = s.evaluate([p.frequency])[p.mode - 1, 0]
+            assert p.psd == pytest.approx(own, rel=1e-12)
+
+
+def test_peak_units_are_m2_per_hz(paper_beam_module):
+    # Lightly damped mode: G_peak ~ 4 k_B T Q / (k omega_n) (SHO at resonance) in m^2/Hz.
+    s = noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.5, [1e6])
+    p = s.peaks()[0]
+    estimate = 4 * BOLTZMANN * 298 * p.quality_factor / (s.spring_constants[0] * 2 * np.pi
+                                                          * p.frequency)
+    assert p.psd == pytest.approx(estimate, rel=0.03)
+
+
+@pytest.mark.parametrize("bad, name", [({"x0": 1.0}, "x0"), ({"x0": -0.2}, "x0"),
+                                       ({"n_modes": 0}, "n_modes"),
+                                       ({"frequencies": [1e6, -1.0]}, "frequencies"),
+                                       ({"frequencies": [0.0]}, "frequencies"),
+                                       ({"temperature": 0.0}, "temperature")])
+def test_bad_spectrum_input(paper_beam_module, bad, name):
+    kwargs = {"x0": 0.25, "frequencies": [1e6], "n_modes": 3, "temperature": 298.0, **bad}
+    with pytest.raises(ValueError, match=name):
+        noise_spectrum(paper_beam_module, AIR, SaderBlade(), **kwargs)

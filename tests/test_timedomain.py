@@ -1,0 +1,81 @@
+"""Autocorrelation and ring-down: equipartition, grid invariance, the air Q_1 of the paper."""
+
+import numpy as np
+import pytest
+from scipy.signal import find_peaks
+
+from hydrofem import AIR, BOLTZMANN, WATER, autocorrelation, ringdown, static_compliance
+from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
+from hydrofem.paper import AIR_Q1, PAPER_BEAM
+from hydrofem.timedomain import cosine_transform
+
+F1 = PAPER_BEAM.natural_frequencies(1)[0]
+
+
+@pytest.mark.parametrize("fluid", [AIR, WATER])
+@pytest.mark.parametrize("x0", [0.25, 0.5])
+def test_equipartition(fluid, x0):
+    # C(0) = <w^2> = k_B T sum_n 1/k_n(x0) (FDT + Kramers-Kronig). Gamma_c is exactly causal, so
+    # this checks the quadrature: 1e-5 demanded, ~1e-8 measured.
+    c0 = autocorrelation(PAPER_BEAM, fluid, SaderCylinder(), x0, 0.0)
+    assert c0 == pytest.approx(BOLTZMANN * 298 * static_compliance(PAPER_BEAM, x0), rel=1e-5)
+
+
+@pytest.mark.parametrize("fluid", [AIR, WATER])
+def test_equipartition_sader_blade(fluid):
+    # Sader's blade is a fit (0.1 %), not exactly causal; its C(0) still meets equipartition to
+    # 1e-5 (measured 8e-8 in air, 1.1e-6 in water at x0 = 1/4).
+    c0 = autocorrelation(PAPER_BEAM, fluid, SaderBlade(), 0.25, 0.0)
+    assert c0 == pytest.approx(BOLTZMANN * 298 * static_compliance(PAPER_BEAM, 0.25), rel=1e-5)
+
+
+@pytest.mark.parametrize("fluid, periods", [(AIR, 40), (WATER, 10)])
+def test_refinement_invariance(fluid, periods):
+    # Doubling every grid density changes C(t) by < 1e-6 of C(0) over the paper's time windows
+    # (measured ~1e-7 in air, ~2e-9 in water).
+    t = np.linspace(0.0, periods / F1, 801)
+    c1 = autocorrelation(PAPER_BEAM, fluid, SaderBlade(), 0.25, t)
+    c2 = autocorrelation(PAPER_BEAM, fluid, SaderBlade(), 0.25, t, resolution=2.0)
+    assert np.max(np.abs(c1 - c2)) < 1e-6 * c1[0]
+
+
+def test_cosine_transform_exact_lorentzian():
+    # int_0^inf 2 g / (g^2 + (2 pi f)^2) ... use G(f) = 4 a / (a^2 + (2 pi f)^2): C(t) = e^{-a t}.
+    a = 2 * np.pi * 1e3
+    f = np.concatenate([[1e-3], np.geomspace(1e-2, 1e9, 40001)])
+    g = 4 * a / (a**2 + (2 * np.pi * f) ** 2)
+    t = np.array([0.0, 1e-4, 1e-3, 3e-3])
+    np.testing.assert_allclose(cosine_transform(f, g, t), np.exp(-a * t), atol=2e-6)
+
+
+def test_air_ringdown_quality_factor():
+    # Paper Sec. IV: Q_1 = 26.5 in air. Logarithmic decrement of the single-mode ring-down
+    # (x0 = 1/4), Q = pi f_d / decay rate: measured 26.6; 1 % covers the definition spread
+    # (Sader's spectral Q at the peak is 26.76).
+    t = np.linspace(0.0, 40.0 / F1, 16001)
+    w = ringdown(PAPER_BEAM, AIR, SaderBlade(), 0.25, t, n_modes=1)
+    peaks, _ = find_peaks(w, distance=300)
+    tp, wp = t[peaks][2:30], w[peaks][2:30]
+    rate = -np.polyfit(tp, np.log(wp), 1)[0]
+    q = np.pi / np.mean(np.diff(tp)) / rate
+    assert q == pytest.approx(AIR_Q1, rel=0.01)
+
+
+def test_ringdown_starts_at_initial_deflection_and_decays():
+    # W(x0, 0) = the requested deflection (F0 from the static compliance), and the 11-mode air
+    # ring-down has decayed to ~5e-3 after 40 tau_1 as the paper reports.
+    t = np.array([0.0, 40.0 / F1])
+    w = ringdown(PAPER_BEAM, AIR, SaderBlade(), 0.25, t, initial_deflection=1e-9)
+    assert w[0] == pytest.approx(1e-9, rel=1e-5)
+    assert 1e-3 < abs(w[1]) / w[0] < 2e-2
+
+
+@pytest.mark.parametrize("times", [[-1.0], [np.nan], []])
+def test_bad_times(times):
+    with pytest.raises(ValueError, match="times"):
+        autocorrelation(PAPER_BEAM, AIR, SaderBlade(), 0.25, times)
+
+
+def test_bad_initial_deflection():
+    with pytest.raises(ValueError, match="initial_deflection"):
+        ringdown(PAPER_BEAM, AIR, SaderBlade(), 0.25, [0.0], initial_deflection=0.0)
