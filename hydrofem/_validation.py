@@ -54,7 +54,9 @@ def require_position(name: str, value) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number in the open interval (0, 1), got {value!r}") from None
+        raise ValueError(
+            f"{name} must be a number in the open interval (0, 1), got {value!r}"
+        ) from None
     if not (0.0 < v < 1.0):
         raise ValueError(
             f"{name} must lie in the open interval (0, 1) (normalised by the beam length; "

@@ -4,7 +4,7 @@ modal spring constants.
 Theory (Bokaian 1990; paper Sec. III, refs. ari:2021 and barbish:2022). With x in [0, 1] the
 axial coordinate normalised by the length L, the free vibrations W(x) e^{-i omega t} obey
 
-    W'''' - 2 U W'' - Omega^2 W = 0,   U = F_T L^2 / (2 E I),   Omega^2 = rho_s A omega^2 L^4 / (E I),
+    W'''' - 2 U W'' - Omega^2 W = 0,  U = F_T L^2 / (2 E I),  Omega^2 = rho_s A omega^2 L^4 / (E I),
 
 with W = W' = 0 at x = 0 and x = 1. The characteristic roots are +-alpha (hyperbolic) and
 +-i beta (trigonometric) with
@@ -142,7 +142,7 @@ class Beam:
         if np.any((x < 0.0) | (x > 1.0)) or not np.all(np.isfinite(x)):
             raise ValueError("x must lie in [0, 1] (axial position normalised by the length)")
         alpha, beta = self.wavenumbers(n_modes)
-        norms = np.array([_mode_norm(a, b) for a, b in zip(alpha, beta)])
+        norms = np.array([_mode_norm(a, b) for a, b in zip(alpha, beta, strict=False)])
         phi = _mode_shape_unnormalised(x[None, :], alpha[:, None], beta[:, None])
         return phi / norms[:, None]
 
@@ -171,7 +171,7 @@ class Beam:
         return k
 
     def effective_masses(self, x0, n_modes: int) -> np.ndarray:
-        """Modal effective masses m_n(x0) = k_n / omega_n^2 = m / phi_n(x0)^2 in kg (inf at a node)."""
+        """Modal effective masses m_n(x0) = k_n / omega_n^2 = m / phi_n(x0)^2 in kg (node: inf)."""
         return self.spring_constants(x0, n_modes) / self.angular_frequencies(n_modes) ** 2
 
 

@@ -81,7 +81,7 @@ class Fluid:
         return om if np.ndim(reynolds) else float(om[0])
 
     def stokes_length(self, omega):
-        """Stokes (unsteady boundary-layer) length delta_s = sqrt(nu_f / omega) in m (paper Sec. II).
+        """Stokes (unsteady boundary-layer) length delta_s = sqrt(nu_f / omega) in m (paper II).
 
         Parameters
         ----------

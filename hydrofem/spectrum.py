@@ -136,8 +136,9 @@ class Spectrum:
         """Modal terms at arbitrary frequencies f (Hz), shape (n_modes, len(f)), m^2/Hz."""
         f = require_positive_array("frequencies", frequencies, "Hz")
         omega = 2.0 * np.pi * f
-        return modal_psd(omega, np.atleast_1d(self.gamma(f)), 2.0 * np.pi * self.natural_frequencies,
-                         self.spring_constants, self.mass_loading, self.temperature)
+        return modal_psd(omega, np.atleast_1d(self.gamma(f)),
+                         2.0 * np.pi * self.natural_frequencies, self.spring_constants,
+                         self.mass_loading, self.temperature)
 
     def quality_factors(self, frequencies) -> np.ndarray:
         """Q(f) = (1/T0 + Gamma'(f)) / Gamma''(f) (Sader 1998 eq. 24), evaluated at f in Hz."""

@@ -14,11 +14,12 @@ Quadrature. G_W has sharp peaks (Q ~ 30-200 in air) on top of a tail that spans 
 no uniform grid works. We integrate G_W exactly against cos(2 pi f t) on each panel of a graded
 frequency grid with G_W linear on the panel (a Filon rule), Richardson-extrapolated against the
 same rule on every other sample: the error is that of interpolating G_W only, independent of t,
-so long times need no finer grid. The grid
-(:func:`quadrature_frequencies`) is dense on every peak, geometric on the flanks and the tails,
-from 1e-6 f_1 to 100 f_N, and smooth, so the extrapolation removes the leading error. The integral over [0, f_min] takes G_W constant. ``resolution`` scales the
-density of all grids; C(0) reproduces equipartition k_B T sum_n 1/k_n(x0) and C(t) is invariant
-under refinement (tests/test_timedomain.py gives the measured figures).
+so long times need no finer grid. The grid (:func:`quadrature_frequencies`) is dense on every
+peak, geometric on the flanks and the tails, from 1e-6 f_1 to 100 f_N, and smooth, so the
+extrapolation removes the leading error. The integral over [0, f_min] takes G_W constant.
+``resolution`` scales the density of all grids. C(0) reproduces equipartition
+k_B T sum_n 1/k_n(x0) to ~1e-8 and C(t) is invariant under refinement to ~1e-7 of C(0)
+(tests/test_timedomain.py).
 """
 
 from __future__ import annotations
@@ -126,8 +127,8 @@ def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
     omega = 2.0 * np.pi * t
     # roundoff of the telescoped form ~ eps * sum|kinks| / w^2; keep it below 1e-12 of int G
     total = np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(f)) + g[0] * f[0]
-    safe = omega**2 * 1e-12 * total > 1e3 * np.finfo(float).eps * (np.abs(kinks).sum()
-                                                                     + abs(slope[0]) + abs(slope[-1]))
+    roundoff = 1e3 * np.finfo(float).eps * (np.abs(kinks).sum() + abs(slope[0]) + abs(slope[-1]))
+    safe = omega**2 * 1e-12 * total > roundoff
     out = np.empty(t.shape)
     chunk = max(1, int(4e6 // f.size))
     idx = np.flatnonzero(safe)
@@ -152,7 +153,8 @@ def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
         panels = (mean * np.cos(w * centre) * 2.0 * half * sinc
                   - slope * np.sin(w * centre) * 2.0 * half**2 * jfun)
         w0 = w[:, 0] * f[0]
-        low = g[0] * f[0] * np.where(w0 < 1e-8, 1.0 - w0**2 / 6.0, np.sin(w0) / np.maximum(w0, 1e-300))
+        sinc0 = np.where(w0 < 1e-8, 1.0 - w0**2 / 6.0, np.sin(w0) / np.maximum(w0, 1e-300))
+        low = g[0] * f[0] * sinc0
         out[sel] = panels.sum(axis=1) + low
     return out
 
@@ -166,7 +168,7 @@ def _validated_times(times) -> np.ndarray:
 
 def autocorrelation(beam, fluid, model, x0, times, n_modes: int = 11, temperature: float = 298.0,
                     resolution: float = 1.0) -> np.ndarray:
-    """Thermal autocorrelation C(t) = <w(x0, 0) w(x0, t)> in m^2 (inverse of paper eq. ``eq:noise``).
+    """Thermal autocorrelation C(t) = <w(x0, 0) w(x0, t)> in m^2 (paper eq. ``eq:noise`` inverted).
 
     Parameters
     ----------

@@ -26,11 +26,11 @@ def test_tension_parameter(paper_beam):
 def test_table_fn_kn_to_printed_digits(paper_beam, printed_digits):
     # Table tab:fn-kn: all 11 f_n and both k_n columns, to the digits printed.
     f = paper_beam.natural_frequencies(11) / 1e6
-    for value, printed in zip(f, NATURAL_FREQUENCIES_MHZ):
+    for value, printed in zip(f, NATURAL_FREQUENCIES_MHZ, strict=False):
         printed_digits(value, printed, _decimals(printed))
     for x0, column in ((0.5, SPRING_CONSTANTS_MID), (0.25, SPRING_CONSTANTS_QUARTER)):
         k = paper_beam.spring_constants(x0, 11)
-        for value, printed in zip(k, column):
+        for value, printed in zip(k, column, strict=False):
             if np.isinf(printed):
                 assert np.isinf(value)  # node: exactly inf, not a huge number
             else:
@@ -52,8 +52,10 @@ def test_high_tension_tends_to_string():
     beam = Beam(1e-3, 1e-6, 1e-8, 1000.0, 1e9, tension=1e-1)
     assert beam.tension_parameter > 1e6
     n = np.arange(1, 6)
-    string = n / (2 * beam.length) * np.sqrt(beam.tension / (beam.density * beam.cross_section_area))
-    np.testing.assert_allclose(beam.natural_frequencies(5), string, rtol=2.0 / np.sqrt(beam.tension_parameter))
+    linear_density = beam.density * beam.cross_section_area
+    string = n / (2 * beam.length) * np.sqrt(beam.tension / linear_density)
+    rtol = 2.0 / np.sqrt(beam.tension_parameter)
+    np.testing.assert_allclose(beam.natural_frequencies(5), string, rtol=rtol)
 
 
 @pytest.mark.parametrize("tension_parameter", [0.0, 1e-3, 1.0, 12.0, 375.7, 1e4, 1e6])

@@ -45,7 +45,7 @@ def test_air_quarter_peak_values_match_theory_column(air_quarter):
 def test_peaks_do_not_depend_on_sampling_grid(paper_beam_module):
     coarse = noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.25, np.geomspace(1e6, 5e7, 50))
     fine = noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.25, np.geomspace(1e6, 5e7, 5000))
-    for a, b in zip(coarse.peaks(), fine.peaks()):
+    for a, b in zip(coarse.peaks(), fine.peaks(), strict=False):
         assert a.frequency == pytest.approx(b.frequency, rel=1e-9)
         assert a.psd == pytest.approx(b.psd, rel=1e-12)
 

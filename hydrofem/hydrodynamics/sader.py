@@ -72,7 +72,8 @@ def gamma_cylinder(reynolds: np.ndarray) -> np.ndarray:
     for d in np.unique(decade[inside]):
         sel = decade == d
         x = 2.0 * (tau[sel] - d) - 1.0
-        out[sel] = np.exp(np.polynomial.chebyshev.chebval(x, coefficients[int(d) - _CHEB_DECADES[0]]))
+        series = coefficients[int(d) - _CHEB_DECADES[0]]
+        out[sel] = np.exp(np.polynomial.chebyshev.chebval(x, series))
     return out
 
 

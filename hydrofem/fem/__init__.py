@@ -1,0 +1,32 @@
+"""Finite-element hydrodynamics of a beam cross-section in a bounded box.
+
+Importing this package does not import ngsolve/netgen; they are loaded on the first mesh build.
+
+Public API
+----------
+Rectangle, Circle, Polygon : cross-sections (SI lengths)
+Box : the container (wall and floor gaps in m), ``Box.suggest(beam, fluid)``
+FEMModel : ``FEMModel(section, box, **discretisation).gamma(re)``, ``FEMModel.from_mesh``
+Discretisation : mesh/solver parameters
+box_sensitivity : relative change of Gamma when the box is enlarged
+concentric_cylinder_gamma, unbounded_cylinder_gamma, squeeze_film_damping : exact references
+"""
+
+from .exact import concentric_cylinder_gamma, squeeze_film_damping, unbounded_cylinder_gamma
+from .geometry import Box, Circle, Polygon, Rectangle, concentric_annulus_mesh
+from .model import BoxSensitivity, Discretisation, FEMModel, box_sensitivity
+
+__all__ = [
+    "Box",
+    "BoxSensitivity",
+    "Circle",
+    "Discretisation",
+    "FEMModel",
+    "Polygon",
+    "Rectangle",
+    "box_sensitivity",
+    "concentric_annulus_mesh",
+    "concentric_cylinder_gamma",
+    "squeeze_film_damping",
+    "unbounded_cylinder_gamma",
+]

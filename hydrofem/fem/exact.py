@@ -1,0 +1,145 @@
+"""Closed-form reference solutions used to validate the cross-section FEM.
+
+All functions use Sader's (1998) normalisation of the hydrodynamic function (see
+:mod:`hydrofem.hydrodynamics.base`): Re = rho omega b^2 / (4 mu), time dependence
+e^{-i omega t}, force per length F = (pi/4) rho omega^2 b^2 Gamma W.
+
+Concentric cylinders (derivation)
+---------------------------------
+Lengths in units of the cylinder radius a = b/2, velocities in units of V. The unsteady Stokes
+equations ``-i Re u = -grad p + Lap u, div u = 0`` (eq. S1) become, for the streamfunction
+psi (u_r = psi_theta / r, u_theta = -psi_r), ``Lap (Lap - k^2) psi = 0`` with k^2 = -i Re and
+Re(k) > 0 (eq. S2). A rigid translation u = e_y is psi = -r cos(theta); hence
+psi = -f(r) cos(theta) with
+
+    f(r) = A r + B / r + phi(r),   phi(r) = C I_1(k r) + D K_1(k r)            (eq. S3)
+
+and the no-slip conditions f(1) = f'(1) = 1 (cylinder, u = e_y) and f(R) = f'(R) = 0 (fixed
+outer wall at radius R = R_dim / a) fix the four constants. On r = 1 the traction is
+sigma_rr = -p, sigma_rtheta = f''(1) cos(theta), and the theta-momentum equation gives
+p = [i Re f'(1) + (L f)'(1)] sin(theta) with L f = f'' + f'/r - f/r^2. Using
+L(A r + B/r) = 0 and L phi = k^2 phi, the force per length on the cylinder (units mu V) is
+F = -pi (i Re + f'''(1)) = -pi i Re (1 + phi(1) - phi'(1)), so
+
+    Gamma = F / (i pi Re) = phi'(1) - phi(1) - 1.                                (eq. S4)
+
+For R -> infinity (A = C = 0) this reduces to Sader's Gamma_c = 1 + 4 K_1(k) / (k K_0(k)).
+I_1 and K_1 are evaluated exponentially scaled (scipy ``ive``/``kve``) so that the 4x4 system
+stays well scaled for large k R.
+
+Squeeze film (derivation)
+-------------------------
+A plate of width b at a distance l_f << b (and l_f << Stokes length) from a plane wall, moving
+towards it with speed V: Reynolds' lubrication equation d/dx(l_f^3/(12 mu) dp/dx) = V with
+p(+-b/2) = 0 gives p = 6 mu V (b^2/4 - x^2) / l_f^3 and a force per length
+F = -mu V b^3 / l_f^3 (opposing the motion). Equating with the damping part of Sader's force,
+-(pi/4) rho omega b^2 Gamma'' V, gives
+
+    Gamma''_sq = (b / l_f)^3 / (pi Re) = 8 / (pi Re H^3),   H = 2 l_f / b.       (eq. S5)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import special
+
+from .._validation import require_positive, require_positive_array
+
+
+def unbounded_cylinder_gamma(reynolds):
+    """Sader's (1998) Gamma_c(Re) of a circular cylinder in unbounded fluid (eq. S4, R -> inf).
+
+    Parameters
+    ----------
+    reynolds : float or array_like
+        Frequency Reynolds number Re = rho omega b^2 / (4 mu) (dimensionless, > 0), b = diameter.
+
+    Returns
+    -------
+    complex or ndarray of complex
+        Gamma_c = 1 + 4 i K_1(-i sqrt(i Re)) / (sqrt(i Re) K_0(-i sqrt(i Re))) (dimensionless).
+    """
+    re = require_positive_array("reynolds", reynolds)
+    k = np.sqrt(-1j * re)
+    out = 1.0 + 4.0 * special.kve(1, k) / (k * special.kve(0, k))
+    return out if np.ndim(reynolds) else complex(out[0])
+
+
+def concentric_cylinder_gamma(reynolds, radius_ratio):
+    """Exact Gamma of a cylinder oscillating inside a fixed concentric cylindrical wall.
+
+    Parameters
+    ----------
+    reynolds : float or array_like
+        Frequency Reynolds number Re = rho omega b^2 / (4 mu) (dimensionless, > 0), b = diameter of
+        the inner (moving) cylinder.
+    radius_ratio : float
+        Outer wall radius over inner cylinder radius, R / a (dimensionless, > 1).
+
+    Returns
+    -------
+    complex or ndarray of complex
+        Gamma(Re) from eqs. S3-S4 (module docstring), same shape as ``reynolds``.
+    """
+    re = require_positive_array("reynolds", reynolds)
+    big_r = require_positive("radius_ratio", radius_ratio)
+    if big_r <= 1.0:
+        raise ValueError(
+            f"radius_ratio must be > 1 (outer wall outside the cylinder), got {big_r!r}")
+    out = np.array([_concentric_one(r, big_r) for r in re])
+    return out if np.ndim(reynolds) else complex(out[0])
+
+
+def _concentric_one(re: float, big_r: float) -> complex:
+    """Solve the 4x4 no-slip system of eq. S3 for one Re and return eq. S4."""
+    k = np.sqrt(-1j * re)
+    kr = k.real
+    # Scaled Bessel terms: I_1(k r) = ive(1, k r) e^{kr r}; K_1(k r) = kve(1, k r) e^{-k r}.
+    # Unknowns (A, B, c, d) with C = c e^{-kr R}, D = d e^{k}: both columns stay O(1).
+    def bessel_cols(r):
+        z = k * r
+        i0, i1 = special.ive(0, z), special.ive(1, z)
+        k0, k1 = special.kve(0, z), special.kve(1, z)
+        si = np.exp(kr * (r - big_r))
+        sk = np.exp(-k * (r - 1.0))
+        value = (i1 * si, k1 * sk)
+        deriv = (k * (i0 - i1 / z) * si, k * (-k0 - k1 / z) * sk)
+        return value, deriv
+
+    (vi1, vk1), (di1, dk1) = bessel_cols(1.0)
+    (vir, vkr), (dir_, dkr) = bessel_cols(big_r)
+    mat = np.array(
+        [
+            [1.0, 1.0, vi1, vk1],
+            [1.0, -1.0, di1, dk1],
+            [big_r, 1.0 / big_r, vir, vkr],
+            [1.0, -1.0 / big_r**2, dir_, dkr],
+        ],
+        dtype=complex,
+    )
+    rhs = np.array([1.0, 1.0, 0.0, 0.0], dtype=complex)
+    _, _, c, d = np.linalg.solve(mat, rhs)
+    phi = c * vi1 + d * vk1
+    dphi = c * di1 + d * dk1
+    return complex(dphi - phi - 1.0)
+
+
+def squeeze_film_damping(reynolds, floor_gap_ratio):
+    """Lubrication (squeeze-film) limit of Gamma'' for a plate near a plane wall (eq. S5).
+
+    Parameters
+    ----------
+    reynolds : float or array_like
+        Frequency Reynolds number (dimensionless, > 0).
+    floor_gap_ratio : float
+        H = 2 l_f / b, the gap to the wall over the half-width (dimensionless, > 0).
+
+    Returns
+    -------
+    float or ndarray
+        Gamma''_sq = 8 / (pi Re H^3) (dimensionless).
+    """
+    re = require_positive_array("reynolds", reynolds)
+    h = require_positive("floor_gap_ratio", floor_gap_ratio)
+    out = 8.0 / (np.pi * re * h**3)
+    return out if np.ndim(reynolds) else float(out[0])

@@ -1,0 +1,351 @@
+"""Cross-sections, the bounding box and the graded NGSolve mesh of the fluid domain.
+
+Public classes take SI lengths (m). Internally the mesh is built in units of the half-width
+a = b/2 (the length scale of the nondimensional unsteady Stokes problem, see
+:mod:`hydrofem.fem.stokes`). The fluid domain is the box minus the section; its boundary is
+split into ``section`` (the moving beam, u = e_y) and ``wall`` (all four box sides, u = 0).
+
+ngsolve/netgen are imported lazily inside the functions that need them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import require_count, require_positive
+
+SECTION = "section"
+WALL = "wall"
+
+
+# --------------------------------------------------------------------------------------------
+# sections
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Rectangle:
+    """Rectangular beam cross-section centred at the origin.
+
+    Parameters
+    ----------
+    width : float
+        Width b in m (> 0), along x; defines Re and normalises Gamma.
+    thickness : float
+        Thickness h in m (> 0), along y (the direction of motion).
+    """
+
+    width: float
+    thickness: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "width", require_positive("width", self.width, "m"))
+        object.__setattr__(self, "thickness", require_positive("thickness", self.thickness, "m"))
+
+    @property
+    def height(self) -> float:
+        """Extent in y (m)."""
+        return self.thickness
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) in m."""
+        return (-self.width / 2, self.width / 2, -self.thickness / 2, self.thickness / 2)
+
+    def occ_face(self, scale: float):
+        """netgen.occ face of the section with lengths multiplied by ``scale`` (m -> mesh units)."""
+        from netgen.occ import WorkPlane
+
+        w, h = self.width * scale, self.thickness * scale
+        return WorkPlane().MoveTo(-w / 2, -h / 2).Rectangle(w, h).Face()
+
+    has_corners = True
+
+
+@dataclass(frozen=True)
+class Circle:
+    """Circular cross-section centred at the origin.
+
+    Parameters
+    ----------
+    diameter : float
+        Diameter in m (> 0); it is the width b that defines Re.
+    """
+
+    diameter: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "diameter", require_positive("diameter", self.diameter, "m"))
+
+    @property
+    def width(self) -> float:
+        """Width b = diameter (m)."""
+        return self.diameter
+
+    @property
+    def height(self) -> float:
+        """Extent in y = diameter (m)."""
+        return self.diameter
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) in m."""
+        r = self.diameter / 2
+        return (-r, r, -r, r)
+
+    def occ_face(self, scale: float):
+        """netgen.occ face of the section with lengths multiplied by ``scale``."""
+        from netgen.occ import WorkPlane
+
+        return WorkPlane().Circle(0.0, 0.0, self.diameter * scale / 2).Face()
+
+    has_corners = False
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """Closed polygonal cross-section.
+
+    Parameters
+    ----------
+    points : sequence of (x, y)
+        Vertices in m, in order (either orientation); the closing edge is implied (a repeated
+        first point at the end is dropped). At least 3 distinct points, no self-intersection,
+        non-zero area. The width b is the extent in x, the height the extent in y.
+    """
+
+    points: tuple
+
+    def __post_init__(self):
+        pts = _validated_polygon(self.points)
+        object.__setattr__(self, "points", tuple(map(tuple, pts.tolist())))
+
+    @property
+    def width(self) -> float:
+        """Extent in x (m); defines Re."""
+        x = np.array(self.points)[:, 0]
+        return float(x.max() - x.min())
+
+    @property
+    def height(self) -> float:
+        """Extent in y (m)."""
+        y = np.array(self.points)[:, 1]
+        return float(y.max() - y.min())
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) in m."""
+        p = np.array(self.points)
+        return (p[:, 0].min(), p[:, 0].max(), p[:, 1].min(), p[:, 1].max())
+
+    def occ_face(self, scale: float):
+        """netgen.occ face of the section with lengths multiplied by ``scale``."""
+        from netgen.occ import WorkPlane
+
+        p = np.array(self.points) * scale
+        wp = WorkPlane().MoveTo(*p[0])
+        for q in p[1:]:
+            wp.LineTo(*q)
+        return wp.Close().Face()
+
+    has_corners = True
+
+
+def _validated_polygon(points) -> np.ndarray:
+    try:
+        pts = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("points must be a sequence of (x, y) pairs in m") from None
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"points must have shape (n, 2) (x, y in m), got shape {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise ValueError("points must be finite")
+    if len(pts) > 1 and np.allclose(pts[0], pts[-1]):
+        pts = pts[:-1]
+    if len(pts) < 3:
+        raise ValueError(f"points must contain at least 3 distinct vertices, got {len(pts)}")
+    scale = float(np.ptp(pts, axis=0).max())
+    if scale <= 0 or np.any(np.linalg.norm(np.diff(pts, axis=0, append=pts[:1]), axis=1)
+                            <= 1e-12 * scale):
+        raise ValueError("points must not contain repeated consecutive vertices")
+    x, y = pts[:, 0], pts[:, 1]
+    area = 0.5 * (np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    if abs(area) <= 1e-12 * scale**2:
+        raise ValueError("points must enclose a non-zero area")
+    if _self_intersects(pts):
+        raise ValueError("points describe a self-intersecting polygon")
+    return pts
+
+
+def _self_intersects(pts: np.ndarray) -> bool:
+    """True if two non-adjacent edges of the closed polygon intersect (O(n^2) check)."""
+    n = len(pts)
+    edges = [(pts[i], pts[(i + 1) % n]) for i in range(n)]
+    for i in range(n):
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):
+                continue
+            if _segments_intersect(*edges[i], *edges[j]):
+                return True
+    return False
+
+
+def _segments_intersect(p1, p2, q1, q2) -> bool:
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    def on_segment(a, b, c):
+        return (min(a[0], b[0]) <= c[0] <= max(a[0], b[0])
+                and min(a[1], b[1]) <= c[1] <= max(a[1], b[1]))
+
+    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
+    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
+    if ((d1 > 0) != (d2 > 0)) and ((d3 > 0) != (d4 > 0)) and d1 * d2 != 0 and d3 * d4 != 0:
+        return True
+    return any(
+        d == 0 and on_segment(a, b, c)
+        for d, a, b, c in ((d1, q1, q2, p1), (d2, q1, q2, p2), (d3, p1, p2, q1), (d4, p1, p2, q2))
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# box
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Box:
+    """Rectangular fluid container around the section.
+
+    Parameters
+    ----------
+    wall_gap : float
+        Distance in m (> 0) from the section's left/right/top faces (its bounding box) to the
+        side and top walls.
+    floor_gap : float
+        Distance in m (> 0) from the section's bottom face to the floor.
+    """
+
+    wall_gap: float
+    floor_gap: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "wall_gap", require_positive("wall_gap", self.wall_gap, "m"))
+        object.__setattr__(self, "floor_gap", require_positive("floor_gap", self.floor_gap, "m"))
+
+    @classmethod
+    def suggest(cls, beam, fluid, stokes_lengths: float = 10.0, floor_gap: float | None = None,
+                mode: int = 1) -> Box:
+        """Box whose walls are ``stokes_lengths`` Stokes lengths from the section.
+
+        Parameters
+        ----------
+        beam : Beam
+            Anything with ``natural_frequencies(n_modes)`` (Hz).
+        fluid : hydrofem.fluid.Fluid
+            The fluid (gives nu = mu / rho).
+        stokes_lengths : float, optional
+            Wall gap in units of delta_s = sqrt(nu / omega) at the frequency of ``mode``
+            (default 10).
+        floor_gap : float, optional
+            Floor gap in m; default: the same as the wall gap.
+        mode : int, optional
+            Mode number (1 = fundamental) whose angular frequency omega = 2 pi f_mode is used.
+        """
+        n = require_count("mode", mode)
+        f = float(np.asarray(beam.natural_frequencies(n))[n - 1])
+        delta = fluid.stokes_length(2.0 * math.pi * f)
+        gap = require_positive("stokes_lengths", stokes_lengths) * delta
+        return cls(wall_gap=gap, floor_gap=gap if floor_gap is None else floor_gap)
+
+    def scaled(self, factor: float) -> Box:
+        """Box with both gaps multiplied by ``factor`` (> 0)."""
+        f = require_positive("factor", factor)
+        return Box(self.wall_gap * f, self.floor_gap * f)
+
+
+# --------------------------------------------------------------------------------------------
+# meshing
+# --------------------------------------------------------------------------------------------
+def build_box_mesh(section, box: Box, *, section_h: float, corner_h: float, far_h: float,
+                   grading: float, curve_order: int):
+    """Mesh the box minus the section, in units of the half-width a = b/2.
+
+    Parameters
+    ----------
+    section : Rectangle, Circle or Polygon
+    box : Box
+    section_h, corner_h, far_h : float
+        Target cell sizes on the section edges, at the section corners and far away, in units of
+        the width b (dimensionless).
+    grading : float
+        netgen mesh grading (0 < grading <= 1; smaller = slower growth of the cells).
+    curve_order : int
+        Polynomial order of the curved boundary representation.
+
+    Returns
+    -------
+    ngsolve.Mesh
+        Mesh with boundaries ``section`` and ``wall``; lengths in units of a.
+    """
+    from netgen.occ import OCCGeometry, WorkPlane
+    from ngsolve import Mesh
+
+    a = section.width / 2.0
+    s = 1.0 / a  # m -> mesh units
+    to_a = 2.0  # (fraction of b) -> mesh units
+    x0, x1, y0, y1 = (v * s for v in section.bounds())
+    gw, gf = box.wall_gap * s, box.floor_gap * s
+    outer = WorkPlane().MoveTo(x0 - gw, y0 - gf).Rectangle(x1 - x0 + 2 * gw,
+                                                          y1 - y0 + gf + gw).Face()
+    outer.edges.name = WALL
+    sec = section.occ_face(s)
+    sec.edges.name = SECTION
+    # at least 3 cells across the narrowest gap (P_k resolves the Poiseuille profile there)
+    h_sec = min(section_h * to_a, min(gw, gf) / 3.0)
+    sec.edges.maxh = h_sec
+    if section.has_corners:
+        sec.vertices.maxh = min(corner_h * to_a, h_sec)
+    geo = OCCGeometry(outer - sec, dim=2)
+    mesh = Mesh(geo.GenerateMesh(maxh=max(far_h * to_a, h_sec), grading=grading))
+    mesh.Curve(curve_order)
+    return mesh
+
+
+def concentric_annulus_mesh(inner_diameter: float, outer_diameter: float, maxh: float,
+                            inner_maxh: float | None = None, curve_order: int = 3):
+    """NGSolve mesh (in m) of the annulus between a cylinder and a concentric wall.
+
+    A convenience for validating :meth:`FEMModel.from_mesh` against
+    :func:`hydrofem.fem.exact.concentric_cylinder_gamma`.
+
+    Parameters
+    ----------
+    inner_diameter, outer_diameter : float
+        Diameters in m (0 < inner < outer).
+    maxh : float
+        Global maximal cell size in m (> 0).
+    inner_maxh : float, optional
+        Cell size on the inner circle in m (default ``maxh``).
+    curve_order : int, optional
+        Order of the curved-boundary approximation (default 3).
+
+    Returns
+    -------
+    ngsolve.Mesh
+        Boundaries ``section`` (inner circle) and ``wall`` (outer circle).
+    """
+    from netgen.occ import OCCGeometry, WorkPlane
+    from ngsolve import Mesh
+
+    d_in = require_positive("inner_diameter", inner_diameter, "m")
+    d_out = require_positive("outer_diameter", outer_diameter, "m")
+    if d_out <= d_in:
+        raise ValueError(f"outer_diameter must exceed inner_diameter, got {d_out!r} <= {d_in!r}")
+    h = require_positive("maxh", maxh, "m")
+    h_in = h if inner_maxh is None else require_positive("inner_maxh", inner_maxh, "m")
+    outer = WorkPlane().Circle(0.0, 0.0, d_out / 2).Face()
+    outer.edges.name = WALL
+    inner = WorkPlane().Circle(0.0, 0.0, d_in / 2).Face()
+    inner.edges.name = SECTION
+    inner.edges.maxh = h_in
+    geo = OCCGeometry(outer - inner, dim=2)
+    mesh = Mesh(geo.GenerateMesh(maxh=h))
+    mesh.Curve(require_count("curve_order", curve_order))
+    return mesh

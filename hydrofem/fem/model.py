@@ -1,0 +1,278 @@
+"""The FEM hydrodynamic model: Gamma(Re) of a section in a box, or of a user's mesh.
+
+:class:`FEMModel` satisfies :class:`hydrofem.hydrodynamics.base.HydrodynamicModel`. It stores
+only parameters; the mesh and the assembled operator are built on first use, cached on the
+instance, and dropped when pickling, so models travel cheaply to worker processes.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import require_count, require_positive
+from ..hydrodynamics.base import as_reynolds
+from .geometry import SECTION, WALL, Box, Circle, Polygon, Rectangle, build_box_mesh
+from .stokes import _DIRECT_SOLVERS, StokesSolver
+
+#: A section cell may exceed the Stokes length by this factor before a warning is issued:
+#: P_4 cells of 3 Stokes lengths still give ~1e-4 relative accuracy (validation/benchmark_fem.py)
+_LAYER_SLACK = 4.0
+
+
+@dataclass(frozen=True)
+class Discretisation:
+    """Mesh and solver parameters (all lengths dimensionless, in units of the width b).
+
+    Parameters
+    ----------
+    order : int
+        Velocity polynomial order k of the Taylor-Hood pair P_k/P_{k-1} (>= 2; default 4).
+    max_reynolds : float
+        Largest Re the mesh must resolve: the section cells are at most
+        ``stokes_layer_resolution`` Stokes lengths delta/b = 1/(2 sqrt(Re)) (default 1e3).
+    stokes_layer_resolution : float
+        Section cell size in Stokes lengths at ``max_reynolds`` (default 3).
+    section_h : float
+        Upper bound for the section cell size, fraction of b (default 0.1).
+    corner_h : float or None
+        Cell size at the section corners, fraction of b (default: section cell size / 100).
+    far_h : float or None
+        Largest cell size, fraction of b (default: a tenth of the largest box dimension).
+    grading : float
+        netgen grading, 0 < grading <= 1 (default 0.3).
+    inverse : str
+        ``"sparsecholesky"`` (default) or ``"umfpack"``.
+    condense : bool
+        Statically condense the velocity bubbles (default True: the condensed pressure block
+        keeps the pivot-free LDL^T stable; uncondensed P_3 was seen to break down).
+    threads : int
+        NGSolve threads per solve (default 1; keep 1 when tables run solves in processes).
+    """
+
+    order: int = 4
+    max_reynolds: float = 1e3
+    stokes_layer_resolution: float = 3.0
+    section_h: float = 0.1
+    corner_h: float | None = None
+    far_h: float | None = None
+    grading: float = 0.3
+    inverse: str = "sparsecholesky"
+    condense: bool = True
+    threads: int = 1
+
+    def __post_init__(self):
+        object.__setattr__(self, "order", require_count("order", self.order, minimum=2))
+        object.__setattr__(self, "threads", require_count("threads", self.threads))
+        for name in ("max_reynolds", "stokes_layer_resolution", "section_h"):
+            object.__setattr__(self, name, require_positive(name, getattr(self, name)))
+        for name in ("corner_h", "far_h"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, require_positive(name, getattr(self, name)))
+        g = require_positive("grading", self.grading)
+        if g > 1.0:
+            raise ValueError(f"grading must lie in (0, 1], got {g!r}")
+        if self.inverse not in _DIRECT_SOLVERS:
+            raise ValueError(f"inverse must be one of {_DIRECT_SOLVERS}, got {self.inverse!r}")
+
+    def section_cell(self) -> float:
+        """Section cell size, fraction of b: min(section_h, resolution * delta(max_Re)/b)."""
+        delta_b = 0.5 / math.sqrt(self.max_reynolds)
+        return min(self.section_h, self.stokes_layer_resolution * delta_b)
+
+
+class FEMModel:
+    """Gamma(Re) of a rigid cross-section translating in y inside a box (unsteady Stokes FEM).
+
+    Parameters
+    ----------
+    section : Rectangle, Circle or Polygon
+        The beam cross-section (SI lengths).
+    box : Box
+        The container (SI gaps).
+    **discretisation
+        Fields of :class:`Discretisation` (order, max_reynolds, section_h, ...).
+
+    Notes
+    -----
+    Re = rho omega b^2/(4 mu) with b = ``section.width``; Gamma follows Sader (1998), eq. N2 of
+    :mod:`hydrofem.fem.stokes`.
+    """
+
+    def __init__(self, section, box: Box, **discretisation):
+        if not isinstance(section, (Rectangle, Circle, Polygon)):
+            raise ValueError(
+                f"section must be a Rectangle, Circle or Polygon, got {type(section).__name__}")
+        if not isinstance(box, Box):
+            raise ValueError(f"box must be a hydrofem.fem.Box, got {type(box).__name__}")
+        self.section = section
+        self.box = box
+        self.discretisation = Discretisation(**discretisation)
+        self.width = section.width
+        self._mesh = None
+        self._solver = None
+        self._warned = False
+
+    @classmethod
+    def from_mesh(cls, mesh, width: float, **discretisation) -> FEMModel:
+        """Model on a user's NGSolve 2D mesh (lengths in m).
+
+        Parameters
+        ----------
+        mesh : ngsolve.Mesh
+            2D mesh of the fluid, with boundaries named ``section`` (the moving beam) and
+            ``wall`` (fixed). Curve it (``mesh.Curve(k)``) if its boundaries are curved.
+        width : float
+            Width b in m (> 0) that defines Re and normalises Gamma.
+        **discretisation
+            ``order``, ``inverse``, ``condense`` (mesh-size fields are ignored).
+        """
+        b = require_positive("width", width, "m")
+        names = set(getattr(mesh, "GetBoundaries", lambda: ())())
+        missing = {SECTION, WALL} - names
+        if getattr(mesh, "dim", None) != 2 or missing:
+            raise ValueError(
+                "mesh must be a 2D ngsolve.Mesh with boundaries named 'section' and 'wall'; "
+                f"missing: {sorted(missing) or 'none'} (dim={getattr(mesh, 'dim', None)})")
+        self = cls.__new__(cls)
+        self.section, self.box, self.width = None, None, b
+        self.discretisation = Discretisation(**discretisation)
+        self._mesh = mesh
+        self._solver = None
+        self._warned = False
+        return self
+
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_solver"] = None
+        if self.section is not None:  # rebuilt from parameters; a user mesh is kept
+            state["_mesh"] = None
+        return state
+
+    def __repr__(self):
+        src = f"{self.section!r}, {self.box!r}" if self.section is not None else "user mesh"
+        return f"FEMModel({src}, {self.discretisation!r})"
+
+    # ------------------------------------------------------------------ lazy build
+    @property
+    def length_unit(self) -> float:
+        """Half-width a in mesh units (1 for generated meshes, a in m for a user mesh)."""
+        return 1.0 if self.section is not None else self.width / 2.0
+
+    @property
+    def mesh(self):
+        """The (cached) ngsolve.Mesh, in units of a for generated meshes."""
+        if self._mesh is None:
+            d = self.discretisation
+            h = d.section_cell()
+            extent = max(self.section.width + 2 * self.box.wall_gap,
+                         self.section.height + self.box.wall_gap + self.box.floor_gap)
+            self._mesh = build_box_mesh(
+                self.section, self.box, section_h=h,
+                corner_h=d.corner_h if d.corner_h is not None else h / 100.0,
+                far_h=d.far_h if d.far_h is not None else extent / self.section.width / 10.0,
+                grading=d.grading, curve_order=d.order)
+        return self._mesh
+
+    @property
+    def solver(self) -> StokesSolver:
+        """The (cached) assembled :class:`StokesSolver`."""
+        if self._solver is None:
+            d = self.discretisation
+            self._solver = StokesSolver(self.mesh, self.length_unit, order=d.order,
+                                        inverse=d.inverse, condense=d.condense,
+                                        threads=d.threads)
+        return self._solver
+
+    def section_cell_size(self) -> float:
+        """Largest edge on the ``section`` boundary, in units of a = b/2."""
+        from ngsolve import BND
+
+        mesh = self.mesh
+        longest = 0.0
+        for el in mesh.Elements(BND):
+            if el.mat != SECTION:
+                continue
+            p, q = (np.array(mesh[v].point) for v in el.vertices)
+            longest = max(longest, float(np.linalg.norm(p - q)))
+        return longest / self.length_unit
+
+    # ------------------------------------------------------------------ physics
+    def gamma(self, reynolds) -> np.ndarray:
+        """Hydrodynamic function Gamma(Re) (Sader 1998), dimensionless.
+
+        Parameters
+        ----------
+        reynolds : float or array_like
+            Re = rho omega b^2 / (4 mu) > 0.
+
+        Returns
+        -------
+        ndarray of complex
+            Same shape as ``reynolds`` (0-d for a scalar).
+        """
+        re, _ = as_reynolds(reynolds)
+        self._check_stokes_layer(float(re.max()))
+        out = self.solver.gamma(re.ravel())
+        return out.reshape(np.shape(reynolds))
+
+    def _check_stokes_layer(self, re_max: float):
+        """Warn once if the section cells exceed the Stokes length delta/a = 1/sqrt(Re)."""
+        if self._warned:
+            return
+        h = self.section_cell_size()
+        delta = 1.0 / math.sqrt(re_max)
+        if h > _LAYER_SLACK * delta:
+            self._warned = True
+            warnings.warn(
+                f"FEM boundary cells on the section ({h / 2:.3g} b) are coarser than the Stokes "
+                f"layer at Re = {re_max:.3g} (delta = {delta / 2:.3g} b); Gamma may be "
+                "inaccurate there. Increase max_reynolds (or decrease section_h).",
+                RuntimeWarning, stacklevel=3)
+
+
+@dataclass(frozen=True)
+class BoxSensitivity:
+    """Result of :func:`box_sensitivity` (all dimensionless).
+
+    Attributes
+    ----------
+    reynolds : ndarray
+        Re values.
+    gamma : ndarray of complex
+        Gamma in the given box.
+    gamma_larger : ndarray of complex
+        Gamma in the box with both gaps multiplied by ``factor``.
+    relative_change : ndarray
+        |gamma_larger - gamma| / |gamma|.
+    """
+
+    reynolds: np.ndarray
+    gamma: np.ndarray
+    gamma_larger: np.ndarray
+    relative_change: np.ndarray
+
+
+def box_sensitivity(section, box: Box, reynolds, factor: float = 2.0,
+                    **discretisation) -> BoxSensitivity:
+    """How much Gamma moves when both box gaps are multiplied by ``factor`` (default: doubled).
+
+    Parameters
+    ----------
+    section : Rectangle, Circle or Polygon
+    box : Box
+    reynolds : float or array_like
+        Re > 0.
+    factor : float, optional
+        Gap multiplier (> 0, default 2).
+    **discretisation
+        Passed to both :class:`FEMModel` instances.
+    """
+    re, _ = as_reynolds(reynolds)
+    g1 = FEMModel(section, box, **discretisation).gamma(re)
+    g2 = FEMModel(section, box.scaled(factor), **discretisation).gamma(re)
+    return BoxSensitivity(re, g1, g2, np.abs(g2 - g1) / np.abs(g1))

@@ -1,0 +1,212 @@
+"""Figures of computed results (matplotlib, Agg; no physics is computed here).
+
+Every function takes already computed data, returns a :class:`matplotlib.figure.Figure` and,
+if ``path`` is given, saves it as PNG at :data:`DPI`. Figures are created without
+``matplotlib.pyplot``, so no global state or GUI backend is involved and nothing leaks between
+calls.
+
+* :func:`plot_spectrum` — G_W (nm^2/GHz) vs f (MHz), log-log, with the modal terms (odd modes
+  gray, even modes red, as in the paper's Figs. 3-5) and optional comparison curves.
+* :func:`plot_timeseries` — ring-down W (nm, left axis) and autocorrelation C (nm^2, right).
+* :func:`plot_gamma` — Gamma' and Gamma'' vs Re, log-log, one panel each.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+#: Resolution of saved PNGs.
+DPI = 150
+#: Unit conversions for display: m^2/Hz -> nm^2/GHz, Hz -> MHz, m -> nm, m^2 -> nm^2, s -> us.
+PSD_TO_NM2_PER_GHZ = 1e27
+HZ_TO_MHZ = 1e-6
+M_TO_NM = 1e9
+M2_TO_NM2 = 1e18
+S_TO_US = 1e6
+
+ODD_MODE_COLOUR = "0.6"
+EVEN_MODE_COLOUR = "#d9544f"
+TOTAL_COLOUR = "black"
+#: Colours of comparison curves, in order.
+COMPARISON_COLOURS = ("#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b")
+#: Lower limit of the PSD axis relative to the maximum of the total (the modal terms' far tails
+#: would otherwise stretch the axis over tens of decades).
+PSD_DYNAMIC_RANGE = 1e-7
+
+
+def _new_figure(width: float, height: float, **kwargs) -> Figure:
+    fig = Figure(figsize=(width, height), **kwargs)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Figure, path) -> None:
+    if path is not None:
+        fig.savefig(Path(path), dpi=DPI, format="png")
+
+
+def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None,
+                  show_modes: bool = True, label: str = "total") -> Figure:
+    """Noise spectrum G_W(x0, f) with its modal contributions, log-log.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        From :func:`hydrofem.noise_spectrum` (uses ``frequencies`` in Hz, ``psd`` and
+        ``modal_psd`` in m^2/Hz).
+    path : str or Path, optional
+        Where to save the PNG.
+    title : str, optional
+        Figure title (default: ``"x0 = ..."``).
+    comparison : Mapping[str, Spectrum or (frequencies, psd)], optional
+        Extra total spectra to overlay (e.g. other floor gaps), label -> a Spectrum or a pair of
+        arrays (Hz, m^2/Hz).
+    show_modes : bool
+        Draw the modal terms (odd modes gray, even modes red; dashed).
+    label : str
+        Legend label of the main total spectrum.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    f_mhz = np.asarray(spectrum.frequencies) * HZ_TO_MHZ
+    total = np.asarray(spectrum.psd) * PSD_TO_NM2_PER_GHZ
+    fig = _new_figure(7.0, 4.5, layout="constrained")
+    ax = fig.add_subplot()
+    if show_modes:
+        for i, term in enumerate(np.asarray(spectrum.modal_psd)):
+            if not np.any(term > 0):  # a node: the mode is not seen at x0
+                continue
+            odd = i % 2 == 0  # i = n - 1
+            ax.loglog(f_mhz, term * PSD_TO_NM2_PER_GHZ, lw=0.8, ls="--",
+                      color=ODD_MODE_COLOUR if odd else EVEN_MODE_COLOUR)
+        ax.plot([], [], lw=0.8, ls="--", color=ODD_MODE_COLOUR, label="odd modes")
+        ax.plot([], [], lw=0.8, ls="--", color=EVEN_MODE_COLOUR, label="even modes")
+    ax.loglog(f_mhz, total, lw=1.6, color=TOTAL_COLOUR, label=label)
+    top = float(np.max(total))
+    for j, (name, curve) in enumerate((comparison or {}).items()):
+        freqs, psd = _as_curve(curve)
+        values = psd * PSD_TO_NM2_PER_GHZ
+        top = max(top, float(np.max(values)))
+        ax.loglog(freqs * HZ_TO_MHZ, values, lw=1.2,
+                  color=COMPARISON_COLOURS[j % len(COMPARISON_COLOURS)], label=name)
+    bottom = max(float(np.min(total[total > 0])) / 3.0, top * PSD_DYNAMIC_RANGE)
+    ax.set_ylim(bottom, top * 3.0)
+    ax.set_xlim(f_mhz[0], f_mhz[-1])
+    ax.set_xlabel("f (MHz)")
+    ax.set_ylabel(r"$G_W$ (nm$^2$/GHz)")
+    ax.set_title(title if title is not None else f"x0 = {spectrum.x0:g}")
+    ax.grid(True, which="major", alpha=0.3)
+    ax.legend(fontsize="small", loc="lower left")
+    _save(fig, path)
+    return fig
+
+
+def _as_curve(curve) -> tuple[np.ndarray, np.ndarray]:
+    if hasattr(curve, "frequencies") and hasattr(curve, "psd"):
+        return np.asarray(curve.frequencies, dtype=float), np.asarray(curve.psd, dtype=float)
+    freqs, psd = curve
+    freqs, psd = np.asarray(freqs, dtype=float), np.asarray(psd, dtype=float)
+    if freqs.shape != psd.shape:
+        raise ValueError(f"comparison curve: frequencies {freqs.shape} and psd {psd.shape} "
+                         f"differ in shape")
+    return freqs, psd
+
+
+def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | None = None,
+                    title: str | None = None) -> Figure:
+    """Ring-down W(x0, t) (nm, left axis) and autocorrelation C(t) (nm^2, right axis).
+
+    Parameters
+    ----------
+    times : array_like
+        t in s.
+    ringdown : array_like
+        W(x0, t) in m.
+    autocorrelation : array_like
+        C(t) in m^2.
+    path : str or Path, optional
+        Where to save the PNG.
+    tau : float, optional
+        Time unit in s (e.g. tau_1 = 1 / f_1); the axis then shows t / tau_1. Default: us.
+    title : str, optional
+        Figure title.
+    """
+    t = np.asarray(times, dtype=float)
+    w = np.asarray(ringdown, dtype=float)
+    c = np.asarray(autocorrelation, dtype=float)
+    if not (t.shape == w.shape == c.shape):
+        raise ValueError(f"times {t.shape}, ringdown {w.shape} and autocorrelation {c.shape} "
+                         f"must have the same shape")
+    if tau is not None:
+        if not (np.isfinite(tau) and tau > 0):
+            raise ValueError(f"tau must be a finite number > 0 (in s), got {tau!r}")
+        x, xlabel = t / tau, r"$t/\tau_1$"
+    else:
+        x, xlabel = t * S_TO_US, r"$t$ ($\mu$s)"
+    fig = _new_figure(7.0, 4.0, layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot(x, w * M_TO_NM, color=TOTAL_COLOUR, lw=1.0, label="ring-down W")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"$W(x_0, t)$ (nm)")
+    ax.axhline(0.0, color="0.8", lw=0.6)
+    right = ax.twinx()
+    right.plot(x, c * M2_TO_NM2, color=EVEN_MODE_COLOUR, lw=1.0, ls="--",
+               label="autocorrelation C")
+    right.set_ylabel(r"$C(t)$ (nm$^2$)", color=EVEN_MODE_COLOUR)
+    right.tick_params(axis="y", colors=EVEN_MODE_COLOUR)
+    ax.set_xlim(x[0], x[-1])
+    handles = ax.get_legend_handles_labels()[0] + right.get_legend_handles_labels()[0]
+    ax.legend(handles=handles, fontsize="small", loc="upper right")
+    if title:
+        ax.set_title(title)
+    _save(fig, path)
+    return fig
+
+
+def plot_gamma(reynolds, curves: Mapping, path=None, title: str | None = None) -> Figure:
+    """Gamma'(Re) and Gamma''(Re), log-log, in two panels.
+
+    Parameters
+    ----------
+    reynolds : array_like
+        Re of the curves given as plain arrays.
+    curves : Mapping[str, complex array or (reynolds, complex array)]
+        label -> Gamma on ``reynolds``, or a pair (its own Re, Gamma) (e.g. table nodes).
+        Non-positive parts cannot be shown on log axes and are left out.
+    path : str or Path, optional
+        Where to save the PNG.
+    title : str, optional
+        Figure title.
+    """
+    re_shared = np.asarray(reynolds, dtype=float)
+    fig = _new_figure(9.0, 4.0, layout="constrained")
+    ax_re, ax_im = fig.subplots(1, 2)
+    for j, (name, curve) in enumerate(curves.items()):
+        if isinstance(curve, tuple):
+            re, gamma = np.asarray(curve[0], dtype=float), np.asarray(curve[1])
+        else:
+            re, gamma = re_shared, np.asarray(curve)
+        if re.shape != gamma.shape:
+            raise ValueError(f"curve {name!r}: Re {re.shape} and Gamma {gamma.shape} differ in "
+                             f"shape")
+        colour = COMPARISON_COLOURS[j % len(COMPARISON_COLOURS)]
+        style = {"marker": "o", "ms": 3, "ls": "none"} if re.size < 60 else {"lw": 1.3}
+        for ax, part in ((ax_re, gamma.real), (ax_im, gamma.imag)):
+            ax.loglog(re, np.where(part > 0, part, np.nan), color=colour, label=name, **style)
+    ax_re.set_ylabel(r"$\Gamma'$")
+    ax_im.set_ylabel(r"$\Gamma''$")
+    for ax in (ax_re, ax_im):
+        ax.set_xlabel("Re")
+        ax.grid(True, which="major", alpha=0.3)
+    ax_re.legend(fontsize="small")
+    if title:
+        fig.suptitle(title)
+    _save(fig, path)
+    return fig

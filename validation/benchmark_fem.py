@@ -1,0 +1,67 @@
+"""DOFs, seconds per Gamma(Re) solve and accuracy of the cross-section FEM, per element order.
+
+Case: the paper's section (b = 0.9 um, h/b = 0.103) in a box with wall and floor gaps of 10 um.
+The reference is a P5 solve on a mesh twice as fine at the section (eq. N3 force).
+
+Run:  python validation/benchmark_fem.py   [--quick]   (or HYDROFEM_QUICK=1)
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+from hydrofem.fem import Box, FEMModel, Rectangle
+
+B = 0.9e-6
+SECTION = Rectangle(B, 0.103 * B)
+BOX = Box(10e-6, 10e-6)
+REYNOLDS = np.array([1.0, 10.0, 100.0, 1000.0])
+
+CASES = [
+    ("P2 (umfpack fallback)", dict(order=2, stokes_layer_resolution=1.0, section_h=0.05)),
+    ("P3", dict(order=3, stokes_layer_resolution=1.0, section_h=0.05)),
+    ("P3 uncondensed", dict(order=3, stokes_layer_resolution=1.0, section_h=0.05,
+                            condense=False)),
+    ("P4 (default)", dict()),
+    ("P4 fine", dict(stokes_layer_resolution=1.5, section_h=0.05)),
+    ("P5", dict(order=5)),
+]
+REFERENCE = dict(order=5, stokes_layer_resolution=1.5, section_h=0.05)
+
+
+def time_model(kw, reynolds):
+    """Return (model, Gamma, setup seconds, mean seconds per Re after the first)."""
+    model = FEMModel(SECTION, BOX, **kw)
+    t0 = time.perf_counter()
+    _ = model.solver  # mesh + assembly
+    first = model.gamma(reynolds[:1])
+    t1 = time.perf_counter()
+    rest = model.gamma(reynolds[1:])
+    t2 = time.perf_counter()
+    return model, np.concatenate([first, rest]), t1 - t0, (t2 - t1) / max(len(reynolds) - 1, 1)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args(argv)
+    quick = args.quick or os.environ.get("HYDROFEM_QUICK") == "1"
+    cases = CASES[1:4] if quick else CASES
+    _, ref, _, _ = time_model(REFERENCE, REYNOLDS)
+    print(f"reference {REFERENCE}: Gamma = {np.array2string(ref, precision=6)}")
+    print(f"{'case':24s} {'ndof':>7s} {'factorised':>10s} {'setup s':>8s} {'s/solve':>8s}  "
+          + "  ".join(f"err@Re={r:g}" for r in REYNOLDS))
+    for name, kw in cases:
+        model, g, setup, per = time_model(kw, REYNOLDS)
+        err = np.abs(g / ref - 1)
+        s = model.solver
+        print(f"{name:24s} {s.ndof:7d} {s.nfree:10d} {setup:8.2f} {per:8.3f}  "
+              + "  ".join(f"{e:10.1e}" for e in err) + f"   [{s.inverse}]")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,175 @@
+"""Benchmark GammaTable: cold build (all FEM solves) vs warm build (disk-cache hit).
+
+Usage::
+
+    PYTHONPATH=. python validation/benchmark_tables.py [--n-re 40] [--order 3] [--workers 2]
+                                                       [--synthetic]
+
+Builds a table for a 0.9 um x 93 nm rectangle, wall gap 10 um, floor gaps 2 and 10 um, on a
+log grid of ``--n-re`` Reynolds numbers in [1e-3, 1e3], twice, in a fresh temporary cache
+directory: the first build solves (cold), the second loads the cache (warm). A third, warm,
+build runs in a fresh interpreter to include the import cost. Then the interpolated table is
+compared with direct solves at a few off-grid Re. Uses the real ``hydrofem.fem.FEMModel`` when
+importable and working, else (or with ``--synthetic``) a synthetic bounded-box model.
+
+Targets: cold < 60 s, warm < 1 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hydrofem.tables import GammaTable, reynolds_grid  # noqa: E402
+
+WIDTH, THICKNESS, WALL = 0.9e-6, 93e-9, 10e-6
+FLOOR_GAPS = (2e-6, 10e-6)
+
+
+@dataclass(frozen=True)
+class SyntheticSection:
+    """Stand-in for hydrofem.fem.Rectangle."""
+
+    width: float
+    thickness: float
+
+
+class SyntheticBoxModel:
+    """Shear-wave (Couette) response of floor and walls: bounded-box asymptotics, ~1 ms/solve."""
+
+    def __init__(self, section, box, **_):
+        self.h1 = 2 * box.floor_gap / section.width
+        self.h2 = 2 * box.wall_gap / section.width
+
+    def gamma(self, reynolds):
+        q2 = -1j * np.atleast_1d(np.asarray(reynolds, dtype=float))
+        q = np.sqrt(q2)
+        out = 1.0 + 0.8 / (q2 + 3.0)
+        for h in (self.h1, self.h2):
+            e = np.exp(-2 * q * h)
+            out = out + (1 + e) / (1 - e) / q
+        return out
+
+
+def fem_available() -> tuple[bool, str]:
+    """(usable, reason): can hydrofem.fem solve one small problem?"""
+    try:
+        from hydrofem.fem import Box, FEMModel, Rectangle
+
+        g = FEMModel(Rectangle(WIDTH, THICKNESS), Box(WALL, FLOOR_GAPS[0]), order=2).gamma(
+            np.array([1.0]))
+        if not (np.isfinite(g).all() and g.real[0] > 0 and g.imag[0] > 0):
+            return False, f"FEMModel returned {g}"
+        return True, "hydrofem.fem.FEMModel"
+    except Exception as exc:  # noqa: BLE001 - report why and fall back
+        return False, f"{type(exc).__name__}: {exc}"
+
+
+def build(section, reynolds, workers, factory, disc):
+    return GammaTable.build(section, WALL, FLOOR_GAPS, reynolds, workers=workers, cache=True,
+                            progress=False, model_factory=factory, **disc)
+
+
+def warm_in_fresh_process(args) -> float:
+    """Wall time of a fresh interpreter that imports hydrofem and loads the table from cache."""
+    cmd = [sys.executable, __file__, "--warm-only", *args]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env=os.environ)
+    return time.perf_counter() - t0
+
+
+def setup(argv):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--n-re", type=int, default=40)
+    p.add_argument("--order", type=int, default=4, help="FEM velocity order (default 4)")
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--synthetic", action="store_true", help="skip FEM, use the synthetic model")
+    p.add_argument("--warm-only", action="store_true", help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    reynolds = reynolds_grid(1e-3, 1e3, args.n_re, "log")
+    if args.synthetic:
+        use_fem, why = False, "--synthetic given"
+    elif args.warm_only:
+        use_fem, why = True, "warm run"
+    else:
+        use_fem, why = fem_available()
+    if use_fem:
+        from hydrofem.fem import Rectangle
+
+        section, factory, disc = Rectangle(WIDTH, THICKNESS), None, {"order": args.order}
+    else:
+        section, factory, disc = SyntheticSection(WIDTH, THICKNESS), SyntheticBoxModel, {}
+    return args, reynolds, use_fem, why, section, factory, disc
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    args, reynolds, use_fem, why, section, factory, disc = setup(argv)
+    if args.warm_only:
+        build(section, reynolds, 1, factory, disc)
+        return 0
+    model_name = "FEMModel" if use_fem else f"synthetic ({why})"
+    workers = args.workers or os.cpu_count()
+    with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as d:
+        os.environ["HYDROFEM_CACHE_DIR"] = d
+        t0 = time.perf_counter()
+        cold = build(section, reynolds, args.workers, factory, disc)
+        t_cold = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        warm = build(section, reynolds, args.workers, factory, disc)
+        t_warm = time.perf_counter() - t0
+        extra = [a for a in argv if a != "--synthetic"] + ([] if use_fem else ["--synthetic"])
+        t_fresh = warm_in_fresh_process(extra)
+        files = sorted(p.name for p in Path(d).iterdir())
+    assert np.array_equal(cold.values, warm.values)
+    n = cold.values.size
+
+    print(f"model: {model_name}; discretisation {disc}; {os.cpu_count()} cores, "
+          f"workers={workers}")
+    print(f"grid: {len(FLOOR_GAPS)} floor gaps x {reynolds.size} Re = {n} solves")
+    print()
+    print(f"{'build':<38}{'time [s]':>10}{'target':>10}")
+    print(f"{'cold (solve + write cache)':<38}{t_cold:>10.2f}{'< 60':>10}"
+          f"   ({t_cold / n * workers:.3f} s per solve per worker)")
+    print(f"{'warm (cache hit, same process)':<38}{t_warm:>10.3f}{'< 1':>10}")
+    print(f"{'warm (fresh interpreter, incl. imports)':<38}{t_fresh:>10.3f}")
+    print()
+    print("cache files:")
+    for f in files:
+        print(f"  {f}")
+
+    # accuracy of the interpolant against direct solves at off-grid Re
+    x = np.log(reynolds)
+    probe = np.exp(0.5 * (x[1:] + x[:-1]))[:: max(1, reynolds.size // 5)]
+    print()
+    print(f"{'floor gap':>10} {'Re':>10} {'rel err Gamma_re':>17} {'rel err Gamma_im':>17}")
+    for g in FLOOR_GAPS:
+        if use_fem:
+            from hydrofem.fem import Box, FEMModel
+
+            direct = FEMModel(section, Box(WALL, g), **disc).gamma(probe)
+        else:
+            from types import SimpleNamespace
+
+            direct = SyntheticBoxModel(section, SimpleNamespace(wall_gap=WALL, floor_gap=g)
+                                       ).gamma(probe)
+        table = cold.gamma(probe, g)
+        for r, a, b in zip(probe, table, direct, strict=True):
+            print(f"{g:>10.3g} {r:>10.3g} {abs(a.real / b.real - 1):>17.2e} "
+                  f"{abs(a.imag / b.imag - 1):>17.2e}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
