@@ -53,6 +53,7 @@ import math
 import multiprocessing
 import os
 import queue as _queue
+import sys
 import warnings
 from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -1050,13 +1051,22 @@ def _solve(plan: _BuildPlan, gap_indices: list[int], *, workers, progress) -> di
     return rows
 
 
-def _run_pool(tasks: list[_Task], workers: int, bar) -> list:
-    """Run tasks in a spawn-context process pool, forwarding per-solve progress to ``bar``.
+def pool_context():
+    """Multiprocessing context for the solver pools.
 
-    ``spawn`` (not ``fork``) because the parent may hold NGSolve/OpenMP or tqdm threads, and
-    forking a multi-threaded process can deadlock.
+    ``fork`` on Linux as long as NGSolve has not been imported in this process: the workers
+    start in milliseconds and user scripts need no ``if __name__ == "__main__":`` guard. Once
+    NGSolve is loaded the parent may hold its (OpenMP/TaskManager) threads, and forking a
+    multi-threaded process can deadlock, so ``spawn`` is used then (and on other platforms).
     """
-    ctx = multiprocessing.get_context("spawn")
+    if sys.platform.startswith("linux") and "ngsolve" not in sys.modules:
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context("spawn")
+
+
+def _run_pool(tasks: list[_Task], workers: int, bar) -> list:
+    """Run tasks in a process pool (see :func:`pool_context`), forwarding progress to ``bar``."""
+    ctx = pool_context()
     progress_queue = ctx.Queue()
     results = []
     with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,

@@ -1,0 +1,736 @@
+"""``hydrofem run``: one case end to end, FEM Gamma table -> spectra -> time series -> files.
+
+:func:`run_case` takes a :class:`~hydrofem.case.Case` (or a case file / built-in name) and
+
+1. builds (or loads from the disk cache) one :class:`~hydrofem.tables.GammaTable` of the
+   case's real cross-section in its real box, over all the case's floor gaps;
+2. per floor gap and per position x0: the ``n_modes``-mode noise spectrum (paper eq.
+   ``eq:gx``) with the tabulated FEM Gamma, its peaks, and the autocorrelation and ring-down
+   (eqs. ``eq:auto``, ``eq:noise``) over ~1.5 Q_1 periods tau_1 = 1/f_1 (40 tau_1 in air,
+   10 tau_1 in water, as in the paper);
+3. the same with Sader's zero-thickness blade in an unbounded fluid (``SaderBlade``), the
+   paper's theory, for comparison.
+
+Everything is returned in a frozen :class:`Results`; :meth:`Results.write` writes a netCDF of
+spectra and time series, ``summary.json``, ``summary.md`` and PNG figures in the style of the
+paper's Figs. 2-5, atomically (temporary directory next to the target, then moved).
+
+SI units at every public boundary; the summary prints the paper's units (MHz, nm^2/GHz, nm).
+
+The figure functions in the section "figures" below are additions that
+:mod:`hydrofem.plotting` does not (yet) provide: the overlay of several ring-downs on twin
+axes (W in nm left, C in nm^2 right, as the paper's Figs. 2a-5a) and the low-frequency close-up
+(Fig. 3).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+
+from . import __version__
+from ._validation import require_position, require_positive
+from .case import Case, load_case
+from .constants import BOLTZMANN
+from .hydrodynamics import SaderBlade
+from .spectrum import Peak, Spectrum, mass_loading, noise_spectrum
+from .timedomain import autocorrelation, static_compliance
+
+__all__ = [
+    "DEFAULT_TABLE_POINTS",
+    "ModelResult",
+    "Results",
+    "add_run_subcommand",
+    "default_reynolds_grid",
+    "first_minimum",
+    "ringdown_times",
+    "run_case",
+]
+
+#: Default Re grid of the Gamma table when the case has no ``[table]``: this many
+#: Chebyshev-in-log nodes over the Re of TABLE_LOW_FACTOR * f_p,1 ... TABLE_HIGH_FACTOR * f_N.
+DEFAULT_TABLE_POINTS = 40
+TABLE_LOW_FACTOR = 0.3
+TABLE_HIGH_FACTOR = 2.0
+#: Ring-down window: RINGDOWN_Q_FACTOR * Q_1 periods (rounded to 5), clipped to [10, 200].
+RINGDOWN_Q_FACTOR = 1.5
+RINGDOWN_MIN_PERIODS = 10
+RINGDOWN_MAX_PERIODS = 200
+RINGDOWN_SAMPLES_PER_PERIOD = 50
+#: W(x0, 0) of the ring-down in m (the paper's 1 nm).
+INITIAL_DEFLECTION = 1e-9
+#: Stages reported in ``Results.timings`` (seconds).
+STAGES = ("table", "spectra", "transforms", "plotting")
+#: Label of the analytic comparison model.
+BLADE_LABEL = "Sader blade (unbounded, h = 0)"
+
+
+# --------------------------------------------------------------------------------------------
+# results
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ModelResult:
+    """Spectrum, peaks and time series of one hydrodynamic model at one position x0.
+
+    Attributes
+    ----------
+    label : str
+        Human-readable model name (e.g. ``"FEM l_f = 2 um"``).
+    x0 : float
+        Normalised position in (0, 1).
+    floor_gap : float or None
+        Floor gap in m (None for the unbounded blade).
+    spectrum : Spectrum
+        G_W(x0, f) on the case's frequency grid (m^2/Hz).
+    peaks : tuple of Peak
+        One per mode (see :meth:`hydrofem.spectrum.Spectrum.peaks`).
+    times : ndarray
+        t in s.
+    ringdown : ndarray
+        W(x0, t) in m, W(x0, 0) = :data:`INITIAL_DEFLECTION`.
+    autocorrelation : ndarray
+        C(t) = <w(x0, 0) w(x0, t)> in m^2.
+    """
+
+    label: str
+    x0: float
+    floor_gap: float | None
+    spectrum: Spectrum = field(repr=False)
+    peaks: tuple[Peak, ...] = field(repr=False)
+    times: np.ndarray = field(repr=False)
+    ringdown: np.ndarray = field(repr=False)
+    autocorrelation: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class Results:
+    """Everything :func:`run_case` computed for one case (SI units).
+
+    Attributes
+    ----------
+    case : Case
+        The case.
+    table : GammaTable
+        The FEM Gamma table over all the case's floor gaps.
+    fem : Mapping[(floor_gap, x0), ModelResult]
+        FEM results per floor gap (m) and position.
+    blade : Mapping[x0, ModelResult]
+        Sader-blade (unbounded, zero thickness) results per position.
+    times : ndarray
+        Common time axis of all ring-downs, s.
+    timings : dict
+        Wall time in s per stage (``table``, ``spectra``, ``transforms``, ``plotting``);
+        ``plotting`` is filled in by :meth:`write` (0 until then).
+    """
+
+    case: Case
+    table: object = field(repr=False)
+    fem: Mapping = field(repr=False)
+    blade: Mapping = field(repr=False)
+    times: np.ndarray = field(repr=False)
+    timings: dict = field(default_factory=dict)
+
+    # ---- access ------------------------------------------------------------------------
+    @property
+    def floor_gaps(self) -> tuple[float, ...]:
+        """The case's floor gaps in m."""
+        return self.case.floor_gaps
+
+    @property
+    def x0(self) -> tuple[float, ...]:
+        """The case's positions."""
+        return self.case.x0
+
+    @property
+    def tau1(self) -> float:
+        """tau_1 = 1 / f_1 (vacuum), s."""
+        return 1.0 / float(self.case.beam.natural_frequencies(1)[0])
+
+    def peak(self, floor_gap: float | None, x0: float, mode: int) -> Peak:
+        """Peak of ``mode`` (1-based); ``floor_gap=None``: the Sader blade."""
+        result = self.blade[x0] if floor_gap is None else self.fem[(floor_gap, x0)]
+        return result.peaks[mode - 1]
+
+    # ---- text ----------------------------------------------------------------------------
+    def summary_table(self) -> str:
+        """One-screen summary: per floor gap, x0 and mode, f_p,n (MHz), G_W,p,n (nm^2/GHz), Q_n.
+
+        Each FEM value is followed by the Sader-blade value and the relative difference
+        FEM / blade - 1 in percent.
+        """
+        case = self.case
+        lines = [f"hydrofem run: {case.name} ({case.fluid.name or 'fluid'}), wall gap "
+                 f"{case.wall_gap * 1e6:g} um, section {case.section} "
+                 f"{case.beam.width * 1e6:g} um x {case.beam.thickness * 1e9:g} nm; "
+                 f"FEM vs Sader blade (unbounded, h = 0)"]
+        header = (f"{'n':>3} {'f_p FEM':>9} {'blade':>9} {'d%':>6}  {'G_W,p FEM':>10} "
+                  f"{'blade':>10} {'d%':>6}  {'Q FEM':>6} {'blade':>6}")
+        for gap in self.floor_gaps:
+            for x0 in self.x0:
+                lines.append(f"-- l_f = {gap * 1e6:g} um, x0 = {x0:g}   (f in MHz, "
+                             f"G_W in nm^2/GHz)")
+                lines.append(header)
+                fem, blade = self.fem[(gap, x0)].peaks, self.blade[x0].peaks
+                for p, q in zip(fem, blade, strict=True):
+                    lines.append(_summary_row(p, q))
+        lines.append("timings [s]: " + ", ".join(f"{k} {self.timings.get(k, 0.0):.2f}"
+                                                 for k in STAGES))
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        """JSON-able summary: case, table grid, peaks per model, first ring-down minima, timings.
+
+        SI units; ``null`` for infinite or undefined values.
+        """
+        case = self.case
+        out = {
+            "hydrofem_version": __version__,
+            "case": case.name,
+            "case_source": case.source,
+            "fluid": case.fluid.name,
+            "wall_gap_m": case.wall_gap,
+            "floor_gaps_m": list(case.floor_gaps),
+            "x0": list(case.x0),
+            "section": case.section,
+            "width_m": case.beam.width,
+            "thickness_m": case.beam.thickness,
+            "temperature_K": case.temperature,
+            "n_modes": case.n_modes,
+            "fem": dict(case.fem),
+            "table": {"reynolds_min": float(self.table.reynolds[0]),
+                      "reynolds_max": float(self.table.reynolds[-1]),
+                      "n": int(self.table.reynolds.size),
+                      "model": getattr(self.table, "model", "")},
+            "units": "SI (Hz, m^2/Hz, m, s); null = infinite or undefined",
+            "initial_deflection_m": INITIAL_DEFLECTION,
+            "results": [],
+            "timings_s": {k: float(self.timings.get(k, 0.0)) for k in STAGES},
+        }
+        entries = [(None, x0, self.blade[x0]) for x0 in self.x0]
+        entries += [(gap, x0, self.fem[(gap, x0)]) for gap in self.floor_gaps for x0 in self.x0]
+        for gap, x0, r in entries:
+            t_min, w_min = first_minimum(r.times, r.ringdown)
+            out["results"].append({
+                "model": "sader-blade" if gap is None else "fem",
+                "label": r.label,
+                "floor_gap_m": gap,
+                "x0": x0,
+                "peaks": [{k: _json_number(v) for k, v in dataclasses.asdict(p).items()}
+                          for p in r.peaks],
+                "first_minimum": {"time_s": _json_number(t_min), "ringdown_m": _json_number(w_min)},
+            })
+        return out
+
+    def to_markdown(self) -> str:
+        """Markdown version of :meth:`summary_table` (one table per floor gap and x0)."""
+        case = self.case
+        lines = [f"# hydrofem run: {case.name}", "",
+                 f"{case.description}".strip(), "",
+                 f"Fluid {case.fluid.name}, wall gap {case.wall_gap * 1e6:g} um, floor gaps "
+                 f"{', '.join(f'{g * 1e6:g}' for g in case.floor_gaps)} um, section "
+                 f"{case.section} {case.beam.width * 1e6:g} um x "
+                 f"{case.beam.thickness * 1e9:g} nm, T = {case.temperature:g} K.", "",
+                 f"FEM Gamma table: Re {self.table.reynolds[0]:.3g} .. "
+                 f"{self.table.reynolds[-1]:.3g}, {self.table.reynolds.size} points, "
+                 f"discretisation {dict(case.fem)}.", ""]
+        for gap in self.floor_gaps:
+            for x0 in self.x0:
+                lines += [f"## l_f = {gap * 1e6:g} um, x0 = {x0:g}", "",
+                          "| n | f_p FEM (MHz) | f_p blade (MHz) | diff (%) | G_W,p FEM "
+                          "(nm^2/GHz) | G_W,p blade | diff (%) | Q FEM | Q blade |",
+                          "|---|---|---|---|---|---|---|---|---|"]
+                for p, q in zip(self.fem[(gap, x0)].peaks, self.blade[x0].peaks, strict=True):
+                    lines.append(_markdown_row(p, q))
+                t_min, w_min = first_minimum(self.times, self.fem[(gap, x0)].ringdown)
+                if w_min is not None:
+                    lines += ["", f"First ring-down minimum (W(0) = 1 nm): "
+                                  f"{w_min * 1e9:.4f} nm at t = {t_min / self.tau1:.3f} tau_1."]
+                lines.append("")
+        lines.append("Timings (s): " + ", ".join(f"{k} {self.timings.get(k, 0.0):.2f}"
+                                                 for k in STAGES))
+        return "\n".join(lines) + "\n"
+
+    def to_dataset(self):
+        """xarray Dataset of spectra, modal terms, peaks, time series and the Gamma table (SI)."""
+        import xarray as xr
+
+        case = self.case
+        gaps, xs = list(case.floor_gaps), list(case.x0)
+        modes = np.arange(1, case.n_modes + 1)
+        f = case.frequencies()
+
+        def fem_stack(get):
+            return np.array([[get(self.fem[(g, x)]) for x in xs] for g in gaps])
+
+        def blade_stack(get):
+            return np.array([get(self.blade[x]) for x in xs])
+
+        def peak_attr(name):
+            return lambda r: [getattr(p, name) for p in r.peaks]
+
+        data = {
+            "psd_fem": (("floor_gap", "x0", "frequency"), fem_stack(lambda r: r.spectrum.psd),
+                        {"units": "m^2/Hz", "long_name": "G_W(x0, f), FEM Gamma table"}),
+            "modal_psd_fem": (("floor_gap", "x0", "mode", "frequency"),
+                              fem_stack(lambda r: r.spectrum.modal_psd),
+                              {"units": "m^2/Hz", "long_name": "modal terms of eq. gx, FEM"}),
+            "psd_blade": (("x0", "frequency"), blade_stack(lambda r: r.spectrum.psd),
+                          {"units": "m^2/Hz", "long_name": "G_W(x0, f), Sader blade"}),
+            "modal_psd_blade": (("x0", "mode", "frequency"),
+                                blade_stack(lambda r: r.spectrum.modal_psd),
+                                {"units": "m^2/Hz", "long_name": "modal terms, Sader blade"}),
+            "ringdown_fem": (("floor_gap", "x0", "time"), fem_stack(lambda r: r.ringdown),
+                             {"units": "m", "long_name": "W(x0, t), FEM"}),
+            "autocorrelation_fem": (("floor_gap", "x0", "time"),
+                                    fem_stack(lambda r: r.autocorrelation),
+                                    {"units": "m^2", "long_name": "<w(x0,0) w(x0,t)>, FEM"}),
+            "ringdown_blade": (("x0", "time"), blade_stack(lambda r: r.ringdown),
+                               {"units": "m", "long_name": "W(x0, t), Sader blade"}),
+            "autocorrelation_blade": (("x0", "time"), blade_stack(lambda r: r.autocorrelation),
+                                      {"units": "m^2", "long_name": "C(t), Sader blade"}),
+            "gamma_real": (("floor_gap", "reynolds"), np.asarray(self.table.values.real),
+                           {"long_name": "Gamma' (FEM table nodes)"}),
+            "gamma_imag": (("floor_gap", "reynolds"), np.asarray(self.table.values.imag),
+                           {"long_name": "Gamma'' (FEM table nodes)"}),
+        }
+        for name, unit in (("frequency", "Hz"), ("psd", "m^2/Hz"), ("quality_factor", "1")):
+            data[f"peak_{name}_fem"] = (("floor_gap", "x0", "mode"),
+                                        fem_stack(peak_attr(name)), {"units": unit})
+            data[f"peak_{name}_blade"] = (("x0", "mode"), blade_stack(peak_attr(name)),
+                                          {"units": unit})
+        coords = {
+            "floor_gap": ("floor_gap", np.array(gaps), {"units": "m"}),
+            "x0": ("x0", np.array(xs), {"units": "1", "long_name": "position / length"}),
+            "frequency": ("frequency", f, {"units": "Hz"}),
+            "mode": ("mode", modes),
+            "time": ("time", self.times, {"units": "s"}),
+            "reynolds": ("reynolds", np.asarray(self.table.reynolds),
+                         {"long_name": "rho omega b^2 / (4 mu)"}),
+        }
+        attrs = {"case": case.name, "fluid": case.fluid.name, "wall_gap_m": case.wall_gap,
+                 "temperature_K": case.temperature, "hydrofem_version": __version__,
+                 "initial_deflection_m": INITIAL_DEFLECTION,
+                 "convention": "one-sided PSD per Hz; Sader (1998) Gamma, e^{-i omega t}"}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    # ---- files ---------------------------------------------------------------------------
+    def write(self, out_dir) -> list[Path]:
+        """Write ``results.nc``, ``summary.json``, ``summary.md`` and the PNG figures.
+
+        Atomic: everything goes into a temporary directory next to ``out_dir`` first and is
+        moved into place only when complete (see :func:`hydrofem.cli.atomic_output_dir`); on
+        any error nothing is left in ``out_dir``. Records the plotting time in
+        ``timings["plotting"]``.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written (final locations).
+        """
+        from .cli import atomic_output_dir
+
+        out = Path(out_dir)
+        with atomic_output_dir(out) as tmp:
+            names = self.write_files(tmp)
+        return [out / n for n in names]
+
+    def write_files(self, directory: Path, prefix: str = "") -> list[str]:
+        """Write all output files into the existing ``directory`` (not atomic); return names."""
+        directory = Path(directory)
+        names = []
+        t0 = time.perf_counter()
+        names += write_figures(self, directory, prefix)
+        self.timings["plotting"] = time.perf_counter() - t0
+        nc = f"{prefix}results.nc"
+        self.to_dataset().to_netcdf(directory / nc, engine="h5netcdf")
+        names.append(nc)
+        with open(directory / f"{prefix}summary.json", "w", encoding="utf-8") as fh:
+            json.dump(self.to_dict(), fh, indent=2, allow_nan=False)
+            fh.write("\n")
+        (directory / f"{prefix}summary.md").write_text(self.to_markdown(), encoding="utf-8")
+        names += [f"{prefix}summary.json", f"{prefix}summary.md"]
+        return names
+
+
+def _json_number(value):
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if value is None:
+        return None
+    v = float(value)
+    return v if math.isfinite(v) else None
+
+
+def _rel_percent(a: float, b: float) -> float | None:
+    if not (math.isfinite(a) and math.isfinite(b)) or b == 0.0:
+        return None
+    return 100.0 * (a / b - 1.0)
+
+
+def _pct(value: float | None, spec: str = "{:+.2f}") -> str:
+    return "n/a" if value is None else spec.format(value)
+
+
+def _summary_row(p: Peak, q: Peak) -> str:
+    if p.is_node:
+        return f"{p.mode:>3} {'node':>9}"
+    mark = "" if p.is_maximum else "*"
+    return (f"{p.mode:>3} {p.frequency / 1e6:>9.4f} {q.frequency / 1e6:>9.4f} "
+            f"{_pct(_rel_percent(p.frequency, q.frequency)):>6}  "
+            f"{p.psd * 1e27:>10.4g}{mark:1}{q.psd * 1e27:>10.4g} "
+            f"{_pct(_rel_percent(p.psd, q.psd), '{:+.1f}'):>6}  "
+            f"{p.quality_factor:>6.3g} {q.quality_factor:>6.3g}")
+
+
+def _markdown_row(p: Peak, q: Peak) -> str:
+    if p.is_node:
+        return f"| {p.mode} | node | node | | | | | | |"
+    return (f"| {p.mode} | {p.frequency / 1e6:.4f} | {q.frequency / 1e6:.4f} | "
+            f"{_pct(_rel_percent(p.frequency, q.frequency))} | {p.psd * 1e27:.5g} | "
+            f"{q.psd * 1e27:.5g} | {_pct(_rel_percent(p.psd, q.psd))} | "
+            f"{p.quality_factor:.3g} | {q.quality_factor:.3g} |")
+
+
+# --------------------------------------------------------------------------------------------
+# computing
+# --------------------------------------------------------------------------------------------
+def first_minimum(times, ringdown) -> tuple[float | None, float | None]:
+    """Time (s) and value (m) of the first negative local minimum of a ring-down.
+
+    This is the paper's "first anti-node" of W(x0, t) (e.g. -0.22 nm in water). Returns
+    ``(None, None)`` if the ring-down never goes negative.
+    """
+    w = np.asarray(ringdown, dtype=float)
+    t = np.asarray(times, dtype=float)
+    inner = np.flatnonzero((w[1:-1] < w[:-2]) & (w[1:-1] <= w[2:]) & (w[1:-1] < 0.0)) + 1
+    if inner.size == 0:
+        return None, None
+    j = int(inner[0])
+    # parabolic refinement through the three samples round the minimum
+    y0, y1, y2 = w[j - 1], w[j], w[j + 1]
+    curvature = y0 - 2.0 * y1 + y2
+    shift = 0.5 * (y0 - y2) / curvature if curvature > 0 else 0.0
+    dt = t[j + 1] - t[j]
+    return float(t[j] + shift * dt), float(y1 - 0.25 * (y0 - y2) * shift)
+
+
+def ringdown_times(natural_frequency: float, quality_factor: float) -> np.ndarray:
+    """Common time axis (s): ~1.5 Q_1 periods tau_1 = 1/f_1, rounded to 5, in [10, 200].
+
+    That is 40 tau_1 in air (Q_1 ~ 27) and 10 tau_1 in water (Q_1 ~ 1), the paper's windows,
+    sampled with :data:`RINGDOWN_SAMPLES_PER_PERIOD` points per tau_1.
+    """
+    periods = 5 * round(RINGDOWN_Q_FACTOR * max(quality_factor, 0.0) / 5)
+    periods = min(max(periods, RINGDOWN_MIN_PERIODS), RINGDOWN_MAX_PERIODS)
+    return np.linspace(0.0, periods / natural_frequency, RINGDOWN_SAMPLES_PER_PERIOD * periods + 1)
+
+
+def default_reynolds_grid(case: Case, n: int = DEFAULT_TABLE_POINTS) -> np.ndarray:
+    """Re grid of the Gamma table when the case gives no ``[table]``.
+
+    ``n`` Chebyshev-in-log nodes from the Re of 0.3 times the estimated fluid-loaded f_p,1
+    (f_1 / sqrt(1 + T0 Gamma'_blade), which is f_1 in air and ~f_1 / 4.5 in water) to the
+    Re of 2 f_N (N = n_modes); the table's physical extrapolation covers the rest.
+    """
+    from .tables import reynolds_grid
+
+    beam, fluid = case.beam, case.fluid
+    fn = beam.natural_frequencies(case.n_modes)
+    omega1 = 2.0 * np.pi * fn[0]
+    loading = 1.0 + mass_loading(beam, fluid) * SaderBlade().gamma(
+        fluid.reynolds(omega1, beam.width)).real
+    f_lo = TABLE_LOW_FACTOR * fn[0] / math.sqrt(loading)
+    f_hi = TABLE_HIGH_FACTOR * fn[-1]
+    re = fluid.reynolds(2.0 * np.pi * np.array([f_lo, f_hi]), beam.width)
+    return reynolds_grid(float(re[0]), float(re[1]), n, "chebyshev")
+
+
+def case_reynolds_grid(case: Case) -> np.ndarray:
+    """Re grid of the case: its ``[table]`` settings, or :func:`default_reynolds_grid`."""
+    from .tables import reynolds_grid
+
+    t = case.table
+    if t:
+        return reynolds_grid(t["re_min"], t["re_max"], t["n"], t.get("kind", "chebyshev"))
+    return default_reynolds_grid(case)
+
+
+def _validated_case(case) -> Case:
+    if not isinstance(case, Case):
+        case = load_case(case)  # a path or a built-in name (CaseError is a ValueError)
+    for gap in case.floor_gaps:
+        require_positive("floor_gap", gap, "m")
+    require_positive("wall_gap", case.wall_gap, "m")
+    for x0 in case.x0:
+        require_position("x0", x0)
+    return case
+
+
+def build_table(case: Case, *, workers=None, progress=True, model_factory=None, cache=True):
+    """The case's :class:`~hydrofem.tables.GammaTable` (all floor gaps; cached on disk)."""
+    from .tables import GammaTable
+
+    return GammaTable.build(case.fem_section(), case.wall_gap, case.floor_gaps,
+                            case_reynolds_grid(case), workers=workers, cache=cache,
+                            progress=progress, model_factory=model_factory, **dict(case.fem))
+
+
+def _model_result(case: Case, model, x0: float, label: str, floor_gap, times, timings
+                  ) -> ModelResult:
+    t0 = time.perf_counter()
+    spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
+                              case.n_modes, case.temperature)
+    peaks = tuple(spectrum.peaks())
+    t1 = time.perf_counter()
+    c = autocorrelation(case.beam, case.fluid, model, x0, times, case.n_modes, case.temperature)
+    force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)
+    w = force / (BOLTZMANN * case.temperature) * c  # eq. eq:auto, as timedomain.ringdown
+    t2 = time.perf_counter()
+    timings["spectra"] += t1 - t0
+    timings["transforms"] += t2 - t1
+    return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=spectrum, peaks=peaks,
+                       times=times, ringdown=w, autocorrelation=c)
+
+
+def gap_label(floor_gap: float) -> str:
+    """``"FEM l_f = 2 um"``."""
+    return f"FEM l_f = {floor_gap * 1e6:g} um"
+
+
+def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=None,
+             cache=True) -> Results:
+    """Run a case: FEM Gamma table, spectra, peaks and time series per floor gap and x0.
+
+    Parameters
+    ----------
+    case : Case, str or path-like, optional
+        A :class:`~hydrofem.case.Case`, a TOML case file or a built-in case name (default:
+        the built-in ``paper-air``).
+    out : path-like, optional
+        If given, :meth:`Results.write` the outputs there (atomically).
+    progress : bool
+        Progress bars on the long steps (table build, per-model loop).
+    workers : int, optional
+        Processes for the table build (default: all cores).
+    model_factory : callable, optional
+        ``model_factory(section, box, **fem)`` -> object with ``gamma(reynolds)``; default
+        :class:`hydrofem.fem.FEMModel` (see :meth:`hydrofem.tables.GammaTable.build`).
+    cache : bool
+        Use the on-disk Gamma cache (default True).
+
+    Returns
+    -------
+    Results
+
+    Raises
+    ------
+    ValueError
+        Unknown case or key, missing section, floor gap <= 0, x0 outside (0, 1) (all raised
+        before any work or any file is written).
+    """
+    from tqdm.auto import tqdm
+
+    case = _validated_case(case)
+    timings = dict.fromkeys(STAGES, 0.0)
+    t0 = time.perf_counter()
+    table = build_table(case, workers=workers, progress=progress, model_factory=model_factory,
+                        cache=cache)
+    timings["table"] = time.perf_counter() - t0
+
+    blade_model = SaderBlade()
+    probe = noise_spectrum(case.beam, case.fluid, blade_model, case.x0[0],
+                           case.beam.natural_frequencies(1), case.n_modes, case.temperature)
+    q1 = float(probe.quality_factors([probe._own_peak(0)[0]])[0])
+    times = ringdown_times(float(probe.natural_frequencies[0]), q1)
+
+    jobs = [(None, x0) for x0 in case.x0] + [(g, x0) for g in case.floor_gaps for x0 in case.x0]
+    blade, fem = {}, {}
+    for gap, x0 in tqdm(jobs, disable=not progress, desc=f"spectra {case.name}", unit="run"):
+        if gap is None:
+            blade[x0] = _model_result(case, blade_model, x0, BLADE_LABEL, None, times, timings)
+        else:
+            fem[(gap, x0)] = _model_result(case, table.at_floor_gap(gap), x0, gap_label(gap),
+                                           gap, times, timings)
+    results = Results(case=case, table=table, fem=MappingProxyType(fem),
+                      blade=MappingProxyType(blade), times=times, timings=timings)
+    if out is not None:
+        results.write(out)
+    return results
+
+
+# --------------------------------------------------------------------------------------------
+# figures (additions to hydrofem.plotting: multi-curve ring-down, low-frequency close-up)
+# --------------------------------------------------------------------------------------------
+#: Colours of the floor gaps (the paper: red for l_f = l_w, blue for the close floor).
+GAP_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf")
+
+
+def _gap_colour(results: Results, gap: float) -> str:
+    ordered = sorted(results.floor_gaps, reverse=True)
+    return GAP_COLOURS[ordered.index(gap) % len(GAP_COLOURS)]
+
+
+def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau: float,
+                   path=None, title: str | None = None, inset: tuple | None = None):
+    """Several ring-downs W(x0, t) (nm, left axis) with the autocorrelation C on the right axis.
+
+    C = k_B T W / F0 (eq. ``eq:auto``), so one curve per model serves both axes, as in the
+    paper's Figs. 2a-5a.
+
+    Parameters
+    ----------
+    times : ndarray
+        t in s.
+    curves : Mapping[str, (ndarray, colour)]
+        label -> (W in m, matplotlib colour).
+    force : float
+        F0 in N (W(x0, 0) / static compliance).
+    temperature : float
+        T in K.
+    tau : float
+        Time unit tau_1 in s (the axis shows t / tau_1).
+    path : path-like, optional
+        PNG to write.
+    title : str, optional
+        Figure title.
+    inset : (t_lo, t_hi) in units of tau, optional
+        Draw an inset close-up of that window (the paper's Fig. 5a inset).
+    """
+    from .plotting import M_TO_NM, _new_figure, _save
+
+    x = np.asarray(times) / tau
+    fig = _new_figure(7.0, 4.2, layout="constrained")
+    ax = fig.add_subplot()
+    for label, (w, colour) in curves.items():
+        ax.plot(x, np.asarray(w) * M_TO_NM, color=colour, lw=1.0, label=label)
+    ax.axhline(0.0, color="0.6", lw=0.6, ls="--")
+    ax.set_xlim(x[0], x[-1])
+    ax.set_xlabel(r"$t/\tau_1$")
+    ax.set_ylabel(r"$W(x_0, t)$ (nm)")
+    right = ax.twinx()
+    lo, hi = ax.get_ylim()
+    scale = BOLTZMANN * temperature / force * 1e18 / M_TO_NM  # nm -> nm^2 of C
+    right.set_ylim(lo * scale, hi * scale)
+    right.set_ylabel(r"$\langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)")
+    ax.legend(fontsize="small", loc="upper right")
+    if inset is not None:
+        sub = ax.inset_axes([0.45, 0.08, 0.5, 0.35])
+        sel = (x >= inset[0]) & (x <= inset[1])
+        for _, (w, colour) in curves.items():
+            sub.plot(x[sel], np.asarray(w)[sel] * M_TO_NM, color=colour, lw=0.9)
+        sub.tick_params(labelsize="x-small")
+    if title:
+        ax.set_title(title)
+    _save(fig, path)
+    return fig
+
+
+def write_figures(results: Results, directory: Path, prefix: str = "") -> list[str]:
+    """Figures of the paper's Figs. 2-5 for every x0, and the Gamma table; returns file names."""
+    from .plotting import plot_gamma, plot_spectrum
+
+    case = results.case
+    names = []
+    for x0 in results.x0:
+        tag = f"{prefix}x0-{x0:g}"
+        blade = results.blade[x0]
+        curves = {gap_label(g): (results.fem[(g, x0)].ringdown, _gap_colour(results, g))
+                  for g in sorted(results.floor_gaps, reverse=True)}
+        curves["Sader blade"] = (blade.ringdown, "black")
+        force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)
+        title = f"{case.name}: {case.fluid.name}, x0 = {x0:g}"
+        q1 = blade.peaks[0].quality_factor
+        inset = (0.0, 3.0) if q1 > 5 else None
+        name = f"{tag}_ringdown.png"
+        plot_ringdowns(results.times, curves, force, case.temperature, results.tau1,
+                       directory / name, title=title + " (ring-down, autocorrelation)",
+                       inset=inset)
+        names.append(name)
+        comparison = {gap_label(g): results.fem[(g, x0)].spectrum
+                      for g in sorted(results.floor_gaps, reverse=True)}
+        name = f"{tag}_spectrum.png"
+        plot_spectrum(blade.spectrum, directory / name, title=title + " (noise spectrum)",
+                      comparison=comparison, label="Sader blade (theory)")
+        names.append(name)
+        name = f"{tag}_closeup.png"
+        _plot_closeup(results, x0, directory / name, title + " (close-up, floor effect)")
+        names.append(name)
+    re = np.geomspace(results.table.reynolds[0], results.table.reynolds[-1], 200)
+    gamma_curves = {"Sader blade": SaderBlade().gamma(re)}
+    for i, g in enumerate(results.table.floor_gaps):
+        gamma_curves[gap_label(g)] = (np.asarray(results.table.reynolds),
+                                      np.asarray(results.table.values[i]))
+    name = f"{prefix}gamma.png"
+    plot_gamma(re, gamma_curves, directory / name,
+               title=f"{case.name}: Gamma of the {case.section} in the box vs Sader blade")
+    names.append(name)
+    return names
+
+
+def _plot_closeup(results: Results, x0: float, path: Path, title: str):
+    """Low-frequency close-up of G_W (linear f, log G) round the first peak (paper Fig. 3)."""
+    from .plotting import HZ_TO_MHZ, PSD_TO_NM2_PER_GHZ, _new_figure, _save
+
+    blade = results.blade[x0]
+    f_p = blade.peaks[0].frequency
+    q = max(blade.peaks[0].quality_factor, 0.5)
+    half = min(0.9, 6.0 / q) * f_p
+    f = np.linspace(max(f_p - half, 0.05 * f_p), f_p + 1.5 * half, 600)
+    fig = _new_figure(6.0, 4.0, layout="constrained")
+    ax = fig.add_subplot()
+    ax.semilogy(f * HZ_TO_MHZ, blade.spectrum.evaluate(f).sum(axis=0) * PSD_TO_NM2_PER_GHZ,
+                color="black", lw=1.4, label="Sader blade (theory)")
+    for g in sorted(results.floor_gaps, reverse=True):
+        s = results.fem[(g, x0)].spectrum
+        ax.semilogy(f * HZ_TO_MHZ, s.evaluate(f).sum(axis=0) * PSD_TO_NM2_PER_GHZ, ls="none",
+                    marker="o", ms=2.5, markevery=12, color=_gap_colour(results, g),
+                    label=gap_label(g))
+    ax.set_xlabel("f (MHz)")
+    ax.set_ylabel(r"$G_W$ (nm$^2$/GHz)")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    _save(fig, path)
+    return fig
+
+
+# --------------------------------------------------------------------------------------------
+# command line
+# --------------------------------------------------------------------------------------------
+def add_run_subcommand(subparsers):
+    """Register ``hydrofem run [CASE] [--out DIR] [--workers N]`` on an argparse subparsers."""
+    p = subparsers.add_parser(
+        "run", help="FEM Gamma table, spectra, peaks and ring-downs of a case, with figures",
+        description="Build (or load from the cache) the FEM Gamma table of the case's section in "
+                    "its box, compute the noise spectra, peaks, autocorrelations and ring-downs "
+                    "per floor gap and x0, compare with Sader's blade, print a one-screen "
+                    "summary and write netCDF/JSON/Markdown/PNG outputs.")
+    p.add_argument("case", nargs="?", default=None, metavar="CASE",
+                   help="TOML case file or built-in case name (default: paper-air)")
+    p.add_argument("--out", default=Path("hydrofem-out"), type=Path, metavar="DIR",
+                   help="output directory (default: ./hydrofem-out)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes for the FEM table (default: all cores)")
+    p.set_defaults(func=_cmd_run)
+    return p
+
+
+def _cmd_run(args) -> int:
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    case = _validated_case(load_case(args.case))
+    results = run_case(case, progress=True, workers=args.workers)
+    written = results.write(args.out)
+    print(results.summary_table())
+    print(f"wrote {len(written)} files to {args.out}")
+    return 0
