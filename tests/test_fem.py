@@ -32,7 +32,7 @@ COARSE = dict(order=3, max_reynolds=100.0, section_h=0.1, stokes_layer_resolutio
 def _energy_gamma_mpmath(re, big_r):
     """Gamma of the concentric-cylinder flow from the energy identity (eq. N4), in mpmath.
 
-    Independent of eq. S4: unscaled Bessel functions at 30 digits, constants from the 4x4
+    Independent of eq. S4: unscaled Bessel functions at 20 digits, constants from the 4x4
     no-slip system, Gamma' = int (|f|^2/r + |f'|^2 r) dr and
     Gamma'' = (1/Re) int |k^2 phi|^2 r dr (vorticity = L f cos(theta) = k^2 phi cos(theta)).
     """
@@ -59,8 +59,9 @@ def _energy_gamma_mpmath(re, big_r):
         val, _ = cols(r)
         return abs(k**2 * (coef[2] * val[2] + coef[3] * val[3])) ** 2 * r
 
-    kin = mp.quad(kinetic, [1, 1.5, big_r])
-    dis = mp.quad(dissipation, [1, 1.5, big_r])
+    # Gauss-Legendre: smooth integrands, 2.5x cheaper than tanh-sinh at the same 1e-15 accuracy
+    kin = mp.quad(kinetic, [1, 1.5, big_r], method="gauss-legendre")
+    dis = mp.quad(dissipation, [1, 1.5, big_r], method="gauss-legendre")
     return complex(kin + 1j * dis / re)
 
 
@@ -113,6 +114,38 @@ def test_fem_annulus_matches_exact():
                                rtol=1e-4)
 
 
+def test_fem_annulus_built_in_micrometres_matches_exact():
+    # the paper's b = 0.9 um drawn in um (length_unit = 1e-6): same mesh (in units of b) and
+    # accuracy as the mm-scale test; drawn in metres the OCC tolerance (1e-7) gives ~1 % errors
+    b, radius_ratio = 0.9e-6, 4.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a safe unit must not trigger the scale warnings
+        mesh = concentric_annulus_mesh(b, radius_ratio * b, maxh=0.1 * b, inner_maxh=0.05 * b,
+                                       curve_order=4, length_unit=1e-6)
+        model = FEMModel.from_mesh(mesh, b, length_unit=1e-6, order=4)
+    assert model.length_unit == 1e-6 and model.half_width == pytest.approx(0.45)
+    re = np.array([1e-2, 1.0, 100.0])
+    np.testing.assert_allclose(model.gamma(re), concentric_cylinder_gamma(re, radius_ratio),
+                               rtol=1e-4)
+
+
+def test_from_mesh_scale_warnings():
+    b = 0.9e-6
+    with pytest.warns(RuntimeWarning, match="length_unit") as rec:
+        mesh = concentric_annulus_mesh(b, 4 * b, maxh=0.5 * b, curve_order=1)  # in metres
+    assert len(rec) == 1
+    with pytest.warns(RuntimeWarning, match="length_unit=1e-6") as rec:
+        FEMModel.from_mesh(mesh, b, order=2)
+    assert len(rec) == 1  # one warning, at construction
+    # mesh in um but length_unit forgotten: width and mesh extent disagree by 1e6
+    mesh_um = concentric_annulus_mesh(b, 4 * b, maxh=0.5 * b, curve_order=1, length_unit=1e-6)
+    with pytest.warns(RuntimeWarning, match="check length_unit"):
+        FEMModel.from_mesh(mesh_um, b, order=2)
+    for bad in (0.0, -1e-6, float("nan")):
+        with pytest.raises(ValueError, match="length_unit"):
+            FEMModel.from_mesh(mesh_um, b, length_unit=bad)
+
+
 def test_fem_energy_identity_consistent_with_residual_force():
     # eq. N3 (residual) and eq. N4 (energy) are algebraically equivalent for the discrete
     # solution up to the tiny div u_h term; check the FEM's Gamma'' is positive and the
@@ -131,6 +164,19 @@ def test_thin_rectangle_tends_to_blade():
     re = np.array([10.0, 100.0])
     g = FEMModel(Rectangle(B, 0.02 * B), Box(20 * B, 20 * B), **COARSE).gamma(re)
     np.testing.assert_allclose(g, SaderBlade().gamma(re), rtol=2e-2)
+
+
+def test_thin_rectangle_deviation_shrinks_with_thickness():
+    from hydrofem.hydrodynamics import SaderBlade
+
+    # Re = 10, walls 40 b (250 Stokes lengths): |Gamma/Gamma_blade - 1| is 1.7 % at h/b = 0.04
+    # and 0.4 % at h/b = 0.01 (validation/fem_convergence.py, section 2c); roughly linear in h/b
+    re = 10.0
+    blade = SaderBlade().gamma(re)
+    dev = {hb: abs(FEMModel(Rectangle(B, hb * B), Box(40 * B, 40 * B), order=3,
+                            max_reynolds=re).gamma(re) / blade - 1) for hb in (0.04, 0.01)}
+    assert dev[0.01] < dev[0.04] / 2
+    assert dev[0.01] < 1e-2
 
 
 def test_squeeze_film_limit_from_above():
@@ -215,6 +261,8 @@ def test_bad_reynolds_and_mesh():
         FEMModel.from_mesh(mesh, 1.0)
     with pytest.raises(ValueError, match="width"):
         FEMModel.from_mesh(mesh, 0.0)
+    with pytest.raises(ValueError, match="length_unit"):
+        FEMModel.from_mesh(mesh, 1.0, length_unit=0.0)
 
 
 def test_polygon_and_box_suggest():

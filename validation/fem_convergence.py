@@ -1,15 +1,18 @@
 """Accuracy study of the cross-section FEM (hydrofem.fem).
 
 1. Concentric cylinders: FEM (user annulus mesh via FEMModel.from_mesh) vs the exact solution,
-   p-convergence (orders 2-5) and h-convergence (P3), Re = 1e-2 ... 1e3.
+   p-convergence (orders 2-5) and h-convergence (P3), Re = 1e-2 ... 1e3; the paper's
+   b = 0.9 um annulus built in metres vs in micrometres (``length_unit``).
 2. Unbounded limits: circle in a growing box vs Sader's Gamma_c; thin rectangle (h/b = 0.02)
-   vs Sader's blade for 0.1 <= Re <= 1e3.
+   in a growing box vs Sader's blade; thin-blade limit h/b = 0.04 ... 0.005 (walls 40 b) vs the
+   blade for 0.1 <= Re <= 1e3.
 3. Floor proximity: Gamma'' vs the squeeze-film limit 8/(pi Re H^3), H = 2 l_f/b.
 4. Finite thickness: Gamma(h/b)/Gamma_blade - 1 for h/b -> 0 and for the paper's h/b = 0.103.
 5. Box sensitivity of the paper's case (b = 0.9 um, wall/floor gap 10 um) when doubled.
 
 Run:  python validation/fem_convergence.py [--quick]   (or HYDROFEM_QUICK=1)
-Plots are written to validation/output/.
+Plots and the printed tables (fem_convergence.md, fem_convergence_quick.md) are written to
+validation/output/. The full mode takes 3-6 min (one core, ~3 CPU-min), the quick mode ~1 min.
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ from __future__ import annotations
 import argparse
 import os
 import pathlib
+import time
+import warnings
 
 import matplotlib
 
@@ -40,101 +45,208 @@ OUT = pathlib.Path(__file__).parent / "output"
 B = 1e-3  # m; Gamma depends only on Re and the shape ratios
 
 
+_LINES: list[str] = []
+
+
+def emit(line=""):
+    """Print a line and keep it for the Markdown report."""
+    print(line, flush=True)
+    _LINES.extend(line.split("\n"))
+
+
 def rel(a, b):
     return np.abs(np.asarray(a) / np.asarray(b) - 1)
 
 
 def row(label, values, fmt="{:10.2e}"):
-    print(f"{label:>22s} " + " ".join(fmt.format(v) for v in values))
+    emit(f"{label:>22s} " + " ".join(fmt.format(v) for v in values))
+
+
+def write_report(path, quick, seconds):
+    """Write the collected tables as Markdown (each '== ... ==' heading opens a section)."""
+    md = [f"# FEM validation ({'quick' if quick else 'full'} mode)", "",
+          f"`python validation/fem_convergence.py{' --quick' if quick else ''}`, "
+          f"{seconds:.0f} s wall time.", ""]
+    block = []
+
+    def flush():
+        if any(x.strip() for x in block):
+            md.extend(["```", *block, "```", ""])
+        block.clear()
+
+    for line in _LINES:
+        if line.startswith("== ") and line.endswith(" =="):
+            flush()
+            md.extend([f"## {line[3:-3]}", ""])
+        else:
+            block.append(line)
+    flush()
+    path.write_text("\n".join(md))
 
 
 def study_annulus(quick):
-    print("\n== 1. concentric cylinders, R/a = 4: |Gamma_FEM/Gamma_exact - 1| ==")
+    emit("\n== 1. concentric cylinders, R/a = 4: |Gamma_FEM/Gamma_exact - 1| ==")
     ratio = 4.0
     re = np.array([1e-2, 1.0, 1e2, 1e3])
     exact = concentric_cylinder_gamma(re, ratio)
     row("Re", re, "{:10.0e}")
-    # Stokes layer 1/sqrt(1e3) a = 0.016 b at both walls: cells 0.03 b (quick) or 0.06 b
-    orders, hp = ((2, 3, 4), 0.03) if quick else ((2, 3, 4, 5), 0.06)
+    # Stokes layer 1/sqrt(1e3) a = 0.016 b at both walls: cells 0.06 b
+    orders, hp = ((2, 3, 4), 0.06) if quick else ((2, 3, 4, 5), 0.06)
+    emit(f"-- p-convergence, cells h = {hp} b, curve order = k --")
     p_err = {}
     for k in orders:
         mesh = concentric_annulus_mesh(B, ratio * B, maxh=hp * B, curve_order=k)
         model = FEMModel.from_mesh(mesh, B, order=k)
         p_err[k] = rel(model.gamma(re), exact)
         row(f"P{k} ndof={model.solver.ndof}", p_err[k])
-    print("-- h-convergence, P3 (cells h on both circles) --")
-    hs = (0.12, 0.06, 0.03) if quick else (0.24, 0.12, 0.06, 0.03)
-    h_err = []
-    for h in hs:
-        mesh = concentric_annulus_mesh(B, ratio * B, maxh=h * B, curve_order=3)
-        h_err.append(rel(FEMModel.from_mesh(mesh, B, order=3).gamma(re), exact))
-        row(f"h = {h} b", h_err[-1])
-    h_err = np.array(h_err)
-    rates = np.log(h_err[:-1] / h_err[1:]) / np.log(np.array(hs[:-1]) / np.array(hs[1:]))[:, None]
-    for i in range(len(rates)):
-        row(f"rate {hs[i]}->{hs[i + 1]}", rates[i], "{:10.2f}")
+    hs = (0.24, 0.12, 0.06) if quick else (0.24, 0.12, 0.06, 0.03)
+    # curve order 3 (isoparametric): the O(h^4) boundary error limits the rate to ~4-4.5;
+    # curve order 5 removes it and shows the force superconvergence O(h^2k) = O(h^6)
+    curves = (3,) if quick else (3, 5)
+    h_err = {}
+    for co in curves:
+        emit(f"-- h-convergence, P3, curve order {co} (cells h on both circles) --")
+        errs = []
+        with warnings.catch_warnings():  # coarse rows are pre-asymptotic at Re = 1e3
+            warnings.filterwarnings("ignore", message=".*coarser than the Stokes layer")
+            for h in hs:
+                if co == 3 and h == hp:  # the p-study's P3 mesh
+                    errs.append(p_err[3])
+                else:
+                    mesh = concentric_annulus_mesh(B, ratio * B, maxh=h * B, curve_order=co)
+                    errs.append(rel(FEMModel.from_mesh(mesh, B, order=3).gamma(re), exact))
+                row(f"h = {h} b", errs[-1])
+        errs = np.array(errs)
+        rates = (np.log(errs[:-1] / errs[1:])
+                 / np.log(np.array(hs[:-1]) / np.array(hs[1:]))[:, None])
+        for i in range(len(rates)):
+            row(f"rate {hs[i]}->{hs[i + 1]}", rates[i], "{:10.2f}")
+        h_err[co] = errs
+    emit("-- the paper's b = 0.9 um annulus (P4, h = 0.1 b / 0.05 b on the cylinder): units --")
+    b = 0.9e-6
+    units = ((1.0, "built in m"), (1e-6, "built in um"), (b, "built in b"))
+    for unit, label in units[:2] if quick else units:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the metre mesh warns (that is the point)
+            mesh = concentric_annulus_mesh(b, ratio * b, maxh=0.1 * b, inner_maxh=0.05 * b,
+                                           curve_order=4, length_unit=unit)
+            model = FEMModel.from_mesh(mesh, b, length_unit=unit, order=4)
+        row(label, rel(model.gamma(re), exact))
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
     for j, r in enumerate(re):
         ax[0].semilogy(orders, [p_err[k][j] for k in orders], "o-", label=f"Re={r:g}")
-        ax[1].loglog(hs, h_err[:, j], "o-", label=f"Re={r:g}")
+        ax[1].loglog(hs, h_err[curves[-1]][:, j], "o-", label=f"Re={r:g}")
     ax[0].set(xlabel="order k", ylabel="relative error", title=f"p-convergence (h = {hp} b)")
-    ax[1].set(xlabel="h / b", title="h-convergence, P3")
-    ax[1].loglog(hs, h_err[0, 0] * (np.array(hs) / hs[0]) ** 6, "k--", label="h^6")
+    ax[1].set(xlabel="h / b", title=f"h-convergence, P3, curve order {curves[-1]}")
+    e0 = h_err[curves[-1]][0, 0]
+    ax[1].loglog(hs, e0 * (np.array(hs) / hs[0]) ** 6, "k--", label="h^6")
+    ax[1].loglog(hs, e0 * (np.array(hs) / hs[0]) ** 4, "k:", label="h^4")
     ax[0].legend(fontsize=7)
     ax[1].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(OUT / "fem_annulus_convergence.png", dpi=120)
 
 
+THIN_RE = np.array([0.1, 1.0, 10.0, 100.0, 1000.0])
+
+
 def study_unbounded(quick):
     from hydrofem.hydrodynamics import SaderBlade
 
-    print("\n== 2a. circle in a box (wall = floor gap G) vs Gamma_c: relative difference ==")
+    emit("\n== 2a. circle in a box (wall = floor gap G) vs Gamma_c: relative difference ==")
     re = np.array([1.0, 10.0, 100.0])
     gaps = (5, 10, 20) if quick else (5, 10, 20, 40)
     row("Re", re, "{:10.0e}")
     for g in gaps:
         model = FEMModel(Circle(B), Box(g * B, g * B), max_reynolds=re.max())
         row(f"G = {g} b", rel(model.gamma(re), unbounded_cylinder_gamma(re)))
-    print("\n== 2b. thin rectangle h/b = 0.02 vs Sader's blade: relative difference ==")
-    re = np.array([0.1, 1.0, 10.0, 100.0, 1000.0])
+    emit("\n== 2b. thin rectangle h/b = 0.02 in a box of gap G vs Sader's blade ==")
+    re = THIN_RE
     blade = SaderBlade().gamma(re)
     row("Re", re, "{:10.0e}")
     row("Stokes length/b", 0.5 / np.sqrt(re), "{:10.3f}")
-    gaps = (10, 40) if quick else (5, 10, 20, 40)
-    curves = {}
+    gaps = (10, 40) if quick else (5, 10, 20, 40, 80)
     for g in gaps:
         model = FEMModel(Rectangle(B, 0.02 * B), Box(g * B, g * B), max_reynolds=re.max())
-        curves[g] = model.gamma(re)
-        row(f"G = {g} b", rel(curves[g], blade))
+        row(f"G = {g} b", rel(model.gamma(re), blade))
         row("  (G / Stokes length)", g / (0.5 / np.sqrt(re)), "{:10.1f}")
+
+
+def study_thin_blade(quick):
+    """Thin rectangle -> Sader's blade as h/b -> 0 (walls 40 b >= 25 Stokes lengths at Re 0.1)."""
+    from hydrofem.hydrodynamics import SaderBlade
+
+    gap = 40
+    re = THIN_RE
+    blade = SaderBlade().gamma(re)
+    emit(f"\n== 2c. thin-blade limit, walls/floor {gap} b: |Gamma(h/b)/Gamma_blade - 1| ==")
+    row("Re", re, "{:10.0e}")
+    row("G / Stokes length", gap / (0.5 / np.sqrt(re)), "{:10.1f}")
+    ratios = (0.04, 0.01) if quick else (0.04, 0.02, 0.01, 0.005)
+    gam = {}
+    for hb in ratios:
+        gam[hb] = FEMModel(Rectangle(B, hb * B), Box(gap * B, gap * B),
+                           max_reynolds=re.max()).gamma(re)
+    dev = {hb: rel(g, blade) for hb, g in gam.items()}
+    for hb in ratios:
+        row(f"h/b = {hb}", dev[hb])
+    emit("-- real and imaginary parts: Gamma'/Gamma'_blade - 1, Gamma''/Gamma''_blade - 1 --")
+    for hb in ratios:
+        row(f"h/b = {hb}: Re part", gam[hb].real / blade.real - 1, "{:10.4f}")
+        row("Im part", gam[hb].imag / blade.imag - 1, "{:10.4f}")
+    emit("-- deviation ratio when h/b is halved (-> 2: deviation linear in h/b) --")
+    for h1, h2 in zip(ratios[:-1], ratios[1:], strict=True):
+        row(f"{h1} / {h2}", dev[h1] / dev[h2], "{:10.2f}")
+    h1, h2 = ratios[-2], ratios[-1]
+    extrap = (h1 * gam[h2] - h2 * gam[h1]) / (h1 - h2)  # linear in h/b, complex, to h/b = 0
+    row("lin. extrap. h/b -> 0", rel(extrap, blade))
+    emit("   (residual = Sader's fit ~1e-3 + box + O((h/b)^2); lin. extrapolation from "
+         f"h/b = {h1}, {h2})")
+    if not quick:
+        hb = ratios[-1]
+        emit(f"-- checks for h/b = {hb}: discretisation and box --")
+        fine = FEMModel(Rectangle(B, hb * B), Box(gap * B, gap * B), max_reynolds=re.max(),
+                        order=5, stokes_layer_resolution=1.5, section_h=0.05,
+                        corner_h=1e-4).gamma(re)
+        row("P5, cells /2, corner 1e-4", rel(fine, gam[hb]))
+        far = FEMModel(Rectangle(B, hb * B), Box(2 * gap * B, 2 * gap * B),
+                       max_reynolds=re.max()).gamma(re)
+        row(f"walls {2 * gap} b vs {gap} b", rel(far, gam[hb]))
+        row(f"walls {2 * gap} b vs blade", rel(far, blade))
+    emit("-- within 1 % of the blade --")
+    for hb in ratios:
+        n_ok = int(np.argmin(dev[hb] <= 0.01)) if np.any(dev[hb] > 0.01) else len(re)
+        emit(f"{'h/b = ' + str(hb):>22s} "
+             + (f"Re <= {re[n_ok - 1]:g}" if n_ok else "none of the Re")
+             + f"   (max deviation over Re = {re[0]:g}..{re[-1]:g}: {dev[hb].max():.2%})")
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    for g, c in curves.items():
-        ax.loglog(re, rel(c, blade), "o-", label=f"gap {g} b")
+    for hb in ratios:
+        ax.loglog(re, dev[hb], "o-", label=f"h/b = {hb}")
     ax.axhline(0.01, color="k", ls=":")
-    ax.set(xlabel="Re", ylabel="|Gamma/Gamma_blade - 1|", title="h/b = 0.02 vs blade")
+    ax.set(xlabel="Re", ylabel="|Gamma/Gamma_blade - 1|", title=f"thin rectangle vs blade, "
+           f"walls {gap} b")
     ax.legend()
     fig.tight_layout()
     fig.savefig(OUT / "fem_thin_rectangle_vs_blade.png", dpi=120)
 
 
 def study_floor(quick):
-    print("\n== 3. floor proximity, h/b = 0.02, walls 10 b: Gamma'' / (8/(pi Re H^3)) ==")
+    emit("\n== 3. floor proximity, h/b = 0.02, walls 10 b: Gamma'' / (8/(pi Re H^3)) ==")
     sec = Rectangle(B, 0.02 * B)
-    hs = (0.4, 0.2, 0.1) if quick else (0.8, 0.4, 0.2, 0.1, 0.05)
+    hs = (0.4, 0.2, 0.1) if quick else (0.8, 0.4, 0.2, 0.1, 0.05, 0.025)
     res = (0.1, 1.0)
-    print(f"{'H = 2 l_f / b':>22s} " + " ".join(f"{h:10.3f}" for h in hs))
+    emit(f"{'H = 2 l_f / b':>22s} " + " ".join(f"{h:10.3f}" for h in hs))
     ratios = {}
     for re in res:
         ratios[re] = [FEMModel(sec, Box(10 * B, h * B / 2)).gamma(re).imag
                       / squeeze_film_damping(re, h) for h in hs]
         row(f"Re = {re}", ratios[re], "{:10.4f}")
-    print("-- large floor gap -> box-only value (Re = 1) --")
+    emit("-- large floor gap -> box-only value (Re = 1) --")
     far = FEMModel(sec, Box(10 * B, 10 * B)).gamma(1.0)
     for lf in (1.0, 4.0, 8.0):
         g = FEMModel(sec, Box(10 * B, lf * B)).gamma(1.0)
-        print(f"{'l_f = ' + str(lf) + ' b':>22s} Gamma = {complex(g):.5f}  "
-              f"rel. diff to l_f = 10 b: {abs(g / far - 1):.2e}")
+        emit(f"{'l_f = ' + str(lf) + ' b':>22s} Gamma = {complex(g):.5f}  "
+             f"rel. diff to l_f = 10 b: {abs(g / far - 1):.2e}")
     fig, ax = plt.subplots(figsize=(5, 3.5))
     for re, r in ratios.items():
         ax.semilogx(hs, r, "o-", label=f"Re = {re}")
@@ -148,7 +260,7 @@ def study_floor(quick):
 def study_thickness(quick):
     from hydrofem.hydrodynamics import SaderBlade
 
-    print("\n== 4. thickness effect, walls 20 b: Gamma/Gamma_blade - 1 (real; imag parts) ==")
+    emit("\n== 4. thickness effect, walls 20 b: Gamma/Gamma_blade - 1 (real; imag parts) ==")
     re = np.array([1.0, 10.0, 100.0])
     blade = SaderBlade().gamma(re)
     ratios = (0.103, 0.02) if quick else (0.103, 0.05, 0.02, 0.01)
@@ -157,10 +269,11 @@ def study_thickness(quick):
         g = FEMModel(Rectangle(B, hb * B), Box(20 * B, 20 * B), max_reynolds=re.max()).gamma(re)
         row(f"h/b = {hb}: Re part", g.real / blade.real - 1, "{:10.4f}")
         row("Im part", g.imag / blade.imag - 1, "{:10.4f}")
+    emit("   (h/b -> 0 with walls 40 b and Re up to 1e3: section 2c)")
 
 
 def study_box_paper(quick):
-    print("\n== 5. paper section (b = 0.9 um, h/b = 0.103), gaps 10 um: doubling the box ==")
+    emit("\n== 5. paper section (b = 0.9 um, h/b = 0.103), gaps 10 um: doubling the box ==")
     re = np.array([1.0, 10.0]) if quick else np.array([0.3, 1.0, 3.0, 10.0, 100.0])
     sens = box_sensitivity(Rectangle(0.9e-6, 0.103 * 0.9e-6), Box(10e-6, 10e-6), re)
     row("Re", re, "{:10.1e}")
@@ -173,12 +286,17 @@ def main(argv=None):
     args = parser.parse_args(argv)
     quick = args.quick or os.environ.get("HYDROFEM_QUICK") == "1"
     OUT.mkdir(parents=True, exist_ok=True)
-    study_annulus(quick)
-    study_unbounded(quick)
-    study_floor(quick)
-    study_thickness(quick)
-    study_box_paper(quick)
-    print(f"\nplots in {OUT}")
+    _LINES.clear()
+    t0 = time.perf_counter()
+    for study in (study_annulus, study_unbounded, study_thin_blade, study_floor,
+                  study_thickness, study_box_paper):
+        t = time.perf_counter()
+        study(quick)
+        emit(f"   [{study.__name__}: {time.perf_counter() - t:.0f} s]")
+    seconds = time.perf_counter() - t0
+    report = OUT / ("fem_convergence_quick.md" if quick else "fem_convergence.md")
+    write_report(report, quick, seconds)
+    print(f"\n{seconds:.0f} s; plots and {report.name} in {OUT}")
 
 
 if __name__ == "__main__":

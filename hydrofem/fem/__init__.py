@@ -6,7 +6,8 @@ Public API
 ----------
 Rectangle, Circle, Polygon : cross-sections (SI lengths)
 Box : the container (wall and floor gaps in m), ``Box.suggest(beam, fluid)``
-FEMModel : ``FEMModel(section, box, **discretisation).gamma(re)``, ``FEMModel.from_mesh``
+FEMModel : ``FEMModel(section, box, **discretisation).gamma(re)``,
+    ``FEMModel.from_mesh(mesh, width, length_unit=1.0)`` (mesh coordinates x length_unit = m)
 Discretisation : mesh/solver parameters
 box_sensitivity : relative change of Gamma when the box is enlarged
 concentric_cylinder_gamma, unbounded_cylinder_gamma, squeeze_film_damping : exact references

@@ -11,6 +11,7 @@ ngsolve/netgen are imported lazily inside the functions that need them.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -309,8 +310,9 @@ def build_box_mesh(section, box: Box, *, section_h: float, corner_h: float, far_
 
 
 def concentric_annulus_mesh(inner_diameter: float, outer_diameter: float, maxh: float,
-                            inner_maxh: float | None = None, curve_order: int = 3):
-    """NGSolve mesh (in m) of the annulus between a cylinder and a concentric wall.
+                            inner_maxh: float | None = None, curve_order: int = 3,
+                            length_unit: float = 1.0):
+    """NGSolve mesh of the annulus between a cylinder and a concentric wall.
 
     A convenience for validating :meth:`FEMModel.from_mesh` against
     :func:`hydrofem.fem.exact.concentric_cylinder_gamma`.
@@ -325,11 +327,19 @@ def concentric_annulus_mesh(inner_diameter: float, outer_diameter: float, maxh: 
         Cell size on the inner circle in m (default ``maxh``).
     curve_order : int, optional
         Order of the curved-boundary approximation (default 3).
+    length_unit : float, optional
+        Length of one mesh unit in m (> 0): the geometry is built, and the mesh returned, in
+        these units; pass the same value to ``FEMModel.from_mesh(mesh, inner_diameter,
+        length_unit=...)``. Default 1 (metres). For diameters below 0.1 mm use e.g. 1e-6
+        (micrometres) or ``inner_diameter``: OpenCascade's tolerance (~1e-7 units) spoils
+        geometry smaller than ~1e-4 units (see :meth:`FEMModel.from_mesh`); a
+        :class:`RuntimeWarning` is issued if ``inner_diameter / length_unit < 1e-4``.
 
     Returns
     -------
     ngsolve.Mesh
-        Boundaries ``section`` (inner circle) and ``wall`` (outer circle).
+        Boundaries ``section`` (inner circle) and ``wall`` (outer circle); coordinates in units
+        of ``length_unit`` m.
     """
     from netgen.occ import OCCGeometry, WorkPlane
     from ngsolve import Mesh
@@ -340,12 +350,21 @@ def concentric_annulus_mesh(inner_diameter: float, outer_diameter: float, maxh: 
         raise ValueError(f"outer_diameter must exceed inner_diameter, got {d_out!r} <= {d_in!r}")
     h = require_positive("maxh", maxh, "m")
     h_in = h if inner_maxh is None else require_positive("inner_maxh", inner_maxh, "m")
-    outer = WorkPlane().Circle(0.0, 0.0, d_out / 2).Face()
+    unit = require_positive("length_unit", length_unit, "m")
+    s = 1.0 / unit  # m -> mesh units
+    if d_in * s < 1e-4:
+        warnings.warn(
+            f"concentric_annulus_mesh: the inner circle is only {d_in * s:.3g} mesh units wide; "
+            "OpenCascade (tolerance ~1e-7 units) is unreliable at that size. Pass "
+            "length_unit=1e-6 (um) or length_unit=inner_diameter, and the same length_unit to "
+            "FEMModel.from_mesh.", RuntimeWarning, stacklevel=2)
+    outer = WorkPlane().Circle(0.0, 0.0, d_out * s / 2).Face()
     outer.edges.name = WALL
-    inner = WorkPlane().Circle(0.0, 0.0, d_in / 2).Face()
+    inner = WorkPlane().Circle(0.0, 0.0, d_in * s / 2).Face()
     inner.edges.name = SECTION
-    inner.edges.maxh = h_in
+    inner.edges.maxh = h_in * s
     geo = OCCGeometry(outer - inner, dim=2)
-    mesh = Mesh(geo.GenerateMesh(maxh=h))
+    mesh = Mesh(geo.GenerateMesh(maxh=h * s))
     mesh.Curve(require_count("curve_order", curve_order))
     return mesh
+

@@ -117,8 +117,9 @@ class FEMModel:
         self._warned = False
 
     @classmethod
-    def from_mesh(cls, mesh, width: float, **discretisation) -> FEMModel:
-        """Model on a user's NGSolve 2D mesh (lengths in m).
+    def from_mesh(cls, mesh, width: float, length_unit: float = 1.0,
+                  **discretisation) -> FEMModel:
+        """Model on a user's NGSolve 2D mesh; mesh coordinates times ``length_unit`` are metres.
 
         Parameters
         ----------
@@ -126,11 +127,30 @@ class FEMModel:
             2D mesh of the fluid, with boundaries named ``section`` (the moving beam) and
             ``wall`` (fixed). Curve it (``mesh.Curve(k)``) if its boundaries are curved.
         width : float
-            Width b in m (> 0) that defines Re and normalises Gamma.
+            Width b in m (> 0) that defines Re and normalises Gamma (always in metres, whatever
+            ``length_unit`` is).
+        length_unit : float, optional
+            Length of one mesh unit in m (> 0; default 1: the mesh is in metres). Build a
+            micro-beam's mesh in micrometres and pass ``length_unit=1e-6``, or build it in units
+            of b and pass ``length_unit=width``.
         **discretisation
-            ``order``, ``inverse``, ``condense`` (mesh-size fields are ignored).
+            ``order``, ``inverse``, ``condense``, ``threads`` (mesh-size fields are ignored).
+
+        Warnings
+        --------
+        Do not build sub-millimetre geometry directly in metres with netgen/OpenCascade
+        (``netgen.occ``): OCC works with an absolute geometric tolerance of ~1e-7 (model units),
+        which corrupts the mesh and its curved boundaries when the geometry itself is only
+        1e-6-1e-5 units large. A concentric annulus with b = 0.9 um drawn in metres gives
+        0.4-1 % errors in Gamma, b = 1e-5 m ~2e-6, while the same mesh drawn in um (or in units
+        of b, or at b >= 1e-4 units) is accurate to 1e-8. Build the geometry in um or in units
+        of b and pass the matching ``length_unit``. A :class:`RuntimeWarning` is issued once,
+        here, if the ``section`` boundary spans less than 1e-4 mesh units, and another if
+        ``width`` disagrees with the section's extent in x by more than a factor of 2 (a
+        forgotten or wrong ``length_unit``).
         """
         b = require_positive("width", width, "m")
+        unit = require_positive("length_unit", length_unit, "m per mesh unit")
         names = set(getattr(mesh, "GetBoundaries", lambda: ())())
         missing = {SECTION, WALL} - names
         if getattr(mesh, "dim", None) != 2 or missing:
@@ -139,10 +159,12 @@ class FEMModel:
                 f"missing: {sorted(missing) or 'none'} (dim={getattr(mesh, 'dim', None)})")
         self = cls.__new__(cls)
         self.section, self.box, self.width = None, None, b
+        self._unit = unit
         self.discretisation = Discretisation(**discretisation)
         self._mesh = mesh
         self._solver = None
         self._warned = False
+        _check_user_mesh_scale(mesh, b, unit)
         return self
 
     # ------------------------------------------------------------------ pickling
@@ -160,8 +182,13 @@ class FEMModel:
     # ------------------------------------------------------------------ lazy build
     @property
     def length_unit(self) -> float:
-        """Half-width a in mesh units (1 for generated meshes, a in m for a user mesh)."""
-        return 1.0 if self.section is not None else self.width / 2.0
+        """Length of one mesh unit in m (a = b/2 for generated meshes; as given for a user mesh)."""
+        return self.width / 2.0 if self.section is not None else self._unit
+
+    @property
+    def half_width(self) -> float:
+        """Half-width a = b/2 in mesh units (1 for generated meshes)."""
+        return 1.0 if self.section is not None else self.width / 2.0 / self._unit
 
     @property
     def mesh(self):
@@ -183,7 +210,7 @@ class FEMModel:
         """The (cached) assembled :class:`StokesSolver`."""
         if self._solver is None:
             d = self.discretisation
-            self._solver = StokesSolver(self.mesh, self.length_unit, order=d.order,
+            self._solver = StokesSolver(self.mesh, self.half_width, order=d.order,
                                         inverse=d.inverse, condense=d.condense,
                                         threads=d.threads)
         return self._solver
@@ -199,7 +226,7 @@ class FEMModel:
                 continue
             p, q = (np.array(mesh[v].point) for v in el.vertices)
             longest = max(longest, float(np.linalg.norm(p - q)))
-        return longest / self.length_unit
+        return longest / self.half_width
 
     # ------------------------------------------------------------------ physics
     def gamma(self, reynolds) -> np.ndarray:
@@ -233,6 +260,41 @@ class FEMModel:
                 f"layer at Re = {re_max:.3g} (delta = {delta / 2:.3g} b); Gamma may be "
                 "inaccurate there. Increase max_reynolds (or decrease section_h).",
                 RuntimeWarning, stacklevel=3)
+
+
+#: OpenCascade's absolute tolerance is ~1e-7 model units; a section smaller than this many mesh
+#: units was measured to lose accuracy (annulus: 2e-6 at 1e-5 units, 1 % at 1e-6 units)
+_MIN_SAFE_SECTION = 1e-4
+
+
+def _section_vertices(mesh) -> np.ndarray:
+    """Coordinates (mesh units) of the vertices on the ``section`` boundary, shape (n, 2)."""
+    from ngsolve import BND
+
+    idx = {v.nr for el in mesh.Elements(BND) if el.mat == SECTION for v in el.vertices}
+    return np.array([mesh.vertices[i].point for i in sorted(idx)], dtype=float).reshape(-1, 2)
+
+
+def _check_user_mesh_scale(mesh, width: float, unit: float):
+    """Warn (once per call) about a sub-1e-4-unit section and about a width/extent mismatch."""
+    pts = _section_vertices(mesh)
+    if len(pts) < 2:
+        return
+    span = np.ptp(pts, axis=0)
+    size = float(span.max())
+    if size < _MIN_SAFE_SECTION:
+        warnings.warn(
+            f"the mesh's 'section' boundary spans only {size:.3g} mesh units; netgen/OpenCascade "
+            "geometry that small (tolerance ~1e-7 units) is unreliable (errors of ~1 % were "
+            "seen for b = 0.9e-6 drawn in metres). Build the geometry in micrometres (or in "
+            "units of b) and pass length_unit=1e-6 (or length_unit=width) to from_mesh.",
+            RuntimeWarning, stacklevel=3)
+    extent = float(span[0]) * unit
+    if extent > 0 and not 0.5 <= width / extent <= 2.0:
+        warnings.warn(
+            f"width = {width:.3g} m but the 'section' boundary spans {extent:.3g} m in x "
+            f"(mesh extent {span[0]:.3g} units x length_unit = {unit:.3g} m); check length_unit "
+            "(mesh coordinates x length_unit must be metres).", RuntimeWarning, stacklevel=3)
 
 
 @dataclass(frozen=True)
