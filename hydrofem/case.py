@@ -310,6 +310,16 @@ class Case:
         """The log-spaced frequency grid f in Hz (``n_frequencies`` points, f_min ... f_max)."""
         return np.geomspace(self.f_min, self.f_max, self.n_frequencies)
 
+    def reynolds_grid(self) -> np.ndarray:
+        """Re grid of the case's Gamma table: its ``[table]``, else one covering the spectrum
+        (:func:`hydrofem.tables.reynolds_grid_for`)."""
+        from .tables import reynolds_grid, reynolds_grid_for
+
+        t = self.table
+        if t:
+            return reynolds_grid(t["re_min"], t["re_max"], t["n"], t["kind"])
+        return reynolds_grid_for(self.beam, self.fluid, self.n_modes)
+
     def fem_section(self):
         """FEM cross-section: ``hydrofem.fem.Rectangle(width, thickness)`` or ``Circle(width)``."""
         from .fem.geometry import Circle, Rectangle

@@ -3,8 +3,12 @@
 Usage::
 
     hydrofem --version
+    hydrofem run [CASE] [--out DIR] [--workers N]          (the main job)
+    hydrofem reproduce [--out DIR]                         (every case of the paper, report)
     hydrofem spectrum [CASE] [--x0 X ...] [--model sader-blade|sader-cylinder] [--out DIR]
     hydrofem gamma [CASE] [--floor-gap M ...] [--re-min RE --re-max RE --n N] [--out DIR]
+    hydrofem sweep [CASE] --floor-gaps START:STOP:N [--log] [--workers N | --scheduler ADDR
+                   | --dask-local N] [--out DIR]
 
 ``CASE`` is a TOML case file or the name of a built-in case (see :mod:`hydrofem.case`; default
 ``paper-air``). Bad input of any kind (a ``ValueError`` from anywhere, a missing case file, an
@@ -39,11 +43,10 @@ import numpy as np
 
 from . import __version__
 from .case import DEFAULT_CASE, Case, load_case
-from .constants import BOLTZMANN
 from .diagnostics import DiagnosticsTable, continuum_warning, diagnostics_from_spectrum
 from .hydrodynamics import SaderBlade, SaderCylinder
 from .spectrum import Peak, Spectrum, noise_spectrum
-from .timedomain import autocorrelation, static_compliance
+from .timedomain import autocorrelation, ringdown_from_autocorrelation, ringdown_times
 
 PROG = "hydrofem"
 #: Default output directory of every subcommand.
@@ -55,17 +58,6 @@ MODELS: dict[str, Callable[[], object]] = {
 }
 DEFAULT_MODEL = "sader-blade"
 
-#: Ring-down window: RINGDOWN_Q_FACTOR * Q_1 periods tau_1 = 1/f_1 (W decays to ~0.5 % of W(0)
-#: after ~1.7 Q_1 tau_1), at least RINGDOWN_MIN_PERIODS, at most RINGDOWN_MAX_PERIODS; that is
-#: ~40 tau_1 in air (Q_1 = 27) and 10 tau_1 in water (Q_1 ~ 1), as in the paper.
-RINGDOWN_Q_FACTOR = 1.5
-RINGDOWN_MIN_PERIODS = 10
-RINGDOWN_MAX_PERIODS = 200
-#: Samples of the ring-down per tau_1 (at least RINGDOWN_MIN_SAMPLES in total).
-RINGDOWN_SAMPLES_PER_PERIOD = 50
-RINGDOWN_MIN_SAMPLES = 1000
-#: Initial deflection W(x0, 0) of the ring-down, m (the paper's 1 nm).
-INITIAL_DEFLECTION = 1e-9
 
 
 class CommandError(ValueError):
@@ -197,26 +189,15 @@ class _SpectrumResult:
     tau1: float
 
 
-def ringdown_window(natural_frequency: float, quality_factor: float) -> np.ndarray:
-    """Sample times (s) of the ring-down plot: ~1.5 Q_1 periods 1/f_1 (10 ... 200 periods)."""
-    periods = RINGDOWN_Q_FACTOR * max(quality_factor, 0.0)
-    periods = 5 * round(periods / 5)
-    periods = min(max(periods, RINGDOWN_MIN_PERIODS), RINGDOWN_MAX_PERIODS)
-    n = max(RINGDOWN_MIN_SAMPLES, RINGDOWN_SAMPLES_PER_PERIOD * periods + 1)
-    return np.linspace(0.0, periods / natural_frequency, n)
-
-
 def _compute_spectrum(case: Case, model, x0: float) -> _SpectrumResult:
     spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
                               case.n_modes, case.temperature)
     peaks = tuple(spectrum.peaks())
     f1 = float(spectrum.natural_frequencies[0])
-    times = ringdown_window(f1, peaks[0].quality_factor)
+    times = ringdown_times(f1, peaks[0].quality_factor)
     c = autocorrelation(case.beam, case.fluid, model, x0, times, case.n_modes, case.temperature)
-    # Ring-down from the same autocorrelation (paper eq. eq:auto, as hydrofem.timedomain.ringdown
-    # does): W = F0 C / (k_B T), F0 = W(0) / sum_n 1/k_n(x0). Saves a second quadrature.
-    force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)
-    w = force / (BOLTZMANN * case.temperature) * c
+    w = ringdown_from_autocorrelation(case.beam, x0, c, n_modes=case.n_modes,
+                                      temperature=case.temperature)
     return _SpectrumResult(x0=x0, spectrum=spectrum, peaks=peaks,
                            diagnostics=diagnostics_from_spectrum(spectrum), times=times,
                            ringdown=w, autocorrelation=c, tau1=1.0 / f1)
@@ -317,10 +298,6 @@ def _cmd_spectrum(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------------------------
 # hydrofem gamma
 # --------------------------------------------------------------------------------------------
-#: Re grid of ``hydrofem gamma`` when neither the case's [table] nor the options give one.
-DEFAULT_TABLE = {"re_min": 1e-3, "re_max": 1e2, "n": 41, "kind": "log"}
-
-
 def _register_gamma(subparsers) -> None:
     p = subparsers.add_parser(
         "gamma",
@@ -342,14 +319,16 @@ def _register_gamma(subparsers) -> None:
 
 
 def table_grid(case: Case, re_min=None, re_max=None, n=None) -> np.ndarray:
-    """The Re grid of a case's Gamma table: the case's [table], overridden by the options."""
+    """The Re grid of a case's Gamma table (:meth:`Case.reynolds_grid`), with overrides."""
     from .tables import reynolds_grid
 
-    spec = {**DEFAULT_TABLE, **dict(case.table)}
-    for key, value in (("re_min", re_min), ("re_max", re_max), ("n", n)):
-        if value is not None:
-            spec[key] = value
-    return reynolds_grid(spec["re_min"], spec["re_max"], spec["n"], kind=spec["kind"])
+    base = case.reynolds_grid()
+    if re_min is None and re_max is None and n is None:
+        return base
+    kind = dict(case.table).get("kind", "log")
+    return reynolds_grid(base[0] if re_min is None else re_min,
+                         base[-1] if re_max is None else re_max,
+                         base.size if n is None else n, kind=kind)
 
 
 def gamma_table_text(table) -> str:
@@ -407,7 +386,26 @@ def _cmd_gamma(args: argparse.Namespace) -> int:
 # entry point
 # --------------------------------------------------------------------------------------------
 #: Register functions of all subcommands, in the order shown by ``--help``.
-SUBCOMMANDS: list[Callable] = [_register_spectrum, _register_gamma]
+def _register_sweep(subparsers) -> None:
+    from .sweep import add_subcommand
+
+    add_subcommand(subparsers)
+
+
+def _register_run(subparsers) -> None:
+    from .run import add_run_subcommand
+
+    add_run_subcommand(subparsers)
+
+
+def _register_reproduce(subparsers) -> None:
+    from .reproduce import add_reproduce_subcommand
+
+    add_reproduce_subcommand(subparsers)
+
+
+SUBCOMMANDS: list[Callable] = [_register_run, _register_reproduce, _register_spectrum,
+                               _register_gamma, _register_sweep]
 
 
 def build_parser() -> argparse.ArgumentParser:

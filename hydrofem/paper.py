@@ -20,6 +20,9 @@ PAPER_TENSION_PARAMETER = 375.7
 #: Table ``tab:fn-kn``: theory f_n (MHz), k_n(x0 = 1/2) and k_n(x0 = 1/4) (N/m).
 NATURAL_FREQUENCIES_MHZ = np.array([2.514, 5.125, 7.924, 10.98, 14.37, 18.13, 22.31, 26.92,
                                     32.00, 37.55, 43.59])
+#: Table ``tab:fn-kn``: f_n^(s) (MHz) of the paper's 3D finite-element beam.
+NATURAL_FREQUENCIES_SIMULATION_MHZ = np.array([2.517, 5.132, 7.934, 11.00, 14.40, 18.17, 22.35,
+                                               26.98, 32.07, 37.65, 43.71])
 SPRING_CONSTANTS_MID = np.array([1.150, np.inf, 11.62, np.inf, 38.97, np.inf, 95.15, np.inf,
                                  197.3, np.inf, 368.1])
 SPRING_CONSTANTS_QUARTER = np.array([2.616, 4.879, 17.51, 533.9, 144.6, 67.14, 123.4, 1564.0,
@@ -60,3 +63,19 @@ AIR_Q1 = 26.5  # quality factor of the fundamental in air
 AIR_FIRST_PEAK_DROP = 0.187  # 18.7 % drop of the first air peak, floor 10 um -> 2 um
 WATER_Q1 = 1.0  # "Q_1 ~ 1" in water
 WATER_FIRST_MINIMUM_NM = {"5um": -0.22, "2um": -0.18}  # ring-down first anti-node, x0 = 1/2
+
+#: Further values quoted only in the text (section given for each).
+QUOTED_IN_TEXT = {
+    "air_knudsen": 0.11,  # Sec. II: Kn = lambda_f / b, lambda_f ~ 100 nm
+    "air_weissenberg_1": 2e-3,  # Sec. II: Wi_1
+    "air_weissenberg_11": 0.034,  # Sec. II: Wi_11
+    "air_continuum_11": 0.15,  # Sec. II: Wi_11 + Kn
+    "water_knudsen": 3.3e-4,  # Sec. II
+    "water_weissenberg_1": 5.5e-7,  # Sec. II
+    "water_weissenberg_11": 1.9e-5,  # Sec. II
+    "water_continuum_11": 3.5e-4,  # Sec. II: Wi_11 + Kn
+    "water_peak_1_hz": 550e3,  # Sec. II: f_p,1 ~ 550 kHz
+    "water_peak_11_hz": 19e6,  # Sec. II: f_p,11 ~ 19 MHz
+    "mid_mode11_static_share": 0.004,  # Sec. III: mode 11 ~ 0.4 % of the static deflection
+    "water_ringdown_10tau": 1e-4,  # Sec. IV A: W(x0, 10 tau_1) / W(x0, 0) ~ 1e-4 (order)
+}

@@ -20,6 +20,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .constants import BOLTZMANN
+
 #: Resolution of saved PNGs.
 DPI = 150
 #: Unit conversions for display: m^2/Hz -> nm^2/GHz, Hz -> MHz, m -> nm, m^2 -> nm^2, s -> us.
@@ -208,5 +210,168 @@ def plot_gamma(reynolds, curves: Mapping, path=None, title: str | None = None) -
     ax_re.legend(fontsize="small")
     if title:
         fig.suptitle(title)
+    _save(fig, path)
+    return fig
+
+
+def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau: float,
+                   path=None, title: str | None = None, inset: tuple | None = None):
+    """Several ring-downs W(x0, t) (nm, left axis) with the autocorrelation C on the right axis.
+
+    C = k_B T W / F0 (eq. ``eq:auto``), so one curve per model serves both axes, as in the
+    paper's Figs. 2a-5a.
+
+    Parameters
+    ----------
+    times : ndarray
+        t in s.
+    curves : Mapping[str, (ndarray, colour)]
+        label -> (W in m, matplotlib colour).
+    force : float
+        F0 in N (W(x0, 0) / static compliance).
+    temperature : float
+        T in K.
+    tau : float
+        Time unit tau_1 in s (the axis shows t / tau_1).
+    path : path-like, optional
+        PNG to write.
+    title : str, optional
+        Figure title.
+    inset : (t_lo, t_hi) in units of tau, optional
+        Draw an inset close-up of that window (the paper's Fig. 5a inset).
+    """
+    x = np.asarray(times) / tau
+    fig = _new_figure(7.0, 4.2)
+    fig.subplots_adjust(left=0.1, right=0.88, bottom=0.12, top=0.92)
+    ax = fig.add_subplot()
+    for label, (w, colour) in curves.items():
+        ax.plot(x, np.asarray(w) * M_TO_NM, color=colour, lw=1.0, label=label)
+    ax.axhline(0.0, color="0.6", lw=0.6, ls="--")
+    ax.set_xlim(x[0], x[-1])
+    ax.set_xlabel(r"$t/\tau_1$")
+    ax.set_ylabel(r"$W(x_0, t)$ (nm)")
+    right = ax.twinx()
+    lo, hi = ax.get_ylim()
+    scale = BOLTZMANN * temperature / force * 1e18 / M_TO_NM  # W in nm -> C in nm^2
+    right.set_ylim(lo * scale, hi * scale)
+    right.set_ylabel(r"$\langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)")
+    ax.legend(fontsize="small", loc="lower right")
+    if inset is not None:
+        sub = ax.inset_axes([0.5, 0.56, 0.47, 0.38])
+        sel = (x >= inset[0]) & (x <= inset[1])
+        for _, (w, colour) in curves.items():
+            sub.plot(x[sel], np.asarray(w)[sel] * M_TO_NM, color=colour, lw=0.9)
+        sub.tick_params(labelsize="x-small")
+    if title:
+        ax.set_title(title)
+    _save(fig, path)
+    return fig
+
+
+def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = None) -> Figure:
+    """Low-frequency close-up of G_W (linear f in MHz, log G in nm^2/GHz; paper Fig. 3).
+
+    Parameters
+    ----------
+    frequencies : ndarray
+        f in Hz.
+    curves : Mapping[str, (psd, colour, style)]
+        label -> (G_W in m^2/Hz on ``frequencies``, colour, "line" or "markers").
+    path : path-like, optional
+        PNG to write.
+    title : str, optional
+        Figure title.
+    """
+    f = np.asarray(frequencies) * HZ_TO_MHZ
+    fig = _new_figure(6.0, 4.0)
+    fig.subplots_adjust(left=0.16, right=0.97, bottom=0.12, top=0.92)
+    ax = fig.add_subplot()
+    for label, (psd, colour, style) in curves.items():
+        g = np.asarray(psd) * PSD_TO_NM2_PER_GHZ
+        if style == "markers":
+            ax.semilogy(f, g, ls="none", marker="o", ms=2.5, markevery=12, color=colour,
+                        label=label)
+        else:
+            ax.semilogy(f, g, color=colour, lw=1.4, label=label)
+    ax.set_xlabel("f (MHz)")
+    ax.set_ylabel(r"$G_W$ (nm$^2$/GHz)")
+    if title:
+        ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    _save(fig, path)
+    return fig
+
+
+def sweep_figure(ds):
+    """f_p, G_W,p, Q and the frequency shift of every mode against the floor gap.
+
+    One column per x0, four rows: peak frequency (MHz), peak PSD (nm^2/GHz, log), Q (log) and
+    the relative shift of the peak frequency from the unbounded fluid (%); one line per mode,
+    modes with a node at x0 omitted. Filled markers: a maximum of the total spectrum; open:
+    masked by the neighbours. The x axis (floor gap in um) is logarithmic when the gaps are
+    log-spaced (``attrs["floor_gap_spacing"] == "log"``).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`sweep_floor_gaps`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib import colormaps
+
+    n_x0, modes = ds.sizes["x0"], ds["mode"].values
+    fig = _new_figure(4.2 * n_x0 + 1.2, 11.0, layout="constrained")
+    axes = fig.subplots(4, n_x0, sharex=True, squeeze=False)
+    gap_um = ds["floor_gap"].values * 1e6
+    colours = colormaps["viridis"](np.linspace(0.0, 0.9, modes.size))
+    rows = (("peak_frequency", 1e-6, "$f_{p,n}$ (MHz)", "linear"),
+            ("peak_psd", 1e27, "$G_{W,p,n}$ (nm$^2$/GHz)", "log"),
+            ("quality_factor", 1.0, "$Q_n$", "log"),
+            ("frequency_shift", 100.0, "$f_{p,n}$ shift from unbounded (%)", "linear"))
+    handles = {}
+    for col, x0 in enumerate(ds["x0"].values):
+        sel = ds.sel(x0=x0)
+        seen = [k for k, n in enumerate(modes) if not bool(sel["is_node"].sel(mode=n))]
+        for row, (name, scale, label, yscale) in enumerate(rows):
+            ax = axes[row, col]
+            for k in seen:
+                m = sel.isel(mode=k)
+                handles[modes[k]] = _plot_mode(ax, gap_um, m[name].values * scale,
+                                               m["is_maximum"].values, colours[k],
+                                               f"n = {modes[k]}")
+            if yscale == "log" and _has_positive(sel[name].values[:, seen]):
+                ax.set_yscale("log")
+            ax.set_ylabel(label)
+            ax.grid(True, which="both", alpha=0.3)
+        axes[0, col].set_title(f"{ds.attrs.get('case_name', '')}: x0 = {x0:g}")
+        axes[-1, col].set_xlabel("floor gap $l_f$ (um)")
+        if ds.attrs.get("floor_gap_spacing") == "log":
+            axes[-1, col].set_xscale("log")
+    if handles:
+        order = sorted(handles)
+        fig.legend([handles[n] for n in order], [f"n = {n}" for n in order],
+                   loc="outside right upper", fontsize="small")
+    return fig
+
+
+def _has_positive(values: np.ndarray) -> bool:
+    return bool(np.any(np.isfinite(values) & (values > 0)))
+
+
+def _plot_mode(ax, x, y, is_maximum, colour, label):
+    (line,) = ax.plot(x, y, "-", color=colour, label=label, lw=1.2)
+    ax.plot(x[is_maximum], y[is_maximum], "o", color=colour, ms=3.5)
+    masked = ~is_maximum & np.isfinite(y)
+    ax.plot(x[masked], y[masked], "o", mfc="none", color=colour, ms=3.5)
+    return line
+
+
+def plot_sweep(ds, path=None) -> Figure:
+    """:func:`sweep_figure`, saved as PNG to ``path`` if given."""
+    fig = sweep_figure(ds)
     _save(fig, path)
     return fig

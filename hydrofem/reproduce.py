@@ -10,9 +10,7 @@ The report puts three columns side by side for every peak table: Sader-blade the
 column. For l_f = 2 um the paper's theory column used the near-wall fit of Tung et al. (2008),
 whose coefficients we do not have: it is shown as published, never recomputed.
 
-Published values come from :mod:`hydrofem.paper`; the few values quoted in the text that
-``paper.py`` does not hold (Sec. II continuum numbers, Sec. III static-displacement share) are
-in :data:`QUOTED_IN_TEXT`, each with its place in the paper.
+Published values, including those quoted only in the text, come from :mod:`hydrofem.paper`.
 """
 
 from __future__ import annotations
@@ -27,34 +25,19 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__, paper
-from .case import load_case
+from .case import Case, load_case
 from .diagnostics import diagnostics_from_spectrum
-from .run import Results, first_minimum, run_case
+from .run import Results, check_output_path, first_minimum, run_case
 from .timedomain import static_compliance
 
-__all__ = ["QUOTED_IN_TEXT", "Report", "Table", "add_reproduce_subcommand", "reproduce"]
-
-#: Values quoted in the text that hydrofem.paper does not (yet) hold.
-QUOTED_IN_TEXT = {
-    "air_knudsen": 0.11,  # Sec. II: Kn = lambda_f / b, lambda_f ~ 100 nm
-    "air_weissenberg_1": 2e-3,  # Sec. II: Wi_1
-    "air_weissenberg_11": 0.034,  # Sec. II: Wi_11
-    "air_continuum_11": 0.15,  # Sec. II: Wi_11 + Kn
-    "water_knudsen": 3.3e-4,  # Sec. II
-    "water_weissenberg_1": 5.5e-7,  # Sec. II
-    "water_weissenberg_11": 1.9e-5,  # Sec. II
-    "water_continuum_11": 3.5e-4,  # Sec. II: Wi_11 + Kn
-    "water_peak_1_hz": 550e3,  # Sec. II: f_p,1 ~ 550 kHz
-    "water_peak_11_hz": 19e6,  # Sec. II: f_p,11 ~ 19 MHz
-    "mid_mode11_static_share": 0.004,  # Sec. III: mode 11 ~ 0.4 % of the static deflection
-    "water_ringdown_10tau": 1e-4,  # Sec. IV A: W(x0, 10 tau_1) / W(x0, 0) ~ 1e-4 (order)
-}
+__all__ = ["Report", "Table", "add_reproduce_subcommand", "reproduce"]
 
 #: One-line physical explanations used in the report.
-NOTES = {
-    "thickness": "FEM vs blade: the real section has h/b = 0.103 and sits in a closed box; "
-                 "finite thickness raises Gamma by a few percent, so FEM peaks are slightly "
-                 "lower and narrower-damped than the zero-thickness blade.",
+NOTES: dict[str, str] = {
+    "thickness": "FEM vs blade: the real section (h/b = 0.103) raises Gamma' by 4-8 % and "
+                 "Gamma'' by 2-4 % at the Re of the air modes (validation/"
+                 "nb_fem_convergence.py), so FEM peaks are a few percent lower (more damping) "
+                 "and very slightly lower in frequency than the zero-thickness blade's.",
     "tail": "Ring-down tail: in an unbounded 2D fluid Gamma'' ~ 1/(Re ln Re) as Re -> 0 "
             "(Stokes paradox), giving a slow algebraic tail; a bounded box has a finite "
             "zero-frequency drag, so the FEM ring-down decays exponentially at long times.",
@@ -65,6 +48,9 @@ NOTES = {
     "tung": "l_f = 2 um: the paper's theory column uses the near-wall fit of Tung et al. "
             "(2008), whose coefficients we do not have; it is shown as published and not "
             "recomputed.",
+    "minimum": "The real section (thickness) in the closed box has more added mass and "
+               "damping than the unbounded blade (-0.224 nm, 2 % off the paper), so its first "
+               "minimum is ~5 % shallower. " + "{tail}",
     "floor": "A closer floor adds squeeze-film damping at low frequency (Gamma'' grows "
              "~ (b/l_f)^3 / Re); the higher modes, with thinner Stokes layers, hardly feel it.",
     "window": "The paper's simulation ran for 40 tau_1 only; its first-mode G_W,p is 2.8 % "
@@ -181,18 +167,30 @@ class Report:
         return json.dumps(data, indent=2, allow_nan=False) + "\n"
 
     def write(self, out_dir) -> list[Path]:
-        """Write ``report.md``, ``report.json`` and every case's outputs (prefixed) atomically."""
+        """Write ``report.md``, ``report.json`` and every case's outputs (prefixed) atomically.
+
+        Records the per-case plotting time and ``timings["write"]`` (everything but the two
+        report files) before writing the report, so that they appear in it.
+        """
         from .cli import atomic_output_dir
 
         out = Path(out_dir)
+        t0 = time.perf_counter()
         with atomic_output_dir(out) as tmp:
             names = []
             for name, results in self.results.items():
-                names += results.write_files(tmp, prefix=f"{name}_")
+                names += results.write_files(tmp, prefix=f"{name}_", gamma_figure=False)
+                key = results.case.fluid.name
+                if isinstance(self.timings.get(key), dict):
+                    self.timings[key]["plotting"] = results.timings["plotting"]
+            self.timings["write"] = time.perf_counter() - t0
             (tmp / "report.md").write_text(self.to_markdown(), encoding="utf-8")
             (tmp / "report.json").write_text(self.to_json(), encoding="utf-8")
             names += ["report.md", "report.json"]
         return [out / n for n in names]
+
+
+NOTES["minimum"] = NOTES["minimum"].format(tail=NOTES["tail"])
 
 
 def _flat_timings(timings: dict) -> dict:
@@ -217,22 +215,25 @@ def _fn_kn_table(beam) -> Table:
     for i in range(n_modes):
         rows.append((i + 1, fn[i], paper.NATURAL_FREQUENCIES_MHZ[i],
                      rel_percent(fn[i], paper.NATURAL_FREQUENCIES_MHZ[i]),
+                     paper.NATURAL_FREQUENCIES_SIMULATION_MHZ[i],
                      k_mid[i], paper.SPRING_CONSTANTS_MID[i],
                      rel_percent(k_mid[i], paper.SPRING_CONSTANTS_MID[i]),
                      k_q[i], paper.SPRING_CONSTANTS_QUARTER[i],
                      rel_percent(k_q[i], paper.SPRING_CONSTANTS_QUARTER[i])))
     return Table("tab:fn-kn", "tab:fn-kn: natural frequencies and modal spring constants",
-                 ("n", "f_n ours (MHz)", "f_n paper (t)", "d% f", "k_n(1/2) ours (N/m)",
+                 ("n", "f_n ours (MHz)", "f_n paper (t)", "d% f", "f_n paper 3D (s)",
+                  "k_n(1/2) ours (N/m)",
                   "k_n(1/2) paper", "d% k(1/2)", "k_n(1/4) ours (N/m)", "k_n(1/4) paper",
                   "d% k(1/4)"),
                  tuple(rows),
-                 ("inf: x0 is a node of the mode. The paper's simulated f_n^(s) column is not "
-                  "in hydrofem.paper and is not shown.",))
+                 ("inf: x0 is a node of the mode. The paper's 3D solid-mechanics column (s) "
+                  "lies 0.1-0.3 % above theory (its beam mesh); ours is the exact "
+                  "Euler-Bernoulli theory.",))
 
 
 def _fluid_table(air: Results, water: Results) -> Table:
     rows = []
-    for res, x0, key in ((air, 0.25, "air"), (water, 0.5, "water")):
+    for res, x0, key in ((air, 0.25, "air"), (water, 0.25, "water")):
         ref = paper.FLUID_TABLE[key]
         far = max(res.floor_gaps)
         blade = res.peak(None, x0, 1).frequency
@@ -248,7 +249,13 @@ def _fluid_table(air: Results, water: Results) -> Table:
                  ("fluid", "x0", "f_p,1 blade (MHz)", "f_p,1 FEM l_f=l_w (MHz)",
                   "f_p,1 paper (t)", "d% blade", "d% FEM", "delta_s,1 ours (um)",
                   "delta_s,1 paper", "d% delta", "l_w/delta_s,1"),
-                 tuple(rows), ("delta_s,1 = sqrt(nu / omega_p,1) at the blade's f_p,1.",))
+                 tuple(rows),
+                 ("f_p,1 is the first maximum of the total spectrum at x0 = 1/4 (in water the "
+                  "overlapping mode 2 pulls it up from 0.547 MHz); delta_s,1 = "
+                  "sqrt(nu / omega_p,1) at the blade's f_p,1.",
+                  "FEM in water: the real thickness and the walls at only ~10 Stokes lengths "
+                  "add mass loading (Gamma' up), which lowers f_p,1 by a few percent; in air "
+                  "(T0 ~ 1e-3) the same change of Gamma is invisible in f_p,1."))
 
 
 def _air_peak_table(air: Results, gap_um: int, quantity: str) -> Table:
@@ -291,7 +298,7 @@ def _matching_gap(results: Results, gap: float) -> float:
 
 
 def _quoted_table(air: Results, water: Results) -> Table:
-    q = QUOTED_IN_TEXT
+    q = paper.QUOTED_IN_TEXT
     rows = []
 
     def add(quantity, model, ours, ref, note=""):
@@ -310,7 +317,7 @@ def _quoted_table(air: Results, water: Results) -> Table:
         _, w = first_minimum(water.times, water.fem[(gap, 0.5)].ringdown)
         add(f"first ring-down minimum, water x0 = 1/2, l_f = {key} (nm)",
             f"FEM l_f = {gap * 1e6:g} um", None if w is None else w * 1e9, ref,
-            NOTES["tail"] if key == "5um" else "squeeze film: more damping, shallower minimum")
+            NOTES["minimum"] if key == "5um" else "squeeze film: more damping, shallower minimum")
     _, w = first_minimum(water.times, water.blade[0.5].ringdown)
     add("first ring-down minimum, water x0 = 1/2 (nm)", "blade", None if w is None else w * 1e9,
         paper.WATER_FIRST_MINIMUM_NM["5um"], "unbounded fluid, compare with l_f = 5 um")
@@ -337,12 +344,16 @@ def _quoted_table(air: Results, water: Results) -> Table:
         "quoted as ~19 MHz")
     beam = water.case.beam
     share = (1.0 / beam.spring_constants(0.5, 11)[10]) / static_compliance(beam, 0.5, 11)
+    k_paper = paper.SPRING_CONSTANTS_MID
+    share_paper = (1.0 / k_paper[10]) / np.sum(1.0 / k_paper)
     add("mode-11 share of the static deflection, x0 = 1/2", "theory", share,
-        q["mid_mode11_static_share"], "quoted as ~0.4 % (4 pm of 1 nm)")
+        q["mid_mode11_static_share"],
+        f"quoted as ~0.4 % (4 pm of 1 nm); the paper's own k_n give {100 * share_paper:.2f} %")
     w = water.fem[(far_w, 0.5)].ringdown
-    i10 = int(np.argmin(np.abs(water.times / water.tau1 - 10.0)))
-    add("|W(10 tau_1)| / W(0), water x0 = 1/2", f"FEM l_f = {far_w * 1e6:g} um",
-        abs(w[i10]) / w[0], q["water_ringdown_10tau"], "order of magnitude quoted")
+    last = (water.times >= 9.0 * water.tau1) & (water.times <= 10.0 * water.tau1)
+    add("max abs(W) over 9-10 tau_1 / W(0), water x0 = 1/2", f"FEM l_f = {far_w * 1e6:g} um",
+        float(np.max(np.abs(w[last]))) / w[0], q["water_ringdown_10tau"],
+        "order of magnitude quoted (~1e-4)")
     return Table("text", "Values quoted in the text",
                  ("quantity", "ours (model)", "ours", "paper", "d%", "note"), tuple(rows))
 
@@ -357,10 +368,14 @@ def build_report(air: Results, water: Results, timings: dict | None = None) -> R
                   timings=dict(timings or {}))
 
 
+def _as_case(case) -> Case:
+    return case if isinstance(case, Case) else load_case(case)
+
+
 def paper_cases(air="paper-air", water="paper-water"):
     """The paper's two cases: water at x0 = 1/2, 1/4; air at x0 = 1/4 (floor gaps of the cases)."""
-    air_case = dataclasses.replace(load_case(air), x0=(0.25,))
-    water_case = dataclasses.replace(load_case(water), x0=(0.5, 0.25))
+    air_case = dataclasses.replace(_as_case(air), x0=(0.25,))
+    water_case = dataclasses.replace(_as_case(water), x0=(0.5, 0.25))
     return air_case, water_case
 
 
@@ -389,6 +404,7 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
     Report
     """
     air_case, water_case = paper_cases(air, water)
+    check_output_path(out)
     t0 = time.perf_counter()
     timings = {}
     results = {}
@@ -399,12 +415,9 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
         timings[key] = dict(results[key].timings)
         timings[key]["total"] = time.perf_counter() - t
     report = build_report(results["air"], results["water"], timings)
+    report.timings["compute"] = time.perf_counter() - t0
     if out is not None:
-        t = time.perf_counter()
-        report.write(out)
-        report.timings["write"] = time.perf_counter() - t
-        for key in ("water", "air"):
-            report.timings[key]["plotting"] = results[key].timings["plotting"]
+        report.write(out)  # records timings["write"] (figures, netCDF, JSON) before the report
     report.timings["total"] = time.perf_counter() - t0
     return report
 
@@ -433,3 +446,22 @@ def _cmd_reproduce(args) -> int:
     print(report.to_markdown())
     print(f"wrote the report to {args.out}")
     return 0
+
+
+def main(argv=None) -> int:
+    """``python -m hydrofem.reproduce [--out DIR] [--workers N]`` (= ``hydrofem reproduce``)."""
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(prog="hydrofem")
+    add_reproduce_subcommand(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["reproduce", *(sys.argv[1:] if argv is None else argv)])
+    try:
+        return args.func(args)
+    except (ValueError, OSError) as exc:
+        print(f"hydrofem: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -39,34 +39,26 @@ import numpy as np
 from . import __version__
 from ._validation import require_position, require_positive
 from .case import Case, load_case
-from .constants import BOLTZMANN
 from .hydrodynamics import SaderBlade
-from .spectrum import Peak, Spectrum, mass_loading, noise_spectrum
-from .timedomain import autocorrelation, static_compliance
+from .spectrum import Peak, Spectrum, noise_spectrum
+from .timedomain import (
+    DEFAULT_INITIAL_DEFLECTION,
+    autocorrelation,
+    ringdown_from_autocorrelation,
+    ringdown_times,
+    static_compliance,
+)
 
 __all__ = [
-    "DEFAULT_TABLE_POINTS",
     "ModelResult",
     "Results",
     "add_run_subcommand",
-    "default_reynolds_grid",
     "first_minimum",
-    "ringdown_times",
     "run_case",
 ]
 
-#: Default Re grid of the Gamma table when the case has no ``[table]``: this many
-#: Chebyshev-in-log nodes over the Re of TABLE_LOW_FACTOR * f_p,1 ... TABLE_HIGH_FACTOR * f_N.
-DEFAULT_TABLE_POINTS = 40
-TABLE_LOW_FACTOR = 0.3
-TABLE_HIGH_FACTOR = 2.0
-#: Ring-down window: RINGDOWN_Q_FACTOR * Q_1 periods (rounded to 5), clipped to [10, 200].
-RINGDOWN_Q_FACTOR = 1.5
-RINGDOWN_MIN_PERIODS = 10
-RINGDOWN_MAX_PERIODS = 200
-RINGDOWN_SAMPLES_PER_PERIOD = 50
-#: W(x0, 0) of the ring-down in m (the paper's 1 nm).
-INITIAL_DEFLECTION = 1e-9
+#: W(x0, 0) of the ring-downs in m (the paper's 1 nm).
+INITIAL_DEFLECTION = DEFAULT_INITIAL_DEFLECTION
 #: Stages reported in ``Results.timings`` (seconds).
 STAGES = ("table", "spectra", "transforms", "plotting")
 #: Label of the analytic comparison model.
@@ -169,8 +161,9 @@ class Results:
         case = self.case
         lines = [f"hydrofem run: {case.name} ({case.fluid.name or 'fluid'}), wall gap "
                  f"{case.wall_gap * 1e6:g} um, section {case.section} "
-                 f"{case.beam.width * 1e6:g} um x {case.beam.thickness * 1e9:g} nm; "
-                 f"FEM vs Sader blade (unbounded, h = 0)"]
+                 f"{case.beam.width * 1e6:g} um x {case.beam.thickness * 1e9:g} nm",
+                 "FEM table vs Sader blade (unbounded, h = 0); d% = FEM / blade - 1; "
+                 "* = masked peak"]
         header = (f"{'n':>3} {'f_p FEM':>9} {'blade':>9} {'d%':>6}  {'G_W,p FEM':>10} "
                   f"{'blade':>10} {'d%':>6}  {'Q FEM':>6} {'blade':>6}")
         for gap in self.floor_gaps:
@@ -342,12 +335,16 @@ class Results:
             names = self.write_files(tmp)
         return [out / n for n in names]
 
-    def write_files(self, directory: Path, prefix: str = "") -> list[str]:
-        """Write all output files into the existing ``directory`` (not atomic); return names."""
+    def write_files(self, directory: Path, prefix: str = "", gamma_figure: bool = True
+                    ) -> list[str]:
+        """Write all output files into the existing ``directory`` (not atomic); return names.
+
+        ``gamma_figure=False`` skips ``gamma.png`` (the table itself is in ``results.nc``).
+        """
         directory = Path(directory)
         names = []
         t0 = time.perf_counter()
-        names += write_figures(self, directory, prefix)
+        names += write_figures(self, directory, prefix, gamma_figure=gamma_figure)
         self.timings["plotting"] = time.perf_counter() - t0
         nc = f"{prefix}results.nc"
         self.to_dataset().to_netcdf(directory / nc, engine="h5netcdf")
@@ -424,45 +421,10 @@ def first_minimum(times, ringdown) -> tuple[float | None, float | None]:
     return float(t[j] + shift * dt), float(y1 - 0.25 * (y0 - y2) * shift)
 
 
-def ringdown_times(natural_frequency: float, quality_factor: float) -> np.ndarray:
-    """Common time axis (s): ~1.5 Q_1 periods tau_1 = 1/f_1, rounded to 5, in [10, 200].
-
-    That is 40 tau_1 in air (Q_1 ~ 27) and 10 tau_1 in water (Q_1 ~ 1), the paper's windows,
-    sampled with :data:`RINGDOWN_SAMPLES_PER_PERIOD` points per tau_1.
-    """
-    periods = 5 * round(RINGDOWN_Q_FACTOR * max(quality_factor, 0.0) / 5)
-    periods = min(max(periods, RINGDOWN_MIN_PERIODS), RINGDOWN_MAX_PERIODS)
-    return np.linspace(0.0, periods / natural_frequency, RINGDOWN_SAMPLES_PER_PERIOD * periods + 1)
-
-
-def default_reynolds_grid(case: Case, n: int = DEFAULT_TABLE_POINTS) -> np.ndarray:
-    """Re grid of the Gamma table when the case gives no ``[table]``.
-
-    ``n`` Chebyshev-in-log nodes from the Re of 0.3 times the estimated fluid-loaded f_p,1
-    (f_1 / sqrt(1 + T0 Gamma'_blade), which is f_1 in air and ~f_1 / 4.5 in water) to the
-    Re of 2 f_N (N = n_modes); the table's physical extrapolation covers the rest.
-    """
-    from .tables import reynolds_grid
-
-    beam, fluid = case.beam, case.fluid
-    fn = beam.natural_frequencies(case.n_modes)
-    omega1 = 2.0 * np.pi * fn[0]
-    loading = 1.0 + mass_loading(beam, fluid) * SaderBlade().gamma(
-        fluid.reynolds(omega1, beam.width)).real
-    f_lo = TABLE_LOW_FACTOR * fn[0] / math.sqrt(loading)
-    f_hi = TABLE_HIGH_FACTOR * fn[-1]
-    re = fluid.reynolds(2.0 * np.pi * np.array([f_lo, f_hi]), beam.width)
-    return reynolds_grid(float(re[0]), float(re[1]), n, "chebyshev")
-
-
-def case_reynolds_grid(case: Case) -> np.ndarray:
-    """Re grid of the case: its ``[table]`` settings, or :func:`default_reynolds_grid`."""
-    from .tables import reynolds_grid
-
-    t = case.table
-    if t:
-        return reynolds_grid(t["re_min"], t["re_max"], t["n"], t.get("kind", "chebyshev"))
-    return default_reynolds_grid(case)
+def check_output_path(out) -> None:
+    """Raise ValueError early if ``out`` exists and is not a directory (before any work)."""
+    if out is not None and Path(out).expanduser().exists() and not Path(out).expanduser().is_dir():
+        raise ValueError(f"output path {str(out)!r} exists and is not a directory")
 
 
 def _validated_case(case) -> Case:
@@ -481,7 +443,7 @@ def build_table(case: Case, *, workers=None, progress=True, model_factory=None, 
     from .tables import GammaTable
 
     return GammaTable.build(case.fem_section(), case.wall_gap, case.floor_gaps,
-                            case_reynolds_grid(case), workers=workers, cache=cache,
+                            case.reynolds_grid(), workers=workers, cache=cache,
                             progress=progress, model_factory=model_factory, **dict(case.fem))
 
 
@@ -493,8 +455,8 @@ def _model_result(case: Case, model, x0: float, label: str, floor_gap, times, ti
     peaks = tuple(spectrum.peaks())
     t1 = time.perf_counter()
     c = autocorrelation(case.beam, case.fluid, model, x0, times, case.n_modes, case.temperature)
-    force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)
-    w = force / (BOLTZMANN * case.temperature) * c  # eq. eq:auto, as timedomain.ringdown
+    w = ringdown_from_autocorrelation(case.beam, x0, c, INITIAL_DEFLECTION, case.n_modes,
+                                      case.temperature)
     t2 = time.perf_counter()
     timings["spectra"] += t1 - t0
     timings["transforms"] += t2 - t1
@@ -541,6 +503,7 @@ def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=
     from tqdm.auto import tqdm
 
     case = _validated_case(case)
+    check_output_path(out)
     timings = dict.fromkeys(STAGES, 0.0)
     t0 = time.perf_counter()
     table = build_table(case, workers=workers, progress=progress, model_factory=model_factory,
@@ -580,64 +543,10 @@ def _gap_colour(results: Results, gap: float) -> str:
     return GAP_COLOURS[ordered.index(gap) % len(GAP_COLOURS)]
 
 
-def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau: float,
-                   path=None, title: str | None = None, inset: tuple | None = None):
-    """Several ring-downs W(x0, t) (nm, left axis) with the autocorrelation C on the right axis.
-
-    C = k_B T W / F0 (eq. ``eq:auto``), so one curve per model serves both axes, as in the
-    paper's Figs. 2a-5a.
-
-    Parameters
-    ----------
-    times : ndarray
-        t in s.
-    curves : Mapping[str, (ndarray, colour)]
-        label -> (W in m, matplotlib colour).
-    force : float
-        F0 in N (W(x0, 0) / static compliance).
-    temperature : float
-        T in K.
-    tau : float
-        Time unit tau_1 in s (the axis shows t / tau_1).
-    path : path-like, optional
-        PNG to write.
-    title : str, optional
-        Figure title.
-    inset : (t_lo, t_hi) in units of tau, optional
-        Draw an inset close-up of that window (the paper's Fig. 5a inset).
-    """
-    from .plotting import M_TO_NM, _new_figure, _save
-
-    x = np.asarray(times) / tau
-    fig = _new_figure(7.0, 4.2, layout="constrained")
-    ax = fig.add_subplot()
-    for label, (w, colour) in curves.items():
-        ax.plot(x, np.asarray(w) * M_TO_NM, color=colour, lw=1.0, label=label)
-    ax.axhline(0.0, color="0.6", lw=0.6, ls="--")
-    ax.set_xlim(x[0], x[-1])
-    ax.set_xlabel(r"$t/\tau_1$")
-    ax.set_ylabel(r"$W(x_0, t)$ (nm)")
-    right = ax.twinx()
-    lo, hi = ax.get_ylim()
-    scale = BOLTZMANN * temperature / force * 1e18 / M_TO_NM  # nm -> nm^2 of C
-    right.set_ylim(lo * scale, hi * scale)
-    right.set_ylabel(r"$\langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)")
-    ax.legend(fontsize="small", loc="upper right")
-    if inset is not None:
-        sub = ax.inset_axes([0.45, 0.08, 0.5, 0.35])
-        sel = (x >= inset[0]) & (x <= inset[1])
-        for _, (w, colour) in curves.items():
-            sub.plot(x[sel], np.asarray(w)[sel] * M_TO_NM, color=colour, lw=0.9)
-        sub.tick_params(labelsize="x-small")
-    if title:
-        ax.set_title(title)
-    _save(fig, path)
-    return fig
-
-
-def write_figures(results: Results, directory: Path, prefix: str = "") -> list[str]:
+def write_figures(results: Results, directory: Path, prefix: str = "",
+                  gamma_figure: bool = True) -> list[str]:
     """Figures of the paper's Figs. 2-5 for every x0, and the Gamma table; returns file names."""
-    from .plotting import plot_gamma, plot_spectrum
+    from .plotting import plot_gamma, plot_ringdowns, plot_spectrum
 
     case = results.case
     names = []
@@ -647,7 +556,7 @@ def write_figures(results: Results, directory: Path, prefix: str = "") -> list[s
         curves = {gap_label(g): (results.fem[(g, x0)].ringdown, _gap_colour(results, g))
                   for g in sorted(results.floor_gaps, reverse=True)}
         curves["Sader blade"] = (blade.ringdown, "black")
-        force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)
+        force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
         title = f"{case.name}: {case.fluid.name}, x0 = {x0:g}"
         q1 = blade.peaks[0].quality_factor
         inset = (0.0, 3.0) if q1 > 5 else None
@@ -663,8 +572,10 @@ def write_figures(results: Results, directory: Path, prefix: str = "") -> list[s
                       comparison=comparison, label="Sader blade (theory)")
         names.append(name)
         name = f"{tag}_closeup.png"
-        _plot_closeup(results, x0, directory / name, title + " (close-up, floor effect)")
+        _closeup(results, x0, directory / name, title + " (close-up, floor effect)")
         names.append(name)
+    if not gamma_figure:
+        return names
     re = np.geomspace(results.table.reynolds[0], results.table.reynolds[-1], 200)
     gamma_curves = {"Sader blade": SaderBlade().gamma(re)}
     for i, g in enumerate(results.table.floor_gaps):
@@ -677,31 +588,20 @@ def write_figures(results: Results, directory: Path, prefix: str = "") -> list[s
     return names
 
 
-def _plot_closeup(results: Results, x0: float, path: Path, title: str):
-    """Low-frequency close-up of G_W (linear f, log G) round the first peak (paper Fig. 3)."""
-    from .plotting import HZ_TO_MHZ, PSD_TO_NM2_PER_GHZ, _new_figure, _save
+def _closeup(results: Results, x0: float, path: Path, title: str):
+    """Evaluate the spectra round the first peak and draw the close-up (paper Fig. 3)."""
+    from .plotting import plot_closeup
 
     blade = results.blade[x0]
     f_p = blade.peaks[0].frequency
     q = max(blade.peaks[0].quality_factor, 0.5)
     half = min(0.9, 6.0 / q) * f_p
     f = np.linspace(max(f_p - half, 0.05 * f_p), f_p + 1.5 * half, 600)
-    fig = _new_figure(6.0, 4.0, layout="constrained")
-    ax = fig.add_subplot()
-    ax.semilogy(f * HZ_TO_MHZ, blade.spectrum.evaluate(f).sum(axis=0) * PSD_TO_NM2_PER_GHZ,
-                color="black", lw=1.4, label="Sader blade (theory)")
+    curves = {"Sader blade (theory)": (blade.spectrum.evaluate(f).sum(axis=0), "black", "line")}
     for g in sorted(results.floor_gaps, reverse=True):
-        s = results.fem[(g, x0)].spectrum
-        ax.semilogy(f * HZ_TO_MHZ, s.evaluate(f).sum(axis=0) * PSD_TO_NM2_PER_GHZ, ls="none",
-                    marker="o", ms=2.5, markevery=12, color=_gap_colour(results, g),
-                    label=gap_label(g))
-    ax.set_xlabel("f (MHz)")
-    ax.set_ylabel(r"$G_W$ (nm$^2$/GHz)")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
-    _save(fig, path)
-    return fig
+        psd = results.fem[(g, x0)].spectrum.evaluate(f).sum(axis=0)
+        curves[gap_label(g)] = (psd, _gap_colour(results, g), "markers")
+    return plot_closeup(f, curves, path, title)
 
 
 # --------------------------------------------------------------------------------------------
@@ -729,6 +629,7 @@ def _cmd_run(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
     case = _validated_case(load_case(args.case))
+    check_output_path(args.out)
     results = run_case(case, progress=True, workers=args.workers)
     written = results.write(args.out)
     print(results.summary_table())

@@ -8,7 +8,9 @@ together with their relative shift from the unbounded-fluid reference (Sader's b
 :class:`~hydrofem.hydrodynamics.SaderBlade`). The result is an :class:`xarray.Dataset` with
 dims ``(floor_gap, x0, mode)``.
 
-Execution backends (one task per floor gap, results independent of the backend, bit for bit):
+Execution backends (one task per floor gap; the results do not depend on the backend: bit for
+bit with a deterministic model, to the FEM's own reproducibility, ~1e-14 relative, with
+NGSolve, whose results differ in the last bits between fresh processes):
 
 * local processes (default): :class:`concurrent.futures.ProcessPoolExecutor` with ``workers``
   processes (default ``os.cpu_count()``); ``workers=1`` runs in-process;
@@ -28,6 +30,7 @@ benchmarks.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime as _dt
 import inspect
@@ -54,6 +57,7 @@ from .spectrum import noise_spectrum
 
 __all__ = [
     "SCHEDULER_TIMEOUT",
+    "WORKER_ENVIRONMENT",
     "SchedulerConnectionError",
     "SweepProblem",
     "SweepWarning",
@@ -62,10 +66,8 @@ __all__ = [
     "add_subcommand",
     "floor_gap_grid",
     "load_sweep",
-    "plot_sweep",
     "run_sweep_command",
     "save_sweep",
-    "sweep_figure",
     "sweep_floor_gaps",
     "sweep_summary",
 ]
@@ -79,6 +81,13 @@ DEFAULT_RE_POINTS = 41
 SWEEP_FILENAME = "sweep.nc"
 #: Name of the figure written by ``hydrofem sweep``.
 FIGURE_FILENAME = "sweep.png"
+
+#: Environment of the local worker processes (variables the user has set are kept): one
+#: OpenMP/BLAS thread per process, as dask's nanny does, since the floor gaps are the
+#: parallelism. (Multi-threaded OpenBLAS in the FEM's umfpack fallback was measured 5-8x
+#: slower on a loaded 2-core machine.)
+WORKER_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                      "MKL_NUM_THREADS": "1"}
 
 _PEAK_FIELDS = ("peak_frequency", "peak_psd", "quality_factor")
 
@@ -143,7 +152,7 @@ def floor_gap_grid(spec: str, log: bool = False) -> np.ndarray:
     return grid
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SweepProblem:
     """Everything a floor-gap sweep needs except the floor gaps and the backend.
 
@@ -237,19 +246,17 @@ class SweepProblem:
         return cls(**fields)
 
     def _reynolds_grid(self, spec) -> np.ndarray:
-        from .tables import reynolds_grid
+        from .tables import reynolds_grid, reynolds_grid_for
 
         if spec is None:
-            omega = 2.0 * np.pi * np.array([self.frequencies.min(), self.frequencies.max()])
-            lo, hi = self.fluid.reynolds(omega, self.beam.width)
-            return reynolds_grid(lo, hi, DEFAULT_RE_POINTS, "chebyshev")
+            return reynolds_grid_for(self.beam, self.fluid, self.n_modes, DEFAULT_RE_POINTS)
         if isinstance(spec, Mapping):
             unknown = set(spec) - {"re_min", "re_max", "n", "kind"}
             if unknown or not {"re_min", "re_max", "n"} <= set(spec):
                 raise ValueError(f"reynolds mapping needs re_min, re_max, n (and optional "
                                  f"kind), got keys {sorted(spec)}")
             return reynolds_grid(spec["re_min"], spec["re_max"], spec["n"],
-                                 spec.get("kind", "chebyshev"))
+                                 spec.get("kind", "log"))
         re_grid = np.sort(require_positive_array("reynolds", spec).ravel())
         if np.unique(re_grid).size != re_grid.size:
             raise ValueError("reynolds must be distinct")
@@ -325,8 +332,14 @@ def sweep_floor_gaps(problem, floor_gaps=None, *, x0=None, reynolds=None, discre
     ImportError
         dask is needed (``scheduler`` / ``dask_local``) but not installed.
     """
+    if isinstance(problem, (str, os.PathLike)):
+        from .case import load_case
+
+        problem = load_case(problem)
+    if floor_gaps is None:
+        floor_gaps = getattr(problem, "floor_gaps", None)  # a Case has them
+    gaps = _validated_floor_gaps(floor_gaps)
     problem = _as_problem(problem, x0=x0, reynolds=reynolds, discretisation=discretisation)
-    gaps = _validated_floor_gaps(problem, floor_gaps)
     backend = _choose_backend(workers=workers, scheduler=scheduler, dask_local=dask_local,
                               n_tasks=gaps.size)
     if model_factory is not None and not callable(model_factory):
@@ -378,7 +391,7 @@ def _as_problem(problem, **overrides) -> SweepProblem:
         overrides["x0"] = _validated_x0(overrides["x0"])
     if isinstance(problem, SweepProblem):
         return dataclasses.replace(problem, **overrides) if overrides else problem
-    if isinstance(problem, (str, os.PathLike)) or _looks_like_case(problem):
+    if _looks_like_case(problem):
         return SweepProblem.from_case(problem, **overrides)
     raise ValueError(f"problem must be a SweepProblem, a hydrofem Case or a case name/path, "
                      f"got {type(problem).__name__}")
@@ -400,9 +413,9 @@ def _validated_x0(x0) -> tuple:
     return values
 
 
-def _validated_floor_gaps(problem: SweepProblem, floor_gaps) -> np.ndarray:
+def _validated_floor_gaps(floor_gaps) -> np.ndarray:
     if floor_gaps is None:
-        raise ValueError("floor_gaps is required (in m)")
+        raise ValueError("floor_gaps is required (in m) unless the problem is a case")
     gaps = np.sort(require_positive_array("floor_gaps", floor_gaps, "m").ravel())
     if np.unique(gaps).size != gaps.size:
         raise ValueError(f"floor_gaps must be distinct, got {gaps.tolist()}")
@@ -472,6 +485,7 @@ class _GapResult:
     error: str | None = None
     warnings: tuple = ()
     seconds: float = math.nan
+    cpu_seconds: float = math.nan
 
 
 def _run_gap_task(task: _GapTask) -> _GapResult:
@@ -480,7 +494,7 @@ def _run_gap_task(task: _GapTask) -> _GapResult:
     Exceptions are returned as ``error`` (``"Type: message"``), warnings as strings, so that
     every backend reports them the same way.
     """
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -490,11 +504,11 @@ def _run_gap_task(task: _GapTask) -> _GapResult:
             error = _format_error(exc)
             peaks = None
     messages = tuple(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
-    seconds = time.perf_counter() - t0
+    timing = {"seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - cpu0}
     if peaks is None:
-        return _GapResult(task.floor_gap, error=error, warnings=messages, seconds=seconds)
+        return _GapResult(task.floor_gap, error=error, warnings=messages, **timing)
     stacked = {name: np.stack([p[name] for p in peaks]) for name in peaks[0]}
-    return _GapResult(task.floor_gap, **stacked, warnings=messages, seconds=seconds)
+    return _GapResult(task.floor_gap, **stacked, warnings=messages, **timing)
 
 
 def _gap_model(task: _GapTask):
@@ -598,12 +612,17 @@ def _completed(backend: _Backend, tasks) -> Iterator[tuple[int, _GapResult]]:
 
 
 def _completed_processes(tasks, workers: int) -> Iterator[tuple[int, _GapResult]]:
-    """``spawn`` processes: the parent may hold NGSolve/OpenMP or tqdm threads, and forking
-    a multi-threaded process can deadlock."""
+    """Run in ``spawn`` processes with :data:`WORKER_ENVIRONMENT`.
+
+    ``spawn``, not ``fork``: the parent may hold NGSolve/OpenMP or tqdm threads, and forking a
+    multi-threaded process can deadlock. The workers are started (at the submissions) inside
+    :func:`_environment`, so they inherit one-thread BLAS/OpenMP settings.
+    """
     ctx = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(workers, mp_context=ctx)
     try:
-        futures = {pool.submit(_run_gap_task, t): i for i, t in enumerate(tasks)}
+        with _environment(WORKER_ENVIRONMENT):
+            futures = {pool.submit(_run_gap_task, t): i for i, t in enumerate(tasks)}
         for future in as_completed(futures):
             i = futures[future]
             yield i, _result_or_failure(future, tasks[i])
@@ -611,11 +630,24 @@ def _completed_processes(tasks, workers: int) -> Iterator[tuple[int, _GapResult]
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+@contextlib.contextmanager
+def _environment(values: Mapping[str, str]):
+    """Set environment variables that are not set yet; restore on exit."""
+    added = [k for k in values if k not in os.environ]
+    os.environ.update({k: values[k] for k in added})
+    try:
+        yield
+    finally:
+        for k in added:
+            os.environ.pop(k, None)
+
+
 def _completed_dask(tasks, backend: _Backend) -> Iterator[tuple[int, _GapResult]]:
     distributed = _import_distributed()
     with _dask_client(distributed, backend) as client:
-        futures = {client.submit(_run_gap_task, t, pure=False, key=f"hydrofem-gap-{i}-"
-                                 f"{os.urandom(4).hex()}"): i for i, t in enumerate(tasks)}
+        run_id = os.urandom(4).hex()
+        futures = {client.submit(_run_gap_task, t, key=f"hydrofem-gap-{run_id}-{i}"): i
+                   for i, t in enumerate(tasks)}
         try:
             for future in distributed.as_completed(list(futures)):
                 i = futures[future]
@@ -793,6 +825,7 @@ def _provenance(problem, gaps, results, backend, factory, elapsed) -> dict:
         "execution_backend": backend.describe(),
         "elapsed_s": float(elapsed),
         "task_seconds": np.array([r.seconds for r in results], dtype=float),
+        "task_cpu_seconds": np.array([r.cpu_seconds for r in results], dtype=float),
         "n_failures": len(failures),
         "failures": json.dumps(failures, sort_keys=True),
         "task_warnings": json.dumps(task_warnings, sort_keys=True),
@@ -859,6 +892,7 @@ def run_sweep_command(args, model_factory=None) -> int:
     """
     from .case import load_case
     from .cli import atomic_output_dir
+    from .plotting import plot_sweep
 
     gaps = floor_gap_grid(args.floor_gaps, log=args.log)
     case = load_case(args.case)
@@ -868,7 +902,7 @@ def run_sweep_command(args, model_factory=None) -> int:
                           cache=not args.no_cache)
     with atomic_output_dir(args.out) as tmp:
         save_sweep(ds, tmp / SWEEP_FILENAME)
-        plot_sweep(ds, tmp)
+        plot_sweep(ds, tmp / FIGURE_FILENAME)
         written = sorted(p.name for p in tmp.iterdir())
     print(sweep_summary(ds))
     print(f"wrote {len(written)} files to {args.out}: {', '.join(written)}")
@@ -894,74 +928,12 @@ def sweep_summary(ds, max_modes: int = 3) -> str:
                      f"({100 * m['frequency_shift'].values[j]:+.2f} %) "
                      f"Q {m['quality_factor'].values[j]:7.3g}" for j in (0, -1)]
             lines.append(f"    {n:>2}  " + "  /  ".join(cells))
-    if ds.attrs["n_failures"]:
-        lines.append(f"  {ds.attrs['n_failures']} floor gaps FAILED (NaN): "
-                     f"{ds.attrs['failures']}")
+    failures = json.loads(ds.attrs["failures"])
+    if failures:
+        first = next(iter(failures.values()))
+        lines.append(f"  {len(failures)} floor gap(s) FAILED (NaN): "
+                     f"{', '.join(f'{float(g):.4g}' for g in failures)} m; first error: {first}")
     return "\n".join(lines)
-
-
-# ============================================================================================
-# figure (belongs in hydrofem/plotting.py; kept here until it moves there)
-# ============================================================================================
-def sweep_figure(ds):
-    """f_p, G_W,p, Q and the frequency shift of every mode against the floor gap.
-
-    One column per x0, four rows: peak frequency (MHz), peak PSD (nm^2/GHz, log), Q (log) and
-    frequency shift from the unbounded fluid (%); one line per mode (node modes omitted from
-    the PSD row). Filled markers: a maximum of the total spectrum; open: masked. The x axis
-    (floor gap in um) is logarithmic when the gaps are log-spaced.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    from matplotlib import colormaps
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    n_x0, modes = ds.sizes["x0"], ds["mode"].values
-    fig = Figure(figsize=(4.2 * n_x0 + 1.5, 11.0), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(4, n_x0, sharex=True, squeeze=False)
-    gap_um = ds["floor_gap"].values * 1e6
-    colours = colormaps["viridis"](np.linspace(0.0, 0.9, modes.size))
-    rows = (("peak_frequency", 1e-6, "$f_{p,n}$ (MHz)", "log"),
-            ("peak_psd", 1e27, "$G_{W,p,n}$ (nm$^2$/GHz)", "log"),
-            ("quality_factor", 1.0, "$Q_n$", "log"),
-            ("frequency_shift", 100.0, "$f_{p,n}$ shift vs unbounded (%)", "linear"))
-    for col, x0 in enumerate(ds["x0"].values):
-        sel = ds.sel(x0=x0)
-        for row, (name, scale, label, yscale) in enumerate(rows):
-            ax = axes[row, col]
-            for k, n in enumerate(modes):
-                m = sel.sel(mode=n)
-                if name == "peak_psd" and bool(m["is_node"]):
-                    continue
-                _plot_mode(ax, gap_um, m[name].values * scale, m["is_maximum"].values,
-                           colours[k], f"n = {n}")
-            ax.set_yscale(yscale)
-            ax.set_ylabel(label)
-            ax.grid(True, which="both", alpha=0.3)
-        axes[0, col].set_title(f"{ds.attrs.get('case_name', '')}: x0 = {x0:g}")
-        axes[-1, col].set_xlabel("floor gap $l_f$ (um)")
-        if ds.attrs.get("floor_gap_spacing") == "log":
-            axes[-1, col].set_xscale("log")
-    axes[0, -1].legend(fontsize="x-small", ncol=2, loc="best")
-    return fig
-
-
-def _plot_mode(ax, x, y, is_maximum, colour, label) -> None:
-    ax.plot(x, y, "-", color=colour, label=label, lw=1.2)
-    ax.plot(x[is_maximum], y[is_maximum], "o", color=colour, ms=3.5)
-    masked = ~is_maximum & np.isfinite(y)
-    ax.plot(x[masked], y[masked], "o", mfc="none", color=colour, ms=3.5)
-
-
-def plot_sweep(ds, out_dir) -> Path:
-    """Write :func:`sweep_figure` as ``out_dir/sweep.png`` (150 dpi); returns the path."""
-    path = Path(out_dir) / FIGURE_FILENAME
-    sweep_figure(ds).savefig(path, dpi=150, format="png")
-    return path
 
 
 # ============================================================================================
@@ -982,7 +954,8 @@ class SyntheticSqueezeFilmModel:
     width, floor_gap, wall_gap : float
         b, l_f and the wall gap in m.
     cost : float, optional
-        Busy CPU time per Reynolds number in s (to benchmark parallel speed-ups).
+        CPU time per Reynolds number in s, burnt in a busy loop (to benchmark parallel
+        speed-ups).
     """
 
     width: float
@@ -1029,9 +1002,10 @@ def _coth_over_q(q: np.ndarray, h: float) -> np.ndarray:
 
 
 def _busy(seconds: float) -> None:
-    """Burn CPU for ``seconds`` (a sleep would not compete for cores)."""
-    end = time.perf_counter() + seconds
+    """Burn ``seconds`` of this process's CPU time (a sleep, or a wall-clock loop, would not
+    need a core of its own and would fake parallel speed-ups on a busy machine)."""
+    end = time.process_time() + seconds
     x = 0.0
-    while time.perf_counter() < end:
+    while time.process_time() < end:
         x += math.sqrt(x + 1.0)
 

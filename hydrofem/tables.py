@@ -77,6 +77,7 @@ __all__ = [
     "SectionInfo",
     "hydrofem_version",
     "reynolds_grid",
+    "reynolds_grid_for",
 ]
 
 #: Relative tolerance for matching a requested floor gap to a tabulated one / the range ends.
@@ -126,6 +127,40 @@ def reynolds_grid(re_min: float, re_max: float, n: int, kind: str = "log") -> np
         raise ValueError(f"kind must be 'chebyshev' or 'log', got {kind!r}")
     grid[0], grid[-1] = lo, hi
     return grid
+
+
+def reynolds_grid_for(beam, fluid, n_modes: int = 11, n: int = 40, kind: str = "log",
+                      low: float = 0.3, high: float = 2.0) -> np.ndarray:
+    """Re grid that covers the noise spectrum of ``beam`` in ``fluid`` (its first n_modes peaks).
+
+    From the Re of ``low`` times the estimated fluid-loaded first peak
+    f_1 / sqrt(1 + T0 Gamma'_blade(f_1)) (f_1 in air, ~f_1 / 4.5 in water) to the Re of
+    ``high`` f_N, N = n_modes; the table's physical extrapolation covers the rest.
+
+    Parameters
+    ----------
+    beam : Beam
+    fluid : Fluid
+    n_modes : int
+        Modes of the spectrum.
+    n : int
+        Grid points.
+    kind : {"log", "chebyshev"}
+        See :func:`reynolds_grid`.
+    low, high : float
+        Factors on the lowest peak and the highest natural frequency.
+    """
+    from .hydrodynamics import SaderBlade
+    from .spectrum import mass_loading
+
+    fn = beam.natural_frequencies(n_modes)
+    omega1 = 2.0 * np.pi * fn[0]
+    blade = SaderBlade().gamma(fluid.reynolds(omega1, beam.width))
+    loading = 1.0 + mass_loading(beam, fluid) * blade.real
+    f_lo = require_positive("low", low) * fn[0] / math.sqrt(loading)
+    f_hi = require_positive("high", high) * fn[-1]
+    re = fluid.reynolds(2.0 * np.pi * np.array([f_lo, f_hi]), beam.width)
+    return reynolds_grid(float(re[0]), float(re[1]), n, kind)
 
 
 def hydrofem_version() -> str:

@@ -33,6 +33,15 @@ from .spectrum import noise_spectrum
 #: Frequency band integrated, relative to the first and the last natural frequency.
 LOW_CUTOFF = 1e-6
 HIGH_CUTOFF = 100.0
+#: Default W(x0, 0) of a ring-down in m (the paper's 1 nm; the response is linear).
+DEFAULT_INITIAL_DEFLECTION = 1e-9
+#: Default ring-down window: RINGDOWN_Q_FACTOR * Q_1 periods tau_1 = 1/f_1, rounded to 5 and
+#: clipped to [RINGDOWN_MIN_PERIODS, RINGDOWN_MAX_PERIODS] (W has decayed to ~0.5 % of W(0)
+#: after ~1.7 Q_1 tau_1): 40 tau_1 in air (Q_1 ~ 27) and 10 tau_1 in water, as in the paper.
+RINGDOWN_Q_FACTOR = 1.5
+RINGDOWN_MIN_PERIODS = 10
+RINGDOWN_MAX_PERIODS = 200
+RINGDOWN_SAMPLES_PER_PERIOD = 50
 #: Quadrature samples per unit asinh((f - f_n)/w_n) round each peak, and per e-fold of f.
 PEAK_DENSITY = 25.0
 LOG_DENSITY = 60.0
@@ -199,7 +208,36 @@ def static_compliance(beam, x0, n_modes: int = 11) -> float:
     return float(np.sum(1.0 / beam.spring_constants(x0, n_modes)))
 
 
-def ringdown(beam, fluid, model, x0, times, initial_deflection: float = 1e-9, n_modes: int = 11,
+def ringdown_times(natural_frequency: float, quality_factor: float) -> np.ndarray:
+    """Default ring-down time axis in s: ~1.5 Q_1 periods of 1/f_1 (see RINGDOWN_Q_FACTOR).
+
+    Parameters
+    ----------
+    natural_frequency : float
+        f_1 in Hz (the time unit tau_1 = 1/f_1 of the paper).
+    quality_factor : float
+        Q_1 of the fundamental in the fluid.
+    """
+    f1 = require_positive("natural_frequency", natural_frequency, "Hz")
+    periods = 5 * round(RINGDOWN_Q_FACTOR * max(float(quality_factor), 0.0) / 5)
+    periods = min(max(periods, RINGDOWN_MIN_PERIODS), RINGDOWN_MAX_PERIODS)
+    return np.linspace(0.0, periods / f1, RINGDOWN_SAMPLES_PER_PERIOD * periods + 1)
+
+
+def ringdown_from_autocorrelation(beam, x0, autocorrelation_values,
+                                  initial_deflection: float = DEFAULT_INITIAL_DEFLECTION,
+                                  n_modes: int = 11, temperature: float = 298.0) -> np.ndarray:
+    """W(x0, t) = (F0 / (k_B T)) C(t) in m (eq. ``eq:auto``), F0 = W(x0, 0) / sum_n 1/k_n(x0).
+
+    For callers that already hold C(t) (m^2) and need both, without a second quadrature.
+    """
+    initial_deflection = require_positive("initial_deflection", initial_deflection, "m")
+    force = initial_deflection / static_compliance(beam, x0, n_modes)
+    return force / (BOLTZMANN * temperature) * np.asarray(autocorrelation_values)
+
+
+def ringdown(beam, fluid, model, x0, times,
+             initial_deflection: float = DEFAULT_INITIAL_DEFLECTION, n_modes: int = 11,
              temperature: float = 298.0, resolution: float = 1.0) -> np.ndarray:
     """Deterministic ring-down W(x0, t) in m after removing a static force at x0 (eq. ``eq:auto``).
 
@@ -212,7 +250,6 @@ def ringdown(beam, fluid, model, x0, times, initial_deflection: float = 1e-9, n_
         W(x0, 0) in m (default 1 nm, the paper's choice; any small value: the response is linear).
     Other parameters as for :func:`autocorrelation`.
     """
-    initial_deflection = require_positive("initial_deflection", initial_deflection, "m")
-    force = initial_deflection / static_compliance(beam, x0, n_modes)
+    require_positive("initial_deflection", initial_deflection, "m")
     c = autocorrelation(beam, fluid, model, x0, times, n_modes, temperature, resolution)
-    return force / (BOLTZMANN * temperature) * c
+    return ringdown_from_autocorrelation(beam, x0, c, initial_deflection, n_modes, temperature)

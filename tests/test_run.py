@@ -1,0 +1,306 @@
+"""hydrofem.run (run_case, Results, files, CLI) and hydrofem.reproduce (Report).
+
+Most tests use a cheap synthetic bounded-box model (``ChannelModel``, ~1 ms per Gamma) instead
+of the FEM: what is tested here is the pipeline, not the FEM (tests/test_fem.py). One test runs
+the real FEM on a coarse discretisation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from hydrofem import BOLTZMANN, static_compliance
+from hydrofem.case import load_case
+from hydrofem.paper import (
+    AIR_QUARTER_PEAK_MHZ,
+    AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ,
+    PAPER_BEAM,
+    SPRING_CONSTANTS_QUARTER,
+)
+from hydrofem.reproduce import Report, add_reproduce_subcommand, reproduce
+from hydrofem.run import (
+    INITIAL_DEFLECTION,
+    Results,
+    add_run_subcommand,
+    first_minimum,
+    ringdown_times,
+    run_case,
+)
+
+
+class ChannelModel:
+    """Synthetic Gamma of a plate between two walls (shear waves), positive parts, smooth."""
+
+    def __init__(self, section, box, **_):
+        self.h = (2 * box.floor_gap / section.width, 2 * box.wall_gap / section.width)
+
+    def gamma(self, reynolds):
+        q2 = -1j * np.atleast_1d(np.asarray(reynolds, dtype=float))
+        q = np.sqrt(q2)
+        out = 1.0 + 0.8 / (q2 + 3.0)
+        for h in self.h:
+            e = np.exp(-2 * q * h)
+            out = out + (1 + e) / (1 - e) / q
+        return out
+
+
+@pytest.fixture(scope="module")
+def cache_dir(tmp_path_factory):
+    mp = pytest.MonkeyPatch()
+    path = tmp_path_factory.mktemp("cache")
+    mp.setenv("HYDROFEM_CACHE_DIR", str(path))
+    yield path
+    mp.undo()
+
+
+@pytest.fixture(scope="module")
+def air(cache_dir):
+    return run_case("paper-air", model_factory=ChannelModel, workers=1, progress=False)
+
+
+@pytest.fixture(scope="module")
+def written(air, tmp_path_factory):
+    out = tmp_path_factory.mktemp("w") / "out"
+    return out, air.write(out)
+
+
+# ------------------------------------------------------------------------------ contents
+def test_results_hold_every_gap_and_position(air):
+    case = air.case
+    assert isinstance(air, Results)
+    assert set(air.fem) == {(g, x) for g in case.floor_gaps for x in case.x0}
+    assert set(air.blade) == set(case.x0)
+    for r in [*air.fem.values(), *air.blade.values()]:
+        assert len(r.peaks) == 11
+        assert r.spectrum.psd.shape == case.frequencies().shape
+        assert r.ringdown.shape == r.autocorrelation.shape == air.times.shape
+        assert r.ringdown[0] == pytest.approx(INITIAL_DEFLECTION, rel=2e-3)
+        # C(0) = k_B T sum_n 1/k_n (equipartition)
+        assert r.autocorrelation[0] == pytest.approx(
+            BOLTZMANN * case.temperature * static_compliance(case.beam, r.x0), rel=2e-3)
+    np.testing.assert_array_equal(air.table.floor_gaps, sorted(case.floor_gaps))
+    assert set(air.timings) >= {"table", "spectra", "transforms", "plotting"}
+    assert all(v >= 0 for v in air.timings.values())
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        air.times = None
+
+
+def test_ringdown_window_is_40_periods_in_air(air):
+    assert air.times[-1] * PAPER_BEAM.natural_frequencies(1)[0] == pytest.approx(40.0)
+    assert ringdown_times(1e6, 0.9)[-1] == pytest.approx(10e-6)  # water: 10 tau_1
+
+
+def test_sader_blade_columns_match_the_paper_theory(air):
+    # tab:air-x0p25-fn / -gwn, theory columns at l_f = 10 um (= unbounded blade).
+    peaks = air.blade[0.25].peaks
+    f = np.array([p.frequency for p in peaks]) / 1e6
+    g = np.array([p.psd for p in peaks]) * 1e27
+    np.testing.assert_allclose(f, AIR_QUARTER_PEAK_MHZ["theory_10um"], rtol=5e-4)
+    # the paper prints 3 significant digits (0.116 for 0.11587): half an ulp is 0.4 %
+    np.testing.assert_allclose(g, AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ["theory_10um"], rtol=4.5e-3)
+
+
+def test_nodes_at_midpoint(air):
+    for n in (2, 4, 6, 8, 10):
+        assert air.peak(None, 0.5, n).is_node
+        assert air.peak(air.floor_gaps[0], 0.5, n).is_node
+    assert not air.peak(None, 0.25, 2).is_node
+
+
+def test_summary_table_is_one_screen_with_all_rows(air):
+    text = air.summary_table()
+    lines = text.splitlines()
+    assert len(lines) <= 60 and max(map(len, lines)) <= 110
+    for gap in air.floor_gaps:
+        for x0 in air.x0:
+            assert f"l_f = {gap * 1e6:g} um, x0 = {x0:g}" in text
+    assert "node" in text
+    # the blade value of mode 1 at x0 = 1/4 (10.79 nm^2/GHz) is printed next to the FEM one
+    row = next(ln for ln in lines[lines.index(next(ln for ln in lines if "x0 = 0.25" in ln)):]
+               if ln.split()[:1] == ["1"])
+    assert "2.4854" in row and "10.79" in row
+
+
+def test_first_minimum_refines_a_sampled_cosine():
+    t = np.linspace(0, 2, 201)
+    w = np.exp(-t) * np.cos(2 * np.pi * t)
+    t_min, w_min = first_minimum(t, w)
+    fine = np.linspace(0, 1, 200001)
+    exact = np.exp(-fine) * np.cos(2 * np.pi * fine)
+    assert t_min == pytest.approx(fine[np.argmin(exact)], abs=1e-4)
+    assert w_min == pytest.approx(exact.min(), rel=1e-4)
+    assert first_minimum(t, np.exp(-t)) == (None, None)
+
+
+def test_default_reynolds_grid_covers_the_peaks():
+    case = dataclasses.replace(load_case("paper-water"), table={})
+    re = case.reynolds_grid()
+    assert re.size == 40
+    f_peak1 = 0.5478e6  # water f_p,1 (blade)
+    assert re[0] < 0.6 * case.fluid.reynolds(2 * np.pi * f_peak1, case.beam.width)
+
+
+# ------------------------------------------------------------------------------ files
+def test_write_produces_all_files(written, air):
+    import xarray as xr
+
+    out, paths = written
+    names = {p.name for p in paths}
+    assert {"results.nc", "summary.json", "summary.md", "gamma.png"} <= names
+    for x0 in air.x0:
+        assert {f"x0-{x0:g}_ringdown.png", f"x0-{x0:g}_spectrum.png",
+                f"x0-{x0:g}_closeup.png"} <= names
+    assert sorted(p.name for p in out.iterdir()) == sorted(names)
+    for p in paths:
+        if p.suffix == ".png":
+            assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with xr.open_dataset(out / "results.nc", engine="h5netcdf") as ds:
+        assert ds["psd_fem"].shape == (2, 2, air.case.n_frequencies)
+        assert ds["ringdown_blade"].shape == (2, air.times.size)
+        np.testing.assert_allclose(ds["psd_blade"].sel(x0=0.25).values,
+                                   air.blade[0.25].spectrum.psd)
+        assert ds["frequency"].attrs["units"] == "Hz"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["case"] == "paper-air"
+    blade = next(r for r in summary["results"] if r["model"] == "sader-blade" and r["x0"] == 0.5)
+    assert blade["peaks"][1]["psd"] == 0.0 and blade["peaks"][1]["is_node"]
+    assert "| 1 |" in (out / "summary.md").read_text()
+    assert air.timings["plotting"] > 0
+
+
+def test_write_is_atomic_on_failure(air, tmp_path, monkeypatch):
+    import hydrofem.run as run_module
+
+    def broken(results, directory, prefix="", gamma_figure=True):
+        (directory / "half.png").write_bytes(b"x")
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(run_module, "write_figures", broken)
+    out = tmp_path / "out"
+    with pytest.raises(RuntimeError, match="disk full"):
+        air.write(out)
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []  # no temporary directory left behind
+
+
+def test_write_into_existing_directory_keeps_other_files(air, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("keep")
+    air.write(out)
+    assert (out / "mine.txt").read_text() == "keep"
+    assert (out / "summary.json").exists()
+
+
+# ------------------------------------------------------------------------------ bad input
+@pytest.mark.parametrize("change, match", [
+    ({"floor_gaps": (10e-6, 0.0)}, "floor_gap"),
+    ({"floor_gaps": (-2e-6,)}, "floor_gap"),
+    ({"x0": (0.25, 1.0)}, "x0"),
+    ({"x0": (0.0,)}, "x0"),
+])
+def test_bad_case_values_raise_value_error(change, match):
+    with pytest.raises(ValueError, match=match):
+        run_case(dataclasses.replace(load_case("paper-air"), **change), progress=False,
+                 model_factory=ChannelModel, workers=1)
+
+
+def test_unknown_case_and_bad_files_raise_value_error(tmp_path):
+    with pytest.raises(ValueError, match="not found"):
+        run_case("no-such-case", progress=False)
+    text = load_case("paper-air").source and __import__("hydrofem.case").case.PAPER_AIR_TOML
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("wall_gap = 10e-6", "wall_gap = 10e-6\nflor_gap = 1e-6"))
+    with pytest.raises(ValueError, match="unknown key 'flor_gap'"):
+        run_case(bad, progress=False)
+    missing = tmp_path / "missing.toml"
+    missing.write_text(text.replace("[box]", "[boxx]"))
+    with pytest.raises(ValueError):
+        run_case(missing, progress=False)
+
+
+def _parser():
+    parser = argparse.ArgumentParser(prog="hydrofem")
+    sub = parser.add_subparsers(dest="command")
+    add_run_subcommand(sub)
+    add_reproduce_subcommand(sub)
+    return parser
+
+
+def test_cli_run_bad_input_writes_nothing(tmp_path):
+    out = tmp_path / "out"
+    args = _parser().parse_args(["run", "no-such-case", "--out", str(out)])
+    with pytest.raises(ValueError):
+        args.func(args)
+    args = _parser().parse_args(["run", "--workers", "0", "--out", str(out)])
+    with pytest.raises(ValueError, match="workers"):
+        args.func(args)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_output_path_that_is_a_file_fails_before_any_work(tmp_path):
+    path = tmp_path / "file"
+    path.write_text("x")
+    with pytest.raises(ValueError, match="not a directory"):
+        run_case("paper-air", out=path, progress=False, model_factory=ChannelModel, workers=1)
+    with pytest.raises(ValueError, match="not a directory"):
+        reproduce(path, progress=False, model_factory=ChannelModel, workers=1)
+    assert path.read_text() == "x"
+
+
+def test_cli_run_defaults():
+    args = _parser().parse_args(["run"])
+    assert args.case is None and args.workers is None and str(args.out) == "hydrofem-out"
+    args = _parser().parse_args(["reproduce", "--out", "x"])
+    assert str(args.out) == "x"
+
+
+# ------------------------------------------------------------------------------ real FEM
+def test_coarse_fem_run_is_close_to_the_blade(cache_dir):
+    case = dataclasses.replace(load_case("paper-air"), x0=(0.25,), floor_gaps=(10e-6, 2e-6),
+                               fem={"order": 3, "section_h": 0.3, "corner_h": 0.01},
+                               table={"re_min": 1e-2, "re_max": 1e2, "n": 8, "kind": "chebyshev"})
+    res = run_case(case, workers=1, progress=False)
+    for n in (1, 6, 11):
+        fem, blade = res.peak(10e-6, 0.25, n), res.peak(None, 0.25, n)
+        assert fem.frequency == pytest.approx(blade.frequency, rel=2e-3)
+        # finite thickness and the box raise Gamma'' a few percent: G_W,p a few percent lower
+        assert 0.85 < fem.psd / blade.psd < 1.0
+    # the close floor (2 um) adds squeeze-film damping: the first peak drops by ~18 %
+    drop = 1 - res.peak(2e-6, 0.25, 1).psd / res.peak(10e-6, 0.25, 1).psd
+    assert 0.1 < drop < 0.3
+
+
+# ------------------------------------------------------------------------------ reproduce
+def test_reproduce_report_with_synthetic_model(cache_dir, tmp_path):
+    out = tmp_path / "rep"
+    report = reproduce(out, progress=False, workers=1, model_factory=ChannelModel)
+    assert isinstance(report, Report)
+    keys = [t.key for t in report.tables]
+    assert keys == ["tab:fn-kn", "tab:fluid-prop", "tab:air-x0p25-fn/10um",
+                    "tab:air-x0p25-fn/2um", "tab:air-x0p25-gwn/10um", "tab:air-x0p25-gwn/2um",
+                    "text"]
+    fn_kn = report.table("tab:fn-kn")
+    k_quarter = [row[8] for row in fn_kn.rows]  # columns: n, f_n ours, (t), d%, (s), k(1/2) x3, k(1/4)
+    np.testing.assert_allclose(k_quarter, SPRING_CONSTANTS_QUARTER, rtol=1e-3)
+    f10 = report.table("tab:air-x0p25-fn/10um")
+    assert f10.columns[1].startswith("Sader blade") and f10.columns[3] == "paper 3D sim"
+    assert all(abs(row[5]) < 0.05 for row in f10.rows)  # blade vs paper theory, in %
+    f2 = report.table("tab:air-x0p25-gwn/2um")
+    assert "Tung" in f2.columns[4] and any("Tung" in n for n in f2.notes)
+    assert all(row[5] is None for row in f2.rows)  # no blade-vs-Tung comparison invented
+    md = report.to_markdown()
+    for needle in ("tab:air-x0p25-gwn", "-0.22", "0.187", "Tung", "26.5"):
+        assert needle in md
+    data = json.loads(report.to_json())
+    assert set(data["tables"]) == set(keys)
+    names = sorted(p.name for p in out.iterdir())
+    assert "report.md" in names and "report.json" in names
+    assert "paper-air_summary.json" in names and "paper-water_x0-0.5_ringdown.png" in names
+    assert not any(math.isnan(v) for v in data["timings_s"].values())

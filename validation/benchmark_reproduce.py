@@ -1,0 +1,135 @@
+"""Benchmark: ``hydrofem reproduce`` from a cold and a warm Gamma cache, side by side.
+
+Run: ``python validation/benchmark_reproduce.py [--workers N]``. Both runs are subprocesses of
+the real command (``hydrofem reproduce`` through ``hydrofem.cli.main`` if the subcommand is
+wired, else ``python -m hydrofem.reproduce``) with ``HYDROFEM_CACHE_DIR`` set to a fresh
+temporary directory, so the first run builds every FEM table and the second finds them all.
+Then: where the time goes, from the report's stage timings (table, spectra, transforms,
+plotting, writing) and an in-process profile of one FEM table row (meshing, assembly,
+factorisation, solve). Targets: cold < 3 min, warm < 10 s (2 cores).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+TARGETS = {"cold": 180.0, "warm": 10.0}
+
+
+def command(out: Path, workers: int | None) -> list[str]:
+    """The reproduce command line (the CLI entry point if it knows ``reproduce``)."""
+    extra = ["--out", str(out)] + ([] if workers is None else ["--workers", str(workers)])
+    import contextlib
+    import io
+
+    try:
+        from hydrofem.cli import build_parser
+
+        with contextlib.redirect_stderr(io.StringIO()):
+            build_parser().parse_args(["reproduce", "--out", str(out)])
+        return [sys.executable, "-c", "import sys; from hydrofem.cli import main; "
+                "sys.exit(main(sys.argv[1:]))", "reproduce", *extra]
+    except SystemExit:
+        return [sys.executable, "-m", "hydrofem.reproduce", *extra]
+
+
+def timed_run(cmd: list[str], env: dict) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True)
+    elapsed = time.perf_counter() - t0
+    if proc.returncode != 0:
+        sys.exit(f"reproduce failed ({proc.returncode}):\n{proc.stderr[-4000:]}")
+    return elapsed, proc
+
+
+def stage_table(cold: dict, warm: dict) -> str:
+    keys = [k for k in cold if k in warm]
+    lines = [f"{'stage (report timings, s)':<28} {'cold':>8} {'warm':>8}"]
+    lines += [f"{k:<28} {cold[k]:>8.2f} {warm[k]:>8.2f}" for k in keys]
+    return "\n".join(lines)
+
+
+def fem_profile(n_solves: int = 5) -> dict:
+    """Meshing, assembly, factorisation and solve times of one paper box (air, l_f = 2 um)."""
+    from hydrofem.case import load_case
+    from hydrofem.fem import Box, FEMModel
+
+    case = load_case("paper-air")
+    model = FEMModel(case.fem_section(), Box(case.wall_gap, 2e-6), **dict(case.fem))
+    out = {}
+    t = time.perf_counter()
+    _ = model.mesh
+    out["meshing"] = time.perf_counter() - t
+    t = time.perf_counter()
+    solver = model.solver
+    out["spaces + forms"] = time.perf_counter() - t
+    grid = case.reynolds_grid()
+    re = grid[:: max(1, len(grid) // n_solves)][:n_solves]
+    assembly = factor = solve = 0.0
+    for r in re:  # the steps of StokesSolver.force, timed one by one (private API: profiling)
+        t = time.perf_counter()
+        solver._set_reynolds(float(r))
+        t1 = time.perf_counter()
+        solver._factorise()
+        t2 = time.perf_counter()
+        solver._solve_force()  # refactorises (Update) and back-substitutes
+        t3 = time.perf_counter()
+        assembly, factor = assembly + t1 - t, factor + t2 - t1
+        solve += max((t3 - t2) - (t2 - t1), 0.0)  # minus the second factorisation
+    out["assembly per Re"] = assembly / len(re)
+    out["factorisation per Re"] = factor / len(re)
+    out["solve per Re"] = solve / len(re)
+    out["ndof"] = solver.ndof
+    out["elements"] = model.mesh.ne
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=None)
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as tmp:
+        tmp = Path(tmp)
+        env = dict(os.environ, HYDROFEM_CACHE_DIR=str(tmp / "cache"), MPLBACKEND="Agg",
+                   PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+        cmd_cold, cmd_warm = command(tmp / "cold", args.workers), command(tmp / "warm",
+                                                                         args.workers)
+        print("command:", " ".join(cmd_cold[:1] + ["..."] + cmd_cold[-4:]))
+        t_cold, _ = timed_run(cmd_cold, env)
+        t_warm, _ = timed_run(cmd_warm, env)
+        cold = json.loads((tmp / "cold" / "report.json").read_text())["timings_s"]
+        warm = json.loads((tmp / "warm" / "report.json").read_text())["timings_s"]
+        n_cache = len(list((tmp / "cache").glob("*.nc")))
+    print(f"\n{'run':<6} {'wall (s)':>9} {'target':>8}  verdict")
+    for name, t in (("cold", t_cold), ("warm", t_warm)):
+        ok = "ok" if t < TARGETS[name] else "MISSED"
+        print(f"{name:<6} {t:>9.1f} {TARGETS[name]:>8.0f}  {ok}")
+    print(f"({n_cache} cached Gamma rows; the wall time includes interpreter start and imports,"
+          f" ~{t_warm - warm['compute'] - warm['write']:.1f} s warm)\n")
+    print(stage_table(cold, warm))
+    print("\nFEM, one table row (paper air box, l_f = 2 um, order 4), in-process:")
+    prof = fem_profile()
+    for k, v in prof.items():
+        print(f"  {k:<26} {v:.3f} s" if isinstance(v, float) else f"  {k:<26} {v}")
+    n_rows = 4
+    n_re = 41
+    est = n_rows * (prof["meshing"] + prof["spaces + forms"]) + n_rows * n_re * (
+        prof["assembly per Re"] + prof["factorisation per Re"] + prof["solve per Re"])
+    table = cold.get("water.table", np.nan) + cold.get("air.table", np.nan)
+    print(f"  => serial estimate for {n_rows} rows x {n_re} Re: {est:.0f} s "
+          f"(cold table stage: {table:.0f} s on the pool)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

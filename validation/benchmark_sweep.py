@@ -1,0 +1,154 @@
+"""Benchmark floor-gap sweeps: 1 worker vs 2 local processes vs a dask LocalCluster(2).
+
+Usage::
+
+    PYTHONPATH=. python validation/benchmark_sweep.py [--gaps 20] [--n-re 12] [--order 3]
+                                                      [--synthetic] [--cost 0.15]
+
+Sweeps the built-in ``paper-air`` case (beam of the paper in air, wall gap 10 um, x0 = 0.5 and
+0.25, 11 modes) over ``--gaps`` log-spaced floor gaps from 1 um to 20 um, three times:
+
+1. ``workers=1``   - in-process, no pool (the serial reference);
+2. ``workers=2``   - ``ProcessPoolExecutor`` with 2 spawned processes;
+3. ``dask_local=2`` - a fresh ``dask.distributed.LocalCluster`` of 2 single-threaded
+   worker processes (its start-up is included in the time).
+
+Each gap is one task: a Gamma table of ``--n-re`` Reynolds numbers on the Re range of the case
+(real FEM, coarse-ish P3 mesh, unless ``--synthetic`` or the FEM is unusable; then the
+synthetic squeeze-film model with ``--cost`` s of busy CPU per Reynolds number), then the
+spectrum and peaks at both positions. The disk cache is off, so every run computes everything.
+Prints wall times, the summed wall and CPU time of the tasks, CPU/wall (the number of cores
+the run actually got: on a shared machine other jobs take their share, so check it and the
+load average before reading a speed-up), speed-ups against the serial run, and how far the
+results differ between backends (bit-identical with the synthetic model; the FEM itself
+reproduces only to ~1e-14 between fresh processes). Target: near-linear speed-up (-> 2) on
+2 idle cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+# One OpenMP/BLAS thread in every process, set before numpy/NGSolve load, so that the serial
+# reference is single-threaded like the workers (hydrofem.sweep.WORKER_ENVIRONMENT, dask's
+# nanny) and 1 -> 2 workers measures process parallelism only.
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hydrofem.case import load_case  # noqa: E402
+from hydrofem.sweep import (  # noqa: E402
+    SyntheticSqueezeFilmFactory,
+    floor_gap_grid,
+    sweep_floor_gaps,
+)
+
+COARSE_FEM = dict(order=3, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
+
+
+def fem_available() -> tuple[bool, str]:
+    """(usable, reason): can hydrofem.fem solve one small problem?"""
+    try:
+        from hydrofem.fem import Box, FEMModel, Rectangle
+
+        g = FEMModel(Rectangle(0.9e-6, 93e-9), Box(10e-6, 2e-6), **COARSE_FEM).gamma(
+            np.array([1.0]))
+        if not (np.isfinite(g).all() and g.real[0] > 0 and g.imag[0] > 0):
+            return False, f"FEMModel returned {g}"
+        return True, "hydrofem.fem.FEMModel"
+    except Exception as exc:  # noqa: BLE001 - report why and fall back
+        return False, f"{type(exc).__name__}: {exc}"
+
+
+def parse(argv):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--gaps", type=int, default=20, help="number of floor gaps (default 20)")
+    p.add_argument("--n-re", type=int, default=12, help="Re points per table (default 12)")
+    p.add_argument("--order", type=int, default=COARSE_FEM["order"], help="FEM order")
+    p.add_argument("--synthetic", action="store_true", help="synthetic model instead of FEM")
+    p.add_argument("--cost", type=float, default=0.15,
+                   help="synthetic: busy CPU seconds per Reynolds number (default 0.15)")
+    return p.parse_args(argv)
+
+
+def run(label, case, gaps, common, **backend):
+    """One sweep; prints wall time, summed task wall and CPU time and the CPU parallelism."""
+    t0 = time.perf_counter()
+    ds = sweep_floor_gaps(case, gaps, progress=False, cache=False, **common, **backend)
+    wall = time.perf_counter() - t0
+    task_wall = float(np.nansum(ds.attrs["task_seconds"]))
+    task_cpu = float(np.nansum(ds.attrs["task_cpu_seconds"]))
+    print(f"  {label:<36} wall {wall:7.2f} s | tasks: wall sum {task_wall:7.2f} s, CPU sum "
+          f"{task_cpu:7.2f} s, CPU/wall {task_cpu / wall:4.2f} | failures "
+          f"{ds.attrs['n_failures']} | load {os.getloadavg()[0]:.1f}", flush=True)
+    return ds, wall
+
+
+def max_relative_difference(a, b) -> float:
+    """Largest |a - b| / |a| over the float peak variables (NaN-aware)."""
+    worst = 0.0
+    for name in ("peak_frequency", "peak_psd", "quality_factor"):
+        x, y = a[name].values, b[name].values
+        ok = np.isfinite(x) & (x != 0)
+        worst = max(worst, float(np.max(np.abs(x[ok] - y[ok]) / np.abs(x[ok]), initial=0.0)))
+    return worst
+
+
+def main(argv=None) -> int:
+    args = parse(argv)
+    case = load_case("paper-air")
+    gaps = floor_gap_grid(f"1e-6:20e-6:{args.gaps}", log=True)
+    reynolds = {"re_min": case.table["re_min"], "re_max": case.table["re_max"],
+                "n": args.n_re, "kind": "chebyshev"}
+    use_fem, why = (False, "--synthetic given") if args.synthetic else fem_available()
+    if use_fem:
+        disc = {**COARSE_FEM, "order": args.order}
+        common = dict(reynolds=reynolds, discretisation=disc, model_factory=None)
+        model = f"real FEM ({why}), discretisation {disc}"
+    else:
+        common = dict(reynolds=reynolds, model_factory=SyntheticSqueezeFilmFactory(args.cost))
+        model = (f"SYNTHETIC squeeze-film model with {args.cost} s busy CPU per Re "
+                 f"(FEM not used: {why})")
+    print(f"floor-gap sweep benchmark: case {case.name}, {gaps.size} gaps "
+          f"{gaps[0]:.3g}..{gaps[-1]:.3g} m (log), x0 = {list(case.x0)}, {case.n_modes} modes,"
+          f"\n  {args.n_re} Re points per gap ({reynolds['re_min']:g}..{reynolds['re_max']:g}), "
+          f"{model}; cache off")
+
+    print(f"  load average before: {os.getloadavg()[0]:.2f} (2 cores; other jobs compete)")
+    serial, t1 = run("1 worker (in-process)", case, gaps, common, workers=1)
+    procs, t2 = run("2 workers (ProcessPoolExecutor)", case, gaps, common, workers=2)
+    try:
+        dask, t3 = run("dask LocalCluster(2) incl. start-up", case, gaps, common,
+                       dask_local=2)
+    except ImportError as exc:
+        dask, t3 = None, float("nan")
+        print(f"  dask LocalCluster skipped: {exc}")
+
+    print(f"  load average after: {os.getloadavg()[0]:.2f}")
+    print("\nspeed-up vs 1 worker (ideal 2.00 on 2 cores):")
+    print(f"  2 local processes      {t1 / t2:5.2f}x")
+    if dask is not None:
+        print(f"  dask LocalCluster(2)   {t1 / t3:5.2f}x")
+    others = [("2 local processes", procs)] + ([("LocalCluster(2)", dask)] if dask else [])
+    diffs = {label: max_relative_difference(serial, ds) for label, ds in others}
+    for label, ds in others:
+        same = serial.drop_attrs().identical(ds.drop_attrs())
+        print(f"{label} vs 1 worker: bit-identical {same}, max relative difference "
+              f"{diffs[label]:.1e}")
+    mode1 = serial.sel(x0=0.25, mode=1)
+    print(f"mode 1 at x0 = 0.25: Q from {float(mode1.quality_factor[0]):.3g} "
+          f"(l_f = {gaps[0] * 1e6:.3g} um) to {float(mode1.quality_factor[-1]):.3g} "
+          f"(l_f = {gaps[-1] * 1e6:.3g} um); unbounded {float(mode1.unbounded_quality_factor):.3g}")
+    return 0 if max(diffs.values()) < 1e-9 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
