@@ -287,7 +287,7 @@ def test_reproduce_report_with_synthetic_model(cache_dir, tmp_path):
                     "tab:air-x0p25-fn/2um", "tab:air-x0p25-gwn/10um", "tab:air-x0p25-gwn/2um",
                     "text"]
     fn_kn = report.table("tab:fn-kn")
-    k_quarter = [row[8] for row in fn_kn.rows]  # columns: n, f_n ours, (t), d%, (s), k(1/2) x3, k(1/4)
+    k_quarter = [row[8] for row in fn_kn.rows]  # after n, f_n x4, k(1/2) x3
     np.testing.assert_allclose(k_quarter, SPRING_CONSTANTS_QUARTER, rtol=1e-3)
     f10 = report.table("tab:air-x0p25-fn/10um")
     assert f10.columns[1].startswith("Sader blade") and f10.columns[3] == "paper 3D sim"
