@@ -1011,16 +1011,34 @@ class _Task:
     discretisation: dict
 
 
-def _run_task(task: _Task, report: Callable[[int], None]) -> tuple[int, np.ndarray, np.ndarray]:
-    model = task.factory(task.section, task.box, **task.discretisation)
-    out = np.empty(task.reynolds.size, dtype=complex)
-    for j, re in enumerate(task.reynolds):
-        g = np.asarray(model.gamma(np.array([re])), dtype=complex).ravel()
-        if g.size != 1:
-            raise ValueError(f"model.gamma returned {g.size} values for one Reynolds number")
-        out[j] = g[0]
-        report(1)
-    return task.gap_index, task.re_indices, out
+def _run_task(task: _Task, report: Callable[[int], None]):
+    """Solve one chunk; return (gap index, Re indices, Gamma, [(category, message), ...]).
+
+    Warnings are recorded, not shown, so that :func:`_solve` can report them once per table
+    (they would otherwise be lost in worker processes, or repeated for every model).
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = task.factory(task.section, task.box, **task.discretisation)
+        out = np.empty(task.reynolds.size, dtype=complex)
+        for j, re in enumerate(task.reynolds):
+            g = np.asarray(model.gamma(np.array([re])), dtype=complex).ravel()
+            if g.size != 1:
+                raise ValueError(f"model.gamma returned {g.size} values for one Reynolds number")
+            out[j] = g[0]
+            report(1)
+    return task.gap_index, task.re_indices, out, [(w.category, str(w.message)) for w in caught]
+
+
+def _warn_once_per_table(recorded: list, label: str) -> None:
+    """One warning per category for the whole table build, counting the repeats."""
+    by_category: dict = {}
+    for category, message in recorded:
+        by_category.setdefault(category, []).append(message)
+    for category, messages in by_category.items():
+        more = len(messages) - 1
+        suffix = f" [table {label}: {more} similar warning(s) not shown]" if more else ""
+        warnings.warn(messages[0] + suffix, category, stacklevel=4)
 
 
 _PROGRESS_QUEUE = None
@@ -1080,9 +1098,12 @@ def _solve(plan: _BuildPlan, gap_indices: list[int], *, workers, progress) -> di
             results = (_run_task(t, bar.update) for t in tasks)
         else:
             results = _run_pool(tasks, workers, bar)
-        for i, idx, vals in results:
+        recorded = []
+        for i, idx, vals, caught in results:
             rows[i][idx] = vals
+            recorded.extend(caught)
         bar.update(bar.total - bar.n)
+    _warn_once_per_table(recorded, plan.info.label())
     return rows
 
 

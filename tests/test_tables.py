@@ -108,6 +108,15 @@ class NegativeDampingModel(ChannelBoxModel):
         return g.real - 1j * g.imag
 
 
+class WarningModel(ChannelBoxModel):
+    """Warns on every solve, like an under-resolved FEM mesh at high Re."""
+
+    def gamma(self, reynolds):
+        warnings.warn(f"under-resolved at Re = {float(np.max(reynolds)):.3g}", RuntimeWarning,
+                      stacklevel=2)
+        return super().gamma(reynolds)
+
+
 def unbounded_cylinder(reynolds):
     """Sader's Gamma_c (unbounded fluid): a smooth stand-in for interpolation only."""
     k = np.sqrt(-1j * np.asarray(reynolds, dtype=float))
@@ -494,3 +503,16 @@ def test_chebyshev_grid_extrapolates_more_accurately():
         # measured: c0, d0 to 5e-10, A, B to 2e-6 (log grid: 2e-6 and 2.5e-5)
         assert max(rel(lo.c0, c0), rel(lo.d0, d0)) < 1e-8
         assert max(rel(hi.a, a), rel(hi.b, b)) < 1e-5
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_solver_warnings_reported_once_per_table(workers):
+    # Issue 3: a mesh that cannot resolve the Stokes layer warns once per table, not per point,
+    # also when the solves run in worker processes (whose warnings would otherwise be lost).
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        build(gaps=GAPS[:2], reynolds=reynolds_grid(1.0, 1e3, 6), workers=workers,
+              model_factory=WarningModel)
+    runtime = [w for w in caught if issubclass(w.category, RuntimeWarning)]
+    assert len(runtime) == 1
+    assert "11 similar warning(s) not shown" in str(runtime[0].message)

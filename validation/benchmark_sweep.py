@@ -51,7 +51,7 @@ from hydrofem.sweep import (  # noqa: E402
     sweep_floor_gaps,
 )
 
-COARSE_FEM = dict(order=3, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
+COARSE_FEM = dict(order=4, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
 
 
 def fem_available() -> tuple[bool, str]:
