@@ -34,8 +34,9 @@ S_TO_US = 1e6
 ODD_MODE_COLOUR = "0.6"
 EVEN_MODE_COLOUR = "#d9544f"
 TOTAL_COLOUR = "black"
-#: Colours of comparison curves, in order.
-COMPARISON_COLOURS = ("#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b")
+#: Colours of comparison curves, in order (the paper's: red for the floor at l_f = l_w, blue
+#: for the close floor; ``hydrofem run`` passes the floor gaps from the largest down).
+COMPARISON_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf")
 #: Lower limit of the PSD axis relative to the maximum of the total (the modal terms' far tails
 #: would otherwise stretch the axis over tens of decades).
 PSD_DYNAMIC_RANGE = 1e-7

@@ -534,13 +534,12 @@ def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=
 # --------------------------------------------------------------------------------------------
 # figures (additions to hydrofem.plotting: multi-curve ring-down, low-frequency close-up)
 # --------------------------------------------------------------------------------------------
-#: Colours of the floor gaps (the paper: red for l_f = l_w, blue for the close floor).
-GAP_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf")
-
-
 def _gap_colour(results: Results, gap: float) -> str:
+    """The floor gaps' colours, from the largest gap down, as in :func:`plot_spectrum`."""
+    from .plotting import COMPARISON_COLOURS
+
     ordered = sorted(results.floor_gaps, reverse=True)
-    return GAP_COLOURS[ordered.index(gap) % len(GAP_COLOURS)]
+    return COMPARISON_COLOURS[ordered.index(gap) % len(COMPARISON_COLOURS)]
 
 
 def write_figures(results: Results, directory: Path, prefix: str = "",

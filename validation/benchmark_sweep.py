@@ -1,4 +1,4 @@
-"""Benchmark floor-gap sweeps: 1 worker vs 2 local processes vs a dask LocalCluster(2).
+"""Benchmark floor-gap sweeps: 1 core vs 2 local processes vs a dask LocalCluster(1 -> 2).
 
 Usage::
 
@@ -79,11 +79,23 @@ def parse(argv):
     return p.parse_args(argv)
 
 
-def run(label, case, gaps, common, **backend):
-    """One sweep; prints wall time, summed task wall and CPU time and the CPU parallelism."""
-    t0 = time.perf_counter()
-    ds = sweep_floor_gaps(case, gaps, progress=False, cache=False, **common, **backend)
-    wall = time.perf_counter() - t0
+def run(label, case, gaps, common, pin=False, **backend):
+    """One sweep; prints wall time, summed task wall and CPU time and the CPU parallelism.
+
+    ``pin=True`` restricts this process (and the worker processes it starts) to one core with
+    ``os.sched_setaffinity``: NGSolve's sparse factorisation uses a second core part of the
+    time even with one OpenMP/BLAS thread (measured: 12 solves take 2.4 s unpinned, 3.9 s on
+    one core), so "1 worker" unpinned is not a one-core reference.
+    """
+    cores = os.sched_getaffinity(0)
+    if pin:
+        os.sched_setaffinity(0, {min(cores)})
+    try:
+        t0 = time.perf_counter()
+        ds = sweep_floor_gaps(case, gaps, progress=False, cache=False, **common, **backend)
+        wall = time.perf_counter() - t0
+    finally:
+        os.sched_setaffinity(0, cores)
     task_wall = float(np.nansum(ds.attrs["task_seconds"]))
     task_cpu = float(np.nansum(ds.attrs["task_cpu_seconds"]))
     print(f"  {label:<36} wall {wall:7.2f} s | tasks: wall sum {task_wall:7.2f} s, CPU sum "
@@ -123,20 +135,25 @@ def main(argv=None) -> int:
           f"{model}; cache off")
 
     print(f"  load average before: {os.getloadavg()[0]:.2f} (2 cores; other jobs compete)")
-    serial, t1 = run("1 worker (in-process)", case, gaps, common, workers=1)
+    serial, t1 = run("1 worker (in-process, 1 core)", case, gaps, common, pin=True, workers=1)
+    _, t1u = run("1 worker (in-process, 2 cores free)", case, gaps, common, workers=1)
     procs, t2 = run("2 workers (ProcessPoolExecutor)", case, gaps, common, workers=2)
     try:
+        _, t3a = run("dask LocalCluster(1) incl. start-up", case, gaps, common, pin=True,
+                     dask_local=1)
         dask, t3 = run("dask LocalCluster(2) incl. start-up", case, gaps, common,
                        dask_local=2)
     except ImportError as exc:
-        dask, t3 = None, float("nan")
+        dask, t3, t3a = None, float("nan"), float("nan")
         print(f"  dask LocalCluster skipped: {exc}")
 
     print(f"  load average after: {os.getloadavg()[0]:.2f}")
-    print("\nspeed-up vs 1 worker (ideal 2.00 on 2 cores):")
-    print(f"  2 local processes      {t1 / t2:5.2f}x")
+    print("\nspeed-up from 1 to 2 cores (ideal 2.00):")
+    print(f"  2 local processes vs 1 worker on 1 core      {t1 / t2:5.2f}x")
     if dask is not None:
-        print(f"  dask LocalCluster(2)   {t1 / t3:5.2f}x")
+        print(f"  LocalCluster(2) vs LocalCluster(1) on 1 core  {t3a / t3:5.2f}x")
+    print(f"  (1 worker with both cores free: {t1u:.1f} s, i.e. {t1 / t1u:.2f}x from the "
+          f"factorisation's own use of the second core)")
     others = [("2 local processes", procs)] + ([("LocalCluster(2)", dask)] if dask else [])
     diffs = {label: max_relative_difference(serial, ds) for label, ds in others}
     for label, ds in others:
