@@ -596,19 +596,24 @@ def _run(backend: _Backend, tasks: list[_GapTask], progress: bool) -> list[_GapR
     from tqdm.auto import tqdm
 
     results: dict[int, _GapResult] = {}
-    with tqdm(total=len(tasks), disable=not progress, unit="gap", desc="floor-gap sweep") as bar:
-        for i, result in _completed(backend, tasks):
-            results[i] = result
-            bar.update(1)
+    with contextlib.ExitStack() as stack:
+        completed = _completed(backend, tasks, stack)  # dask connects (or fails) here
+        with tqdm(total=len(tasks), disable=not progress, unit="gap",
+                  desc="floor-gap sweep") as bar:
+            for i, result in completed:
+                results[i] = result
+                bar.update(1)
     return [results[i] for i in range(len(tasks))]
 
 
-def _completed(backend: _Backend, tasks) -> Iterator[tuple[int, _GapResult]]:
+def _completed(backend: _Backend, tasks, stack) -> Iterator[tuple[int, _GapResult]]:
     if backend.kind == "serial":
         return ((i, _run_gap_task(t)) for i, t in enumerate(tasks))
     if backend.kind == "processes":
         return _completed_processes(tasks, backend.workers)
-    return _completed_dask(tasks, backend)
+    distributed = _import_distributed()
+    client = stack.enter_context(_dask_client(distributed, backend))
+    return _completed_dask(tasks, distributed, client)
 
 
 def _completed_processes(tasks, workers: int) -> Iterator[tuple[int, _GapResult]]:
@@ -642,18 +647,16 @@ def _environment(values: Mapping[str, str]):
             os.environ.pop(k, None)
 
 
-def _completed_dask(tasks, backend: _Backend) -> Iterator[tuple[int, _GapResult]]:
-    distributed = _import_distributed()
-    with _dask_client(distributed, backend) as client:
-        run_id = os.urandom(4).hex()
-        futures = {client.submit(_run_gap_task, t, key=f"hydrofem-gap-{run_id}-{i}"): i
-                   for i, t in enumerate(tasks)}
-        try:
-            for future in distributed.as_completed(list(futures)):
-                i = futures[future]
-                yield i, _result_or_failure(future, tasks[i])
-        finally:
-            client.cancel(list(futures))
+def _completed_dask(tasks, distributed, client) -> Iterator[tuple[int, _GapResult]]:
+    run_id = os.urandom(4).hex()
+    futures = {client.submit(_run_gap_task, t, key=f"hydrofem-gap-{run_id}-{i}"): i
+               for i, t in enumerate(tasks)}
+    try:
+        for future in distributed.as_completed(list(futures)):
+            i = futures[future]
+            yield i, _result_or_failure(future, tasks[i])
+    finally:
+        client.cancel(list(futures))
 
 
 def _result_or_failure(future, task: _GapTask) -> _GapResult:
