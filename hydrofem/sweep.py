@@ -36,7 +36,6 @@ import datetime as _dt
 import inspect
 import json
 import math
-import multiprocessing
 import os
 import platform
 import re
@@ -617,13 +616,16 @@ def _completed(backend: _Backend, tasks, stack) -> Iterator[tuple[int, _GapResul
 
 
 def _completed_processes(tasks, workers: int) -> Iterator[tuple[int, _GapResult]]:
-    """Run in ``spawn`` processes with :data:`WORKER_ENVIRONMENT`.
+    """Run in worker processes with :data:`WORKER_ENVIRONMENT`.
 
-    ``spawn``, not ``fork``: the parent may hold NGSolve/OpenMP or tqdm threads, and forking a
-    multi-threaded process can deadlock. The workers are started (at the submissions) inside
-    :func:`_environment`, so they inherit one-thread BLAS/OpenMP settings.
+    The start method is that of the table builds (:func:`hydrofem.tables.pool_context`: fork
+    while NGSolve is not loaded in this process, so scripts need no ``__main__`` guard, else
+    spawn). The workers are started (at the submissions) inside :func:`_environment`, so they
+    inherit one-thread BLAS/OpenMP settings; NGSolve and its BLAS load in the workers.
     """
-    ctx = multiprocessing.get_context("spawn")
+    from .tables import pool_context
+
+    ctx = pool_context()
     pool = ProcessPoolExecutor(workers, mp_context=ctx)
     try:
         with _environment(WORKER_ENVIRONMENT):
