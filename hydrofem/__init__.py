@@ -5,35 +5,48 @@ The public API, in one place (SI units throughout; Sader's e^{-i omega t} conven
 * :class:`Beam` — doubly-clamped tensioned Euler-Bernoulli beam (modes, spring constants).
 * :class:`Fluid`, :data:`AIR`, :data:`WATER` — the fluid.
 * :mod:`hydrofem.hydrodynamics` — ``SaderCylinder``, ``SaderBlade`` (analytic Gamma).
-* :mod:`hydrofem.fem` — cross-section FEM Gamma in a bounded box (NGSolve, imported lazily).
+* :mod:`hydrofem.fem` — cross-section FEM Gamma in a bounded box (NGSolve, imported lazily);
+  :mod:`hydrofem.tables` — cached, interpolated Gamma tables (``GammaTable``).
 * :func:`noise_spectrum` — eq. ``eq:gx``; :func:`autocorrelation`, :func:`ringdown` — eqs.
   ``eq:noise``, ``eq:auto``.
+* :func:`load_case`, :func:`run_case` (what ``hydrofem run`` does), :func:`reproduce`
+  (``hydrofem reproduce``), :func:`sweep_floor_gaps` (``hydrofem sweep``).
 """
 
 from importlib.metadata import PackageNotFoundError, version
-
-from .beam import Beam
-from .constants import BOLTZMANN
-from .fluid import AIR, WATER, Fluid
-from .spectrum import Peak, Spectrum, mass_loading, noise_spectrum
-from .timedomain import autocorrelation, ringdown, static_compliance
 
 try:
     __version__ = version("hydrofem")
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
+from .beam import Beam  # noqa: E402
+from .case import Case, load_case  # noqa: E402
+from .constants import BOLTZMANN  # noqa: E402
+from .fluid import AIR, WATER, Fluid  # noqa: E402
+from .reproduce import reproduce  # noqa: E402
+from .run import Results, run_case  # noqa: E402
+from .spectrum import Peak, Spectrum, mass_loading, noise_spectrum  # noqa: E402
+from .sweep import sweep_floor_gaps  # noqa: E402
+from .timedomain import autocorrelation, ringdown, static_compliance  # noqa: E402
+
 __all__ = [
     "AIR",
     "BOLTZMANN",
     "Beam",
+    "Case",
     "Fluid",
     "Peak",
+    "Results",
     "Spectrum",
     "WATER",
     "autocorrelation",
+    "load_case",
     "mass_loading",
     "noise_spectrum",
+    "reproduce",
     "ringdown",
+    "run_case",
     "static_compliance",
+    "sweep_floor_gaps",
 ]
