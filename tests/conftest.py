@@ -24,3 +24,13 @@ def printed_digits():
 
 
 np.seterr(invalid="raise", over="raise", divide="raise")  # a silent NaN/inf is a bug
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _private_cache_dir(tmp_path_factory):
+    """Tests never read or write the user's Gamma-table cache (unless CI points them at one)."""
+    import os
+
+    if "HYDROFEM_CACHE_DIR" not in os.environ:
+        os.environ["HYDROFEM_CACHE_DIR"] = str(tmp_path_factory.mktemp("hydrofem-cache"))
+    yield
