@@ -45,8 +45,7 @@ from . import __version__
 from .case import DEFAULT_CASE, Case, load_case
 from .diagnostics import DiagnosticsTable, continuum_warning, diagnostics_from_spectrum
 from .hydrodynamics import SaderBlade, SaderCylinder
-from .spectrum import Peak, Spectrum, noise_spectrum
-from .timedomain import autocorrelation, ringdown_from_autocorrelation, ringdown_times
+from .spectrum import Peak, Spectrum
 
 PROG = "hydrofem"
 #: Default output directory of every subcommand.
@@ -190,17 +189,13 @@ class _SpectrumResult:
 
 
 def _compute_spectrum(case: Case, model, x0: float) -> _SpectrumResult:
-    spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
-                              case.n_modes, case.temperature)
-    peaks = tuple(spectrum.peaks())
-    f1 = float(spectrum.natural_frequencies[0])
-    times = ringdown_times(f1, peaks[0].quality_factor)
-    c = autocorrelation(case.beam, case.fluid, model, x0, times, case.n_modes, case.temperature)
-    w = ringdown_from_autocorrelation(case.beam, x0, c, n_modes=case.n_modes,
-                                      temperature=case.temperature)
-    return _SpectrumResult(x0=x0, spectrum=spectrum, peaks=peaks,
-                           diagnostics=diagnostics_from_spectrum(spectrum), times=times,
-                           ringdown=w, autocorrelation=c, tau1=1.0 / f1)
+    from .run import model_result
+
+    r = model_result(case, model, x0)
+    return _SpectrumResult(x0=x0, spectrum=r.spectrum, peaks=r.peaks,
+                           diagnostics=diagnostics_from_spectrum(r.spectrum), times=r.times,
+                           ringdown=r.ringdown, autocorrelation=r.autocorrelation,
+                           tau1=1.0 / float(r.spectrum.natural_frequencies[0]))
 
 
 def peak_table_text(peaks, title: str = "") -> str:

@@ -54,6 +54,7 @@ __all__ = [
     "Results",
     "add_run_subcommand",
     "first_minimum",
+    "model_result",
     "run_case",
 ]
 
@@ -447,19 +448,42 @@ def build_table(case: Case, *, workers=None, progress=True, model_factory=None, 
                             progress=progress, model_factory=model_factory, **dict(case.fem))
 
 
-def _model_result(case: Case, model, x0: float, label: str, floor_gap, times, timings
-                  ) -> ModelResult:
+def model_result(case: Case, model, x0: float, label: str = "", floor_gap=None, times=None,
+                 timings=None) -> ModelResult:
+    """Spectrum, peaks, autocorrelation and ring-down of one hydrodynamic model at one x0.
+
+    Parameters
+    ----------
+    case : Case
+        Beam, fluid, frequency grid, modes and temperature.
+    model : object with ``gamma(reynolds)``
+        The hydrodynamic model.
+    x0 : float
+        Normalised position in (0, 1).
+    label : str, optional
+        Name of the model in reports.
+    floor_gap : float, optional
+        Floor gap in m the model belongs to (None: unbounded).
+    times : ndarray, optional
+        Ring-down times in s (default: :func:`hydrofem.timedomain.ringdown_times` of the
+        model's own first peak).
+    timings : dict, optional
+        Accumulates the seconds spent in ``spectra`` and ``transforms``.
+    """
     t0 = time.perf_counter()
     spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
                               case.n_modes, case.temperature)
     peaks = tuple(spectrum.peaks())
+    if times is None:
+        times = ringdown_times(float(spectrum.natural_frequencies[0]), peaks[0].quality_factor)
     t1 = time.perf_counter()
     c = autocorrelation(case.beam, case.fluid, model, x0, times, case.n_modes, case.temperature)
     w = ringdown_from_autocorrelation(case.beam, x0, c, INITIAL_DEFLECTION, case.n_modes,
                                       case.temperature)
     t2 = time.perf_counter()
-    timings["spectra"] += t1 - t0
-    timings["transforms"] += t2 - t1
+    if timings is not None:
+        timings["spectra"] = timings.get("spectra", 0.0) + t1 - t0
+        timings["transforms"] = timings.get("transforms", 0.0) + t2 - t1
     return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=spectrum, peaks=peaks,
                        times=times, ringdown=w, autocorrelation=c)
 
@@ -520,10 +544,10 @@ def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=
     blade, fem = {}, {}
     for gap, x0 in tqdm(jobs, disable=not progress, desc=f"spectra {case.name}", unit="run"):
         if gap is None:
-            blade[x0] = _model_result(case, blade_model, x0, BLADE_LABEL, None, times, timings)
+            blade[x0] = model_result(case, blade_model, x0, BLADE_LABEL, None, times, timings)
         else:
-            fem[(gap, x0)] = _model_result(case, table.at_floor_gap(gap), x0, gap_label(gap),
-                                           gap, times, timings)
+            fem[(gap, x0)] = model_result(case, table.at_floor_gap(gap), x0, gap_label(gap),
+                                          gap, times, timings)
     results = Results(case=case, table=table, fem=MappingProxyType(fem),
                       blade=MappingProxyType(blade), times=times, timings=timings)
     if out is not None:

@@ -9,6 +9,7 @@ import re
 import numpy as np
 import pytest
 
+import hydrofem.run
 from hydrofem import __version__, cli
 from hydrofem.case import BUILTIN_CASES
 from hydrofem.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
@@ -90,7 +91,7 @@ def _cheap_autocorrelation(beam, fluid, model, x0, times, n_modes, temperature):
 
 
 def test_water_marks_masked_modes(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(cli, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.run, "autocorrelation", _cheap_autocorrelation)
     out = tmp_path / "water"
     assert cli.main(["spectrum", "paper-water", "--x0", "0.5", "--model", "sader-cylinder",
                      "--out", str(out)]) == 0
@@ -143,7 +144,7 @@ def test_failure_while_writing_leaves_nothing(tmp_path, capsys, monkeypatch):
     def broken(*args, **kwargs):
         raise ValueError("plotting failed")
 
-    monkeypatch.setattr(cli, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.run, "autocorrelation", _cheap_autocorrelation)
     monkeypatch.setattr(hydrofem.plotting, "plot_timeseries", broken)
     assert cli.main(["spectrum", "--x0", "0.25", "--out", str(tmp_path / "out")]) == 2
     _assert_one_line_error(capsys, "plotting failed")
@@ -151,7 +152,7 @@ def test_failure_while_writing_leaves_nothing(tmp_path, capsys, monkeypatch):
 
 
 def test_continuum_warning_is_printed_once(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(cli, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.run, "autocorrelation", _cheap_autocorrelation)
     text = BUILTIN_CASES["paper-air"].replace(
         '\npreset = "air"', '\ndensity = 0.1\nviscosity = 1.8e-5\nname = "rarefied"\n'
                           'mean_free_path = 0.5e-6\nrelaxation_time = 1.5e-8')
