@@ -638,10 +638,10 @@ def add_run_subcommand(subparsers):
                     "its box, compute the noise spectra, peaks, autocorrelations and ring-downs "
                     "per floor gap and x0, compare with Sader's blade, print a one-screen "
                     "summary and write netCDF/JSON/Markdown/PNG outputs.")
-    p.add_argument("case", nargs="?", default=None, metavar="CASE",
-                   help="TOML case file or built-in case name (default: paper-air)")
-    p.add_argument("--out", default=Path("hydrofem-out"), type=Path, metavar="DIR",
-                   help="output directory (default: ./hydrofem-out)")
+    from .cli import _add_case_argument, _add_out_argument
+
+    _add_case_argument(p)
+    _add_out_argument(p)
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="processes for the FEM table (default: all cores)")
     p.set_defaults(func=_cmd_run)

@@ -859,8 +859,7 @@ def _warn_about(ds) -> None:
 def add_subcommand(subparsers) -> None:
     """Register ``sweep CASE --floor-gaps START:STOP:N [--log] [--x0 X ...]
     [--workers N | --scheduler tcp://HOST:PORT | --dask-local N] [--out DIR]``."""
-    from .case import DEFAULT_CASE
-    from .cli import DEFAULT_OUT
+    from .cli import _add_case_argument, _add_out_argument
 
     p = subparsers.add_parser(
         "sweep",
@@ -869,8 +868,7 @@ def add_subcommand(subparsers) -> None:
                     "compute the noise spectrum at each x0 and record each mode's peak "
                     "frequency, peak PSD, quality factor and their shift from the unbounded "
                     "fluid (Sader blade). Writes sweep.nc and sweep.png into DIR.")
-    p.add_argument("case", nargs="?", default=None, metavar="CASE",
-                   help=f"TOML case file or built-in case name (default: {DEFAULT_CASE})")
+    _add_case_argument(p)
     p.add_argument("--floor-gaps", required=True, metavar="START:STOP:N",
                    help="floor gaps in m: N values from START to STOP, e.g. 1e-6:1e-5:10")
     p.add_argument("--log", action="store_true", help="log-spaced floor gaps (default linear)")
@@ -885,8 +883,7 @@ def add_subcommand(subparsers) -> None:
                          help="start a dask LocalCluster of N worker processes")
     p.add_argument("--no-cache", action="store_true", help="do not use the Gamma-table cache")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", type=Path,
-                   help=f"output directory (default: ./{DEFAULT_OUT})")
+    _add_out_argument(p)
     p.set_defaults(func=run_sweep_command)
 
 
