@@ -200,3 +200,28 @@ def test_written_ringdown_equals_timedomain_ringdown(air_run):
     t, w, _ = np.loadtxt(out / "timeseries_x0-0.25.csv", delimiter=",", skiprows=1)[::400].T
     np.testing.assert_allclose(w, ringdown(PAPER_BEAM, AIR, SaderBlade(), 0.25, t),
                                rtol=1e-9, atol=1e-9 * 1e-9)
+
+
+def test_gamma_command_builds_prints_and_plots(tmp_path, capsys):
+    # Real FEM, 4 Re x 1 floor gap (~3 s). The printed Gamma of the 93 nm section in the box lies
+    # within 10 % of Sader's zero-thickness blade at Re = 1..10 (thickness +4..5 % in Gamma',
+    # validation/fem_convergence.py), and the files are written.
+    out = tmp_path / "gamma"
+    assert cli.main(["gamma", "--floor-gap", "10e-6", "--re-min", "1", "--re-max", "10",
+                     "--n", "4", "--workers", "1", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    rows = [line.split() for line in text.splitlines() if re.match(r"\s+\d", line)]
+    assert len(rows) == 4
+    for re_, g_re, g_im, blade_re, blade_im in (map(float, r) for r in rows):
+        assert 1.0 <= re_ <= 10.0
+        assert g_re == pytest.approx(blade_re, rel=0.10)
+        assert g_im == pytest.approx(blade_im, rel=0.10)
+    assert sorted(p.name for p in out.iterdir()) == ["gamma.png", "gamma_table.csv",
+                                                     "gamma_table.nc"]
+
+
+def test_gamma_command_bad_grid(tmp_path, capsys):
+    out = tmp_path / "bad"
+    assert cli.main(["gamma", "--n", "2", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("hydrofem: error:") and not out.exists()
