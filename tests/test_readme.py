@@ -29,3 +29,18 @@ def test_api_example_runs(tmp_path, monkeypatch):
     peaks = namespace["spectrum"].peaks()
     assert len(peaks) == 11 and abs(peaks[0].frequency / 1e6 - 2.4854) < 1e-3
     assert namespace["W"][0] == namespace["W"].max()
+
+
+def test_case_snippet_is_the_built_in_air_case():
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib
+
+    from hydrofem.case import load_case, parse_case
+
+    snippet = parse_case(tomllib.loads(_blocks("toml")[0]), name="paper-air")
+    builtin = load_case("paper-air")
+    for field in ("beam", "fluid", "wall_gap", "floor_gaps", "x0", "f_min", "f_max", "n_modes"):
+        assert getattr(snippet, field) == getattr(builtin, field), field
+    assert dict(snippet.table) == dict(builtin.table) and dict(snippet.fem) == dict(builtin.fem)
