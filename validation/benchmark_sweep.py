@@ -43,6 +43,9 @@ import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _common import fem_available  # noqa: E402
 
 from hydrofem.case import load_case  # noqa: E402
 from hydrofem.sweep import (  # noqa: E402
@@ -52,20 +55,6 @@ from hydrofem.sweep import (  # noqa: E402
 )
 
 COARSE_FEM = dict(order=4, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
-
-
-def fem_available() -> tuple[bool, str]:
-    """(usable, reason): can hydrofem.fem solve one small problem?"""
-    try:
-        from hydrofem.fem import Box, FEMModel, Rectangle
-
-        g = FEMModel(Rectangle(0.9e-6, 93e-9), Box(10e-6, 2e-6), **COARSE_FEM).gamma(
-            np.array([1.0]))
-        if not (np.isfinite(g).all() and g.real[0] > 0 and g.imag[0] > 0):
-            return False, f"FEMModel returned {g}"
-        return True, "hydrofem.fem.FEMModel"
-    except Exception as exc:  # noqa: BLE001 - report why and fall back
-        return False, f"{type(exc).__name__}: {exc}"
 
 
 def parse(argv):
@@ -120,7 +109,13 @@ def main(argv=None) -> int:
     gaps = floor_gap_grid(f"1e-6:20e-6:{args.gaps}", log=True)
     reynolds = {"re_min": case.table["re_min"], "re_max": case.table["re_max"],
                 "n": args.n_re, "kind": "chebyshev"}
-    use_fem, why = (False, "--synthetic given") if args.synthetic else fem_available()
+    if args.synthetic:
+        use_fem, why = False, "--synthetic given"
+    else:
+        from hydrofem.fem import Box, Rectangle
+
+        use_fem, why = fem_available(Rectangle(case.beam.width, case.beam.thickness),
+                                     Box(case.wall_gap, 2e-6), **COARSE_FEM)
     if use_fem:
         disc = {**COARSE_FEM, "order": args.order}
         common = dict(reynolds=reynolds, discretisation=disc, model_factory=None)

@@ -30,6 +30,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _common import fem_available  # noqa: E402
 
 from hydrofem.tables import GammaTable, reynolds_grid  # noqa: E402
 
@@ -62,20 +65,6 @@ class SyntheticBoxModel:
         return out
 
 
-def fem_available() -> tuple[bool, str]:
-    """(usable, reason): can hydrofem.fem solve one small problem?"""
-    try:
-        from hydrofem.fem import Box, FEMModel, Rectangle
-
-        g = FEMModel(Rectangle(WIDTH, THICKNESS), Box(WALL, FLOOR_GAPS[0]), order=2).gamma(
-            np.array([1.0]))
-        if not (np.isfinite(g).all() and g.real[0] > 0 and g.imag[0] > 0):
-            return False, f"FEMModel returned {g}"
-        return True, "hydrofem.fem.FEMModel"
-    except Exception as exc:  # noqa: BLE001 - report why and fall back
-        return False, f"{type(exc).__name__}: {exc}"
-
-
 def build(section, reynolds, workers, factory, disc):
     return GammaTable.build(section, WALL, FLOOR_GAPS, reynolds, workers=workers, cache=True,
                             progress=False, model_factory=factory, **disc)
@@ -103,7 +92,10 @@ def setup(argv):
     elif args.warm_only:
         use_fem, why = True, "warm run"
     else:
-        use_fem, why = fem_available()
+        from hydrofem.fem import Box, Rectangle
+
+        use_fem, why = fem_available(Rectangle(WIDTH, THICKNESS), Box(WALL, FLOOR_GAPS[0]),
+                                     order=2)
     if use_fem:
         from hydrofem.fem import Rectangle
 
