@@ -1,6 +1,8 @@
 """Case files (hydrofem.case): schema, validation messages, built-in cases vs geometries/."""
 
 import dataclasses
+import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -8,12 +10,18 @@ import pytest
 
 from hydrofem import AIR, WATER, Fluid
 from hydrofem.case import (
+    BOX_PARAMETERS,
     BUILTIN_CASES,
     DEFAULT_CASE,
+    REQUIRED,
+    SCHEMA,
+    SWEEPABLE,
+    Case,
     CaseError,
     load_case,
     parse_case,
 )
+from hydrofem.fem.geometry import Polygon, Rectangle
 from hydrofem.paper import PAPER_BEAM
 
 try:  # Python >= 3.11
@@ -187,7 +195,8 @@ def test_case_constructor_validates():
     with pytest.raises(ValueError, match="x0"):
         dataclasses.replace(case, x0=(0.5, 2.0))
     with pytest.raises(ValueError, match="floor_gap"):
-        dataclasses.replace(case, floor_gaps=())
+        dataclasses.replace(case, floor_gaps=(2e-6, 2e-6))
+    assert dataclasses.replace(case, floor_gaps=()).floor_gaps == ()  # only a file needs gaps
     with pytest.raises(ValueError, match="section shape"):
         dataclasses.replace(case, section="ellipse")
     with pytest.raises(ValueError, match="beam"):
@@ -195,3 +204,221 @@ def test_case_constructor_validates():
     assert dataclasses.replace(case, x0=0.3).x0 == (0.3,)
     np.testing.assert_allclose(dataclasses.replace(case, n_frequencies=3).frequencies(),
                                [1e5, np.sqrt(1e5 * 6e7), 6e7])
+
+
+# --------------------------------------------------------------------------------------------
+# the schema table
+# --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", sorted(BUILTIN_CASES))
+def test_geometries_files_are_the_builtin_texts(name):
+    assert (GEOMETRIES / f"{name}.toml").read_text(encoding="utf-8") == BUILTIN_CASES[name]
+
+
+def _comment_rows(text):
+    """(section, key) of every key line of a case file's schema comment, in order."""
+    rows, section = [], None
+    for line in text.splitlines():
+        if not line.startswith("#   ") or line.startswith("#   key "):
+            continue
+        word = line[1:].split()[0]
+        if word.startswith("["):
+            section = word.strip("[]")
+        else:
+            rows.append((section, word))
+    return rows
+
+
+@pytest.mark.parametrize("name", sorted(BUILTIN_CASES))
+def test_schema_comment_lists_every_key_once(name):
+    rows = _comment_rows(BUILTIN_CASES[name])
+    assert len(rows) == len(set(rows))
+    assert rows == [(r.section, r.key) for r in SCHEMA]
+    tables = {s for s in tomllib.loads(BUILTIN_CASES[name]) if s not in ("name", "description")}
+    assert tables | {"fem"} <= {line.split()[1].strip("[]") for line in
+                                BUILTIN_CASES[name].splitlines() if line.startswith("#   [")}
+
+
+_WRONG_TYPE = {"number": "1", "numbers": ["1"], "integer": 4.0, "string": 1.0}
+_OUT_OF_RANGE = {"number": -1.0, "numbers": [-1.0], "integer": 0, "string": "no-such-value"}
+
+
+@pytest.mark.parametrize("row", SCHEMA, ids=lambda r: f"{r.section}.{r.key}")
+def test_every_schema_row_rejects_bad_values(row):
+    prefix = "" if row.section is None else f"[{row.section}] "
+    bad = [object(), _WRONG_TYPE[row.check.kind]]
+    if row.check.text != "string":  # free text accepts any string
+        bad.append(_OUT_OF_RANGE[row.check.kind])
+    for value in bad:
+        with pytest.raises(ValueError) as info:
+            row.parse(value)
+        message = str(info.value)
+        assert message.startswith(prefix) and row.key in message, message
+    if row.default not in (REQUIRED, None):
+        assert row.parse(row.default) == row.default
+
+
+def test_schema_errors_in_files_name_section_and_key(tmp_path):
+    for old, new, message in [
+        ('kind = "log"', "kind = 3", "[table] kind must be a string, got 3"),
+        ("n_frequencies = 3000", "n_frequencies = 3000.0",
+         "[spectrum] n_frequencies must be an integer, got 3000.0"),
+        ("floor_gap = [10e-6, 2e-6]", 'floor_gap = [10e-6, "2e-6"]',
+         "[box] floor_gap must be a number, got '2e-6' (remove the quotes)"),
+        ('name = "paper-air"', "name = 3", "name must be a string, got 3"),
+    ]:
+        path = _write(tmp_path, _body().replace(old, new, 1))
+        with pytest.raises(CaseError, match="^" + re.escape(f"{path}: {message}")):
+            load_case(path)
+
+
+# --------------------------------------------------------------------------------------------
+# cases from parameters
+# --------------------------------------------------------------------------------------------
+def _from_parameters(**kwargs):
+    args = dict(beam=PAPER_BEAM, fluid=AIR, wall_gap=10e-6, x0=0.25, f_min=1e5, f_max=6e7)
+    args.update(kwargs)
+    return Case.from_parameters(**args)
+
+
+def test_from_parameters_defaults_and_paper_case():
+    case = _from_parameters()
+    assert case.name == "custom" and case.floor_gaps == () and case.x0 == (0.25,)
+    assert case.n_modes == 11 and case.temperature == 298.0 and case.n_frequencies == 3000
+    assert case.section == "rectangle" and dict(case.fem) == {} and case.boxes() == ()
+    assert case.reynolds_grid().size == 40
+    paper = load_case("paper-air")
+    rebuilt = Case.from_parameters(
+        paper.beam, paper.fluid, wall_gap=paper.wall_gap, x0=paper.x0,
+        floor_gaps=paper.floor_gaps, f_min=paper.f_min, f_max=paper.f_max,
+        fem=paper.fem, name=paper.name, description=paper.description)
+    assert dataclasses.replace(rebuilt, table=paper.table) == paper
+    hash(rebuilt)
+
+
+def test_from_parameters_explicit_grids():
+    f = np.geomspace(1e5, 6e7, 200)
+    case = _from_parameters(frequencies=f, f_min=None, f_max=None, reynolds=[1.0, 0.1, 10.0],
+                            floor_gaps=[3e-6, 1e-6], section=Rectangle(0.9e-6, 93e-9))
+    np.testing.assert_array_equal(case.frequencies(), f)
+    assert (case.f_min, case.f_max, case.n_frequencies) == (f[0], f[-1], 200)
+    assert isinstance(case.frequency_grid, tuple) and isinstance(case.reynolds, tuple)
+    np.testing.assert_array_equal(case.reynolds_grid(), [0.1, 1.0, 10.0])  # sorted
+    assert case.floor_gaps == (3e-6, 1e-6)
+    assert case.fem_section() is case.section
+    hash(case)
+    assert dataclasses.replace(case, x0=0.5).frequency_grid == case.frequency_grid
+    # the explicit Re grid wins over [table]
+    with_table = dataclasses.replace(case, table={"re_min": 1e-3, "re_max": 1e2, "n": 12})
+    np.testing.assert_array_equal(with_table.reynolds_grid(), [0.1, 1.0, 10.0])
+    assert dataclasses.replace(with_table, reynolds=None).reynolds_grid().size == 12
+
+
+def test_from_parameters_reynolds_mapping():
+    from hydrofem.tables import reynolds_grid
+
+    case = _from_parameters(reynolds={"re_min": 1e-3, "re_max": 1e2, "n": 12})
+    np.testing.assert_allclose(case.reynolds_grid(), reynolds_grid(1e-3, 1e2, 12))
+    cheb = _from_parameters(reynolds={"re_min": 1e-3, "re_max": 1e2, "n": 12,
+                                      "kind": "chebyshev"})
+    np.testing.assert_allclose(cheb.reynolds_grid(), reynolds_grid(1e-3, 1e2, 12, "chebyshev"))
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(reynolds={"re_min": 1e-3, "n": 12}),
+     r"reynolds mapping needs re_min, re_max, n \(and optional kind\), got keys \['n', "),
+    (dict(reynolds={"re_min": 1e-3, "re_max": 1e2, "n": 12, "spacing": "log"}),
+     "reynolds mapping needs"),
+    (dict(reynolds={"re_min": 1e2, "re_max": 1e-3, "n": 12}), "re_min must be < re_max"),
+    (dict(reynolds={"re_min": 1e-3, "re_max": 1e2, "n": 2}), "n must be an integer >= 4"),
+    (dict(reynolds=[1.0, 1.0, 2.0]), "reynolds must be distinct"),
+    (dict(reynolds=[1.0, -2.0]), "reynolds must be finite and > 0"),
+    (dict(x0=[0.5, 0.5]), "x0 values must be distinct"),
+    (dict(x0=1.5), "x0 must lie in the open interval"),
+    (dict(x0=[]), "x0 must list at least one"),
+    (dict(floor_gaps=[1e-6, 1e-6]), "floor_gap values must be distinct"),
+    (dict(floor_gaps=[1e-6, 0.0]), "floor_gap must be a finite number > 0"),
+    (dict(wall_gap=-1.0), "wall_gap must be a finite number > 0 \\(in m\\)"),
+    (dict(f_min=None), "give either frequencies \\(Hz\\) or both f_min and f_max"),
+    (dict(frequencies=[1e5, 1e6]), "give either frequencies"),
+    (dict(frequencies=[1e5, np.nan], f_min=None, f_max=None), "frequencies must be finite"),
+    (dict(frequencies=[1e5, 1e5], f_min=None, f_max=None), "frequencies must hold at least 2"),
+    (dict(f_min=6e7, f_max=1e5), "f_min must be < f_max"),
+    (dict(n_modes=0), "n_modes must be an integer >= 1"),
+    (dict(temperature=0.0), "temperature must be a finite number > 0"),
+    (dict(section="ellipse"), "section shape must be one of rectangle, circle"),
+    (dict(section=3.0), "section must be one of rectangle, circle or a hashable cross-section"),
+    (dict(fluid="air"), "fluid must be a hydrofem.Fluid"),
+    (dict(fem=[("order", 2)]), "fem must be a mapping"),
+])
+def test_from_parameters_bad_input_names_the_parameter(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        _from_parameters(**kwargs)
+
+
+# --------------------------------------------------------------------------------------------
+# parameters
+# --------------------------------------------------------------------------------------------
+def test_with_parameters():
+    case = load_case("paper-air")
+    thin = case.with_parameters(thickness=50e-9, tension=0.0)
+    assert thin.beam == dataclasses.replace(PAPER_BEAM, thickness=50e-9, tension=0.0)
+    assert thin.fem_section().thickness == 50e-9
+    assert thin.parameter("thickness") == 50e-9 and case.parameter("tension") == 8.5e-6
+    assert case.with_parameters(wall_gap=5e-6).wall_gap == 5e-6
+    one = case.with_parameters(floor_gap=3e-6)
+    assert one.floor_gaps == (3e-6,) and one.parameter("floor_gap") == 3e-6
+    assert case.with_parameters(floor_gaps=[1e-6, 2e-6]).parameter("floor_gaps") == (1e-6, 2e-6)
+    assert case.with_parameters(x0=0.3).x0 == (0.3,)
+    assert case.with_parameters(x0=[0.3, 0.4]).parameter("x0") == (0.3, 0.4)
+    hot = case.with_parameters(temperature=350.0, n_modes=3)
+    assert (hot.temperature, hot.n_modes) == (350.0, 3)
+    assert case.with_parameters() == case and case.parameter("n_modes") == 11
+    assert case.with_parameters(wall_gap=case.wall_gap) == case  # equal and same hash
+    assert hash(case.with_parameters(wall_gap=case.wall_gap)) == hash(case)
+    assert set(BOX_PARAMETERS) <= set(SWEEPABLE)
+    for name in SWEEPABLE:
+        if name != "floor_gap":
+            assert case.with_parameters(**{name: case.parameter(name)}) == case, name
+
+
+@pytest.mark.parametrize("change, match", [
+    (dict(viscosity=1e-3), "unknown parameter 'viscosity'; allowed: density, floor_gap, "),
+    (dict(floor_gap=-1e-6), "floor_gap must be a finite number > 0"),
+    (dict(floor_gap=1e-6, floor_gaps=(2e-6,)), "floor_gap or floor_gaps"),
+    (dict(tension=-1.0), "tension must be a finite number >= 0"),
+    (dict(wall_gap=0.0), "wall_gap must be a finite number > 0"),
+    (dict(x0=1.0), "x0 must lie in the open interval"),
+    (dict(n_modes=0), "n_modes must be an integer >= 1"),
+])
+def test_with_parameters_bad_input(change, match):
+    with pytest.raises(ValueError, match=match):
+        load_case(None).with_parameters(**change)
+
+
+def test_parameter_errors_and_fixed_sections():
+    case = load_case(None)
+    with pytest.raises(ValueError, match="unknown parameter 'colour'"):
+        case.parameter("colour")
+    with pytest.raises(ValueError, match="floor_gap needs a case with one floor gap"):
+        case.parameter("floor_gap")
+    fixed = dataclasses.replace(case, section=Rectangle(0.9e-6, 93e-9))
+    assert fixed.with_parameters(length=30e-6).beam.length == 30e-6
+    with pytest.raises(ValueError, match="width and thickness cannot change"):
+        fixed.with_parameters(width=1e-6)
+
+
+def test_as_dict_is_json():
+    d = load_case("paper-water").as_dict()
+    assert json.loads(json.dumps(d, allow_nan=False)) == d
+    assert d["name"] == "paper-water" and d["source"] == "built-in:paper-water"
+    assert d["floor_gaps"] == [5e-6, 2e-6] and d["x0"] == [0.5, 0.25]
+    assert d["section"] == {"kind": "Rectangle", "params": {"width": 0.9e-6,
+                                                            "thickness": 93e-9}}
+    assert d["frequencies"] == {"f_min": 1e5, "f_max": 6e7, "n": 3000}
+    assert d["beam"]["tension"] == 8.5e-6 and d["fluid"]["name"] == "water"
+    polygon = Polygon([(0.0, 0.0), (1e-6, 0.0), (0.0, 1e-7)])
+    d = _from_parameters(section=polygon, frequencies=[1e5, 2e5], f_min=None, f_max=None)
+    d = d.as_dict()
+    assert json.loads(json.dumps(d)) == d and d["section"]["kind"] == "Polygon"
+    assert d["section"]["params"]["points"][1] == [1e-6, 0.0]
+    assert d["frequencies"] == {"f_min": 1e5, "f_max": 2e5, "n": 2}

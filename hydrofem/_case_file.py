@@ -1,0 +1,277 @@
+"""The case-file format: the schema table :data:`SCHEMA` and the built-in case files.
+
+One row (:class:`Key`) per key of every TOML table: section, key, SI unit, default, check (the
+TOML type and the accepted range, :class:`Check`) and meaning. From it come the checks and the
+error messages of :func:`read_section` (used by :func:`hydrofem.case.parse_case`) and the schema
+comment at the top of the built-in case texts (:func:`schema_comment`, :data:`BUILTIN_CASES`).
+The public home of these names is :mod:`hydrofem.case`, which re-exports them.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from ._validation import require_count, require_nonnegative, require_position, require_positive
+from .fluid import AIR, WATER, Fluid
+
+#: Fluids selectable with ``[fluid] preset = "..."``.
+FLUID_PRESETS: Mapping[str, Fluid] = MappingProxyType({"air": AIR, "water": WATER})
+#: Allowed ``[section] shape`` values.
+SECTION_SHAPES = ("rectangle", "circle")
+#: Allowed ``[table] kind`` values.
+TABLE_KINDS = ("chebyshev", "log")
+DEFAULT_N_MODES = 11
+DEFAULT_TEMPERATURE = 298.0
+DEFAULT_N_FREQUENCIES = 3000
+#: ``Key.default`` of a key that must be given.
+REQUIRED = ...
+
+
+@dataclass(frozen=True)
+class Check:
+    """How a value is checked: ``kind``, its TOML type (``"number"``, ``"integer"``,
+    ``"string"``, or ``"numbers"``: a number or a list of numbers); ``convert(name, value,
+    unit)``, the validated value or a ``ValueError`` whose message starts with ``name``;
+    ``text``, the accepted values as the schema comment shows them."""
+
+    kind: str
+    convert: Callable
+    text: str
+
+
+def toml_type(kind: str, name: str, value):
+    """``value`` if it has the TOML type ``kind``, else ``ValueError`` naming ``name``."""
+    if kind == "string" and not isinstance(value, str):
+        raise ValueError(f"{name} must be a string, got {value!r}")
+    if kind == "integer" and (isinstance(value, bool) or not isinstance(value, int)):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if kind in ("number", "numbers") and (isinstance(value, bool)
+                                          or not isinstance(value, (int, float))):
+        hint = " (remove the quotes)" if isinstance(value, str) else ""
+        raise ValueError(f"{name} must be a number, got {value!r}{hint}")
+    return value
+
+
+def _choice(options, message="{name} must be one of {allowed}, got {value!r}") -> Check:
+    def convert(name, value, unit):
+        if value not in options:
+            raise ValueError(message.format(name=name, allowed=", ".join(options), value=value))
+        return value
+    return Check("string", convert, " | ".join(json.dumps(o) for o in options))
+
+
+def _listed(each, least: str = "") -> Callable:
+    """Convert of a number or a list of distinct numbers, each checked by ``each(name, v,
+    unit)``; at least one unless ``least`` (the item, for the message) is empty."""
+    def convert(name, values, unit):
+        if isinstance(values, (str, bytes)):
+            raise ValueError(f"{name} must be a number or a list of numbers, got {values!r}")
+        out = tuple(each(name, v, unit) for v in ((values,) if np.ndim(values) == 0 else values))
+        if least and not out:
+            raise ValueError(f"{name} must list at least one {least}")
+        if len(set(out)) != len(out):
+            raise ValueError(f"{name} values must be distinct, got {list(out)!r}")
+        return out
+    return convert
+
+
+def _count(minimum: int) -> Check:
+    return Check("integer", lambda n, v, u: require_count(n, v, minimum), f"integer >= {minimum}")
+
+
+@dataclass(frozen=True)
+class Key:
+    """One row of the case-file schema :data:`SCHEMA`.
+
+    Attributes
+    ----------
+    section : str or None
+        TOML table of the key (``None``: the top level).
+    key, unit : str
+        Key name; SI unit of the value (``""``: none).
+    default : object
+        Value when the key is absent: :data:`REQUIRED` (it must be given), ``None`` (the
+        constructor's own default) or the value.
+    check : Check
+        Type and range of the value.
+    doc : str
+        Meaning, for the schema comment.
+    """
+
+    section: str | None
+    key: str
+    unit: str
+    default: object
+    check: Check
+    doc: str
+
+    def validate(self, value, name: str | None = None):
+        """``value`` range-checked (any Python type); errors start with ``name`` (the key)."""
+        return self.check.convert(name or self.key, value, self.unit)
+
+    def parse(self, value):
+        """A TOML ``value`` type- and range-checked; errors start with ``[section] key``."""
+        try:
+            many = self.check.kind == "numbers" and isinstance(value, list)
+            for v in value if many else [value]:
+                toml_type(self.check.kind, self.key, v)
+            return self.validate(value)
+        except ValueError as exc:
+            raise ValueError(f"{'' if self.section is None else f'[{self.section}] '}{exc}") \
+                from None
+
+
+_TEXT = Check("string", lambda n, v, u: toml_type("string", n, v), "string")
+_POSITIVE = Check("number", require_positive, "> 0")
+_NONNEGATIVE = Check("number", require_nonnegative, ">= 0")
+_PRESET = _choice(tuple(FLUID_PRESETS), "unknown {name} {value!r}; allowed: {allowed}")
+_GAPS = Check("numbers", _listed(require_positive, "floor gap (in m)"), "> 0, distinct")
+_POSITIONS = Check("numbers", _listed(lambda n, v, u: require_position(n, v),
+                                      "position in (0, 1)"), "in (0, 1), distinct")
+#: Check of a Case's floor gaps: unlike a case file, a Case may have none.
+distinct_positives = _listed(require_positive)
+
+#: Tables of a case file: (required, what it is); ``None`` is the top level.
+SECTIONS = {
+    None: (True, ""),
+    "beam": (True, "the doubly-clamped beam (hydrofem.Beam)"),
+    "fluid": (True, "EITHER preset (and no other key) OR density and viscosity (hydrofem.Fluid)"),
+    "box": (True, "container of the FEM cross-section model (hydrofem.fem.Box)"),
+    "section": (False, "FEM cross-section"),
+    "spectrum": (True, "what to compute"),
+    "fem": (False, "passed verbatim to hydrofem.fem.FEMModel (order, section_h, ...)"),
+    "table": (False, "Reynolds grid of the GammaTable (hydrofem.tables.reynolds_grid)"),
+}
+#: The case-file schema: every key of every table, in file order.
+SCHEMA: tuple[Key, ...] = (
+    Key(None, "name", "", None, _TEXT, "case name; default: the file name"),
+    Key(None, "description", "", "", _TEXT, "free text"),
+    Key("beam", "length", "m", REQUIRED, _POSITIVE, "length L"),
+    Key("beam", "width", "m", REQUIRED, _POSITIVE, "width b (defines Re)"),
+    Key("beam", "thickness", "m", REQUIRED, _POSITIVE, "thickness h, along the motion"),
+    Key("beam", "density", "kg/m^3", REQUIRED, _POSITIVE, "mass density rho_s"),
+    Key("beam", "youngs_modulus", "Pa", REQUIRED, _POSITIVE, "Young's modulus E"),
+    Key("beam", "tension", "N", 0.0, _NONNEGATIVE, "axial tension F_T"),
+    Key("fluid", "preset", "", None, _PRESET, "hydrofem.AIR or WATER"),
+    Key("fluid", "density", "kg/m^3", REQUIRED, _POSITIVE, "mass density rho_f"),
+    Key("fluid", "viscosity", "Pa s", REQUIRED, _POSITIVE, "dynamic viscosity mu_f"),
+    Key("fluid", "name", "", None, _TEXT, "label for reports and plots"),
+    Key("fluid", "mean_free_path", "m", None, _POSITIVE, "lambda_f (continuum diagnostics)"),
+    Key("fluid", "relaxation_time", "s", None, _POSITIVE, "tau_f (continuum diagnostics)"),
+    Key("box", "wall_gap", "m", REQUIRED, _POSITIVE, "side and top walls from the beam"),
+    Key("box", "floor_gap", "m", REQUIRED, _GAPS, "floor gaps l_f (a list, or one)"),
+    Key("section", "shape", "", "rectangle", _choice(SECTION_SHAPES), "circle: diameter = width"),
+    Key("spectrum", "x0", "", REQUIRED, _POSITIONS, "positions x/L (a list, or one)"),
+    Key("spectrum", "n_modes", "", DEFAULT_N_MODES, _count(1), "modes in the sums"),
+    Key("spectrum", "temperature", "K", DEFAULT_TEMPERATURE, _POSITIVE, "temperature T"),
+    Key("spectrum", "f_min", "Hz", REQUIRED, _POSITIVE, "log-spaced grid, f_min < f_max"),
+    Key("spectrum", "f_max", "Hz", REQUIRED, _POSITIVE, "highest frequency"),
+    Key("spectrum", "n_frequencies", "", DEFAULT_N_FREQUENCIES, _count(2), "grid points"),
+    Key("table", "re_min", "", REQUIRED, _POSITIVE, "lowest Re, re_min < re_max"),
+    Key("table", "re_max", "", REQUIRED, _POSITIVE, "highest Re"),
+    Key("table", "n", "", REQUIRED, _count(4), "grid points"),
+    Key("table", "kind", "", "log", _choice(TABLE_KINDS), "spacing in Re"),
+)
+ROWS = {s: {r.key: r for r in SCHEMA if r.section == s} for s in SECTIONS}
+
+
+def schema_comment() -> str:
+    """The schema as the comment block of a case file: one line per table and per key."""
+    def default(d):
+        return "required" if d is REQUIRED else "optional" if d is None else \
+            json.dumps(d).removesuffix(".0")
+
+    lines = ["#", "# Schema (SI units; a key not listed here is an error):",
+             f"#   {'key':<18}{'unit':<8}{'accepted':<24}{'default':<13}meaning"]
+    for section, (required, doc) in SECTIONS.items():
+        if section is not None:
+            lines.append(f"#   [{section}] {'required' if required else 'optional'}: {doc}")
+        for r in ROWS[section].values():
+            key = r.key if section is None else f"  {r.key}"
+            lines.append(f"#   {key:<18}{r.unit:<8}{r.check.text:<24}{default(r.default):<13}"
+                         f"{r.doc}")
+    return "\n".join(lines) + "\n"
+
+
+def read_section(section: str | None, data: Mapping, *, toml: bool = True,
+                 required: bool = True) -> dict:
+    """The keys of one table checked by :data:`SCHEMA`, with the defaults filled in.
+
+    Raises for the first unknown key (listing the allowed ones), the first missing required
+    key (if ``required``) and the first bad value. With ``toml`` the TOML types are enforced
+    and the messages start with ``[section]``.
+    """
+    rows = ROWS[section]
+    where = "at the top level" if section is None else f"in [{section}]"
+    allowed = set(rows) | ({s for s in SECTIONS if s} if section is None else set())
+    for key in data:
+        if key not in allowed:
+            raise ValueError(f"unknown key {key!r} {where}; "
+                             f"allowed: {', '.join(sorted(allowed))}")
+    for key, row in rows.items():
+        if required and row.default is REQUIRED and key not in data:
+            raise ValueError(f"missing required key {key!r} {where}")
+    values = {k: r.default for k, r in rows.items() if r.default not in (REQUIRED, None)}
+    values.update({k: rows[k].parse(v) if toml else rows[k].validate(v)
+                   for k, v in data.items() if k in rows})
+    return values
+
+
+# --------------------------------------------------------------------------------------------
+# built-in cases (geometries/*.toml are copies; tests/test_case.py checks it)
+# --------------------------------------------------------------------------------------------
+_PAPER_TOML = """\
+# hydrofem case file: Barbish & Paul, the nanobeam of Table I in {title} (Table II).
+{schema}
+name = "paper-{fluid}"
+description = "Barbish & Paul nanobeam in {fluid}: wall gap {gap} um, floor gaps {gap} um and 2 um"
+
+[beam]
+length = 40e-6
+width = 0.9e-6
+thickness = 93e-9
+density = 2960.0
+youngs_modulus = 300e9
+tension = 8.5e-6
+
+[fluid]
+preset = "{fluid}"
+
+[box]
+wall_gap = {gap}e-6
+floor_gap = [{gap}e-6, 2e-6]
+
+[section]
+shape = "rectangle"
+
+[spectrum]
+x0 = [0.5, 0.25]
+n_modes = 11
+temperature = 298.0
+f_min = 1e5
+f_max = 6e7
+n_frequencies = 3000
+
+[fem]
+order = 4
+
+[table]
+re_min = {re_min}
+re_max = {re_max}
+n = 41
+kind = "log"
+"""
+PAPER_AIR_TOML = _PAPER_TOML.format(title="atmospheric air", fluid="air", gap=10,
+                                    re_min="1e-3", re_max="1e2", schema=schema_comment())
+PAPER_WATER_TOML = _PAPER_TOML.format(title="water", fluid="water", gap=5,
+                                      re_min="1e-2", re_max="1e3", schema=schema_comment())
+#: TOML text of every built-in case, by name (what ``load_case(name)`` resolves to).
+BUILTIN_CASES: Mapping[str, str] = MappingProxyType({
+    "paper-air": PAPER_AIR_TOML,
+    "paper-water": PAPER_WATER_TOML,
+})
