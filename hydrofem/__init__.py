@@ -4,13 +4,17 @@ The public API, in one place (SI units throughout; Sader's e^{-i omega t} conven
 
 * :class:`Beam` — doubly-clamped tensioned Euler-Bernoulli beam (modes, spring constants).
 * :class:`Fluid`, :data:`AIR`, :data:`WATER` — the fluid.
-* :mod:`hydrofem.hydrodynamics` — ``SaderCylinder``, ``SaderBlade`` (analytic Gamma).
+* :mod:`hydrofem.hydrodynamics` — the model contract, ``SaderCylinder``, ``SaderBlade``.
 * :mod:`hydrofem.fem` — cross-section FEM Gamma in a bounded box (NGSolve, imported lazily);
   :mod:`hydrofem.tables` — cached, interpolated Gamma tables (``GammaTable``).
 * :func:`noise_spectrum` — eq. ``eq:gx``; :func:`autocorrelation`, :func:`ringdown` — eqs.
   ``eq:noise``, ``eq:auto``.
-* :func:`load_case`, :func:`run_case` (what ``hydrofem run`` does), :func:`reproduce`
-  (``hydrofem reproduce``), :func:`sweep_floor_gaps` (``hydrofem sweep``).
+* :class:`Case`, :func:`load_case` — the problem (a TOML case file, or
+  :meth:`Case.from_parameters`).
+* :func:`solve` — the study pipeline: a case in, one :class:`xarray.Dataset` out (schema:
+  :mod:`hydrofem.schema`), over floor gaps, positions and any swept parameter.
+* :func:`run_case` (``hydrofem run``, returns :class:`Results`), :func:`sweep_floor_gaps`
+  (``hydrofem sweep``), :func:`reproduce` (``hydrofem reproduce``).
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -24,10 +28,10 @@ from .beam import Beam  # noqa: E402
 from .case import Case, load_case  # noqa: E402
 from .constants import BOLTZMANN  # noqa: E402
 from .fluid import AIR, WATER, Fluid  # noqa: E402
-from .reproduce import reproduce  # noqa: E402
-from .run import Results, run_case  # noqa: E402
+from .report.reproduce import reproduce  # noqa: E402
+from .results import Results, run_case, sweep_floor_gaps  # noqa: E402
 from .spectrum import Peak, Spectrum, mass_loading, noise_spectrum  # noqa: E402
-from .sweep import sweep_floor_gaps  # noqa: E402
+from .study import solve  # noqa: E402
 from .timedomain import autocorrelation, ringdown, static_compliance  # noqa: E402
 
 __all__ = [
@@ -47,6 +51,7 @@ __all__ = [
     "reproduce",
     "ringdown",
     "run_case",
+    "solve",
     "static_compliance",
     "sweep_floor_gaps",
 ]

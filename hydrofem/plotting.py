@@ -21,15 +21,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .constants import BOLTZMANN
+from .units import HZ_TO_MHZ, M2_TO_NM2, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ, S_TO_US
 
 #: Resolution of saved PNGs.
 DPI = 150
-#: Unit conversions for display: m^2/Hz -> nm^2/GHz, Hz -> MHz, m -> nm, m^2 -> nm^2, s -> us.
-PSD_TO_NM2_PER_GHZ = 1e27
-HZ_TO_MHZ = 1e-6
-M_TO_NM = 1e9
-M2_TO_NM2 = 1e18
-S_TO_US = 1e6
 
 ODD_MODE_COLOUR = "0.6"
 EVEN_MODE_COLOUR = "#d9544f"
@@ -253,7 +248,7 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
     ax.set_ylabel(r"$W(x_0, t)$ (nm)")
     right = ax.twinx()
     lo, hi = ax.get_ylim()
-    scale = BOLTZMANN * temperature / force * 1e18 / M_TO_NM  # W in nm -> C in nm^2
+    scale = BOLTZMANN * temperature / force * M2_TO_NM2 / M_TO_NM  # W in nm -> C in nm^2
     right.set_ylim(lo * scale, hi * scale)
     right.set_ylabel(r"$\langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)")
     ax.legend(fontsize="small", loc="lower right")
@@ -327,10 +322,10 @@ def sweep_figure(ds):
     n_x0, modes = ds.sizes["x0"], ds["mode"].values
     fig = _new_figure(4.2 * n_x0 + 1.2, 11.0, layout="constrained")
     axes = fig.subplots(4, n_x0, sharex=True, squeeze=False)
-    gap_um = ds["floor_gap"].values * 1e6
+    gap_um = ds["floor_gap"].values * M_TO_UM
     colours = colormaps["viridis"](np.linspace(0.0, 0.9, modes.size))
-    rows = (("peak_frequency", 1e-6, "$f_{p,n}$ (MHz)", "linear"),
-            ("peak_psd", 1e27, "$G_{W,p,n}$ (nm$^2$/GHz)", "log"),
+    rows = (("peak_frequency", HZ_TO_MHZ, "$f_{p,n}$ (MHz)", "linear"),
+            ("peak_psd", PSD_TO_NM2_PER_GHZ, "$G_{W,p,n}$ (nm$^2$/GHz)", "log"),
             ("quality_factor", 1.0, "$Q_n$", "log"),
             ("frequency_shift", 100.0, "$f_{p,n}$ shift from unbounded (%)", "linear"))
     handles = {}

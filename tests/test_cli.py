@@ -9,10 +9,11 @@ import re
 import numpy as np
 import pytest
 
-import hydrofem.run
+import hydrofem.study
 from hydrofem import __version__, cli
 from hydrofem.case import BUILTIN_CASES
-from hydrofem.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
+from hydrofem.io import atomic_output_dir
+from hydrofem.report.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
 
 
 @pytest.fixture(scope="module")
@@ -91,7 +92,7 @@ def _cheap_autocorrelation(beam, fluid, model, x0, times, n_modes, temperature):
 
 
 def test_water_marks_masked_modes(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(hydrofem.run, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.study, "autocorrelation", _cheap_autocorrelation)
     out = tmp_path / "water"
     assert cli.main(["spectrum", "paper-water", "--x0", "0.5", "--model", "sader-cylinder",
                      "--out", str(out)]) == 0
@@ -144,7 +145,7 @@ def test_failure_while_writing_leaves_nothing(tmp_path, capsys, monkeypatch):
     def broken(*args, **kwargs):
         raise ValueError("plotting failed")
 
-    monkeypatch.setattr(hydrofem.run, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.study, "autocorrelation", _cheap_autocorrelation)
     monkeypatch.setattr(hydrofem.plotting, "plot_timeseries", broken)
     assert cli.main(["spectrum", "--x0", "0.25", "--out", str(tmp_path / "out")]) == 2
     _assert_one_line_error(capsys, "plotting failed")
@@ -152,7 +153,7 @@ def test_failure_while_writing_leaves_nothing(tmp_path, capsys, monkeypatch):
 
 
 def test_continuum_warning_is_printed_once(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(hydrofem.run, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.study, "autocorrelation", _cheap_autocorrelation)
     text = BUILTIN_CASES["paper-air"].replace(
         '\npreset = "air"', '\ndensity = 0.1\nviscosity = 1.8e-5\nname = "rarefied"\n'
                           'mean_free_path = 0.5e-6\nrelaxation_time = 1.5e-8')
@@ -174,27 +175,27 @@ def test_version_and_usage(capsys):
 
 def test_atomic_output_dir(tmp_path):
     out = tmp_path / "new"
-    with cli.atomic_output_dir(out) as tmp:
+    with atomic_output_dir(out) as tmp:
         assert tmp.parent == tmp_path and tmp.name.startswith(".new.tmp-")
         (tmp / "a.txt").write_text("a")
     assert [p.name for p in tmp_path.iterdir()] == ["new"]
     assert (out / "a.txt").read_text() == "a"
     with pytest.raises(RuntimeError):
-        with cli.atomic_output_dir(out) as tmp:
+        with atomic_output_dir(out) as tmp:
             (tmp / "b.txt").write_text("b")
             raise RuntimeError("boom")
     assert [p.name for p in tmp_path.iterdir()] == ["new"]
     assert [p.name for p in out.iterdir()] == ["a.txt"]
     (tmp_path / "file").write_text("")
     with pytest.raises(ValueError, match="not a directory"):
-        with cli.atomic_output_dir(tmp_path / "file"):
+        with atomic_output_dir(tmp_path / "file"):
             pass
 
 
 def test_written_ringdown_equals_timedomain_ringdown(air_run):
     from hydrofem import AIR, ringdown
     from hydrofem.hydrodynamics import SaderBlade
-    from hydrofem.paper import PAPER_BEAM
+    from hydrofem.report.paper import PAPER_BEAM
 
     _, out, _, _ = air_run
     t, w, _ = np.loadtxt(out / "timeseries_x0-0.25.csv", delimiter=",", skiprows=1)[::400].T

@@ -1,4 +1,4 @@
-"""hydrofem.run (run_case, Results, files, CLI) and hydrofem.reproduce (Report).
+"""hydrofem.results (run_case, Results, files), its CLI and hydrofem.report.reproduce (Report).
 
 Most tests use a cheap synthetic bounded-box model (``ChannelModel``, ~1 ms per Gamma) instead
 of the FEM: what is tested here is the pipeline, not the FEM (tests/test_fem.py). One test runs
@@ -17,21 +17,19 @@ import pytest
 
 from hydrofem import BOLTZMANN, static_compliance
 from hydrofem.case import load_case
-from hydrofem.paper import (
+from hydrofem.cli.reproduce import register as add_reproduce_subcommand
+from hydrofem.cli.run import register as add_run_subcommand
+from hydrofem.report.paper import (
     AIR_QUARTER_PEAK_MHZ,
     AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ,
     PAPER_BEAM,
     SPRING_CONSTANTS_QUARTER,
 )
-from hydrofem.reproduce import Report, add_reproduce_subcommand, reproduce
-from hydrofem.run import (
-    INITIAL_DEFLECTION,
-    Results,
-    add_run_subcommand,
-    first_minimum,
-    ringdown_times,
-    run_case,
-)
+from hydrofem.report.reproduce import Report, reproduce
+from hydrofem.report.summary import first_minimum
+from hydrofem.results import Results, run_case
+from hydrofem.study import INITIAL_DEFLECTION
+from hydrofem.timedomain import ringdown_times
 
 
 class ChannelModel:
@@ -85,7 +83,7 @@ def test_results_hold_every_gap_and_position(air):
         assert r.autocorrelation[0] == pytest.approx(
             BOLTZMANN * case.temperature * static_compliance(case.beam, r.x0), rel=2e-3)
     np.testing.assert_array_equal(air.table.floor_gaps, sorted(case.floor_gaps))
-    assert set(air.timings) >= {"table", "spectra", "transforms", "plotting"}
+    assert set(air.timings) >= {"table", "spectra", "transforms"}
     assert all(v >= 0 for v in air.timings.values())
     with pytest.raises(dataclasses.FrozenInstanceError):
         air.times = None
@@ -161,9 +159,9 @@ def test_write_produces_all_files(written, air):
         if p.suffix == ".png":
             assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with xr.open_dataset(out / "results.nc", engine="h5netcdf") as ds:
-        assert ds["psd_fem"].shape == (2, 2, air.case.n_frequencies)
-        assert ds["ringdown_blade"].shape == (2, air.times.size)
-        np.testing.assert_allclose(ds["psd_blade"].sel(x0=0.25).values,
+        assert ds["psd"].shape == (2, 2, air.case.n_frequencies)
+        assert ds["unbounded_ringdown"].shape == (2, air.times.size)
+        np.testing.assert_allclose(ds["unbounded_psd"].sel(x0=0.25).values,
                                    air.blade[0.25].spectrum.psd)
         assert ds["frequency"].attrs["units"] == "Hz"
     summary = json.loads((out / "summary.json").read_text())
@@ -171,17 +169,16 @@ def test_write_produces_all_files(written, air):
     blade = next(r for r in summary["results"] if r["model"] == "sader-blade" and r["x0"] == 0.5)
     assert blade["peaks"][1]["psd"] == 0.0 and blade["peaks"][1]["is_node"]
     assert "| 1 |" in (out / "summary.md").read_text()
-    assert air.timings["plotting"] > 0
 
 
 def test_write_is_atomic_on_failure(air, tmp_path, monkeypatch):
-    import hydrofem.run as run_module
+    import hydrofem.report.figures as figures_module
 
     def broken(results, directory, prefix="", gamma_figure=True):
         (directory / "half.png").write_bytes(b"x")
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(run_module, "write_figures", broken)
+    monkeypatch.setattr(figures_module, "write_figures", broken)
     out = tmp_path / "out"
     with pytest.raises(RuntimeError, match="disk full"):
         air.write(out)

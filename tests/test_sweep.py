@@ -1,4 +1,4 @@
-"""Tests of hydrofem.sweep: floor-gap sweeps, backends, failures, netCDF, CLI handler, figure.
+"""Floor-gap sweeps (hydrofem.sweep_floor_gaps): backends, failures, netCDF, CLI handler, figure.
 
 All but one test use the synthetic squeeze-film model (no FEM); ``test_real_fem_coarse`` runs
 the real FEM on a very coarse mesh.
@@ -18,20 +18,17 @@ import pytest
 import xarray as xr
 
 from hydrofem import AIR, Beam
-from hydrofem.case import load_case
+from hydrofem.case import Case, load_case
+from hydrofem.cli.sweep import floor_gap_grid
+from hydrofem.cli.sweep import register as add_subcommand
+from hydrofem.cli.sweep import sweep_command as run_sweep_command
+from hydrofem.io import load_dataset as load_sweep
+from hydrofem.io import save_dataset as save_sweep
+from hydrofem.parallel import SchedulerConnectionError
 from hydrofem.plotting import sweep_figure
-from hydrofem.sweep import (
-    SchedulerConnectionError,
-    SweepProblem,
-    SweepWarning,
-    SyntheticSqueezeFilmFactory,
-    add_subcommand,
-    floor_gap_grid,
-    load_sweep,
-    run_sweep_command,
-    save_sweep,
-    sweep_floor_gaps,
-)
+from hydrofem.results import sweep_floor_gaps
+from hydrofem.study import SweepWarning
+from hydrofem.testing import SyntheticSqueezeFilmFactory
 
 GAPS = [1e-6, 2e-6, 5e-6, 10e-6]
 SYNTHETIC = SyntheticSqueezeFilmFactory()
@@ -150,10 +147,10 @@ def test_plain_parameters_without_case(case):
 
     beam = Beam(length=40e-6, width=0.9e-6, thickness=93e-9, density=2960.0,
                 youngs_modulus=300e9, tension=8.5e-6)
-    problem = SweepProblem(beam=beam, fluid=AIR, wall_gap=10e-6, x0=0.25,
-                           frequencies=np.geomspace(1e5, 6e7, 200), n_modes=3,
-                           section=Rectangle(beam.width, beam.thickness),
-                           reynolds={"re_min": 1e-3, "re_max": 1e2, "n": 12})
+    problem = Case.from_parameters(beam, AIR, wall_gap=10e-6, x0=0.25,
+                                   frequencies=np.geomspace(1e5, 6e7, 200), n_modes=3,
+                                   section=Rectangle(beam.width, beam.thickness),
+                                   reynolds={"re_min": 1e-3, "re_max": 1e2, "n": 12})
     ds = sweep_floor_gaps(problem, [3e-6, 1e-6], workers=1, model_factory=SYNTHETIC, **QUIET)
     assert dict(ds.sizes) == {"floor_gap": 2, "x0": 1, "mode": 3}
     np.testing.assert_array_equal(ds["floor_gap"], [1e-6, 3e-6])  # sorted
@@ -164,7 +161,8 @@ def test_plain_parameters_without_case(case):
 def test_floor_gaps_default_to_the_case_s(case):
     ds = sweep_floor_gaps(case, workers=1, x0=0.25, model_factory=SYNTHETIC, **QUIET)
     np.testing.assert_array_equal(ds["floor_gap"], sorted(case.floor_gaps))
-    problem = SweepProblem.from_case(case)
+    problem = Case.from_parameters(case.beam, case.fluid, wall_gap=case.wall_gap, x0=case.x0,
+                                   frequencies=case.frequencies())
     with pytest.raises(ValueError, match="floor_gaps is required"):
         sweep_floor_gaps(problem, workers=1, model_factory=SYNTHETIC, **QUIET)
 

@@ -2,7 +2,7 @@
 
 Cases (paper Sec. IV): water at x0 = 1/2 and 1/4 with floor gaps 5 um (= l_w) and 2 um, wall
 gap 5 um; air at x0 = 1/4 with floor gaps 10 um (= l_w) and 2 um, wall gap 10 um. Each is run
-with :func:`hydrofem.run.run_case` (FEM Gamma table of the real 0.9 um x 93 nm section in the
+with :func:`hydrofem.run_case` (FEM Gamma table of the real 0.9 um x 93 nm section in the
 real box, and Sader's zero-thickness blade in unbounded fluid).
 
 The report puts three columns side by side for every peak table: Sader-blade theory
@@ -10,7 +10,7 @@ The report puts three columns side by side for every peak table: Sader-blade the
 column. For l_f = 2 um the paper's theory column used the near-wall fit of Tung et al. (2008),
 whose coefficients we do not have: it is shown as published, never recomputed.
 
-Published values, including those quoted only in the text, come from :mod:`hydrofem.paper`.
+Published values, including those quoted only in the text, come from :mod:`hydrofem.report.paper`.
 """
 
 from __future__ import annotations
@@ -19,45 +19,25 @@ import dataclasses
 import json
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
-from . import __version__, paper
-from .case import Case, load_case
-from .diagnostics import diagnostics_from_spectrum
-from .run import Results, check_output_path, first_minimum, run_case
-from .timedomain import static_compliance
+from .. import __version__
+from ..case import Case, load_case
+from ..diagnostics import diagnostics_from_spectrum
+from ..io import atomic_output_dir, check_output_path, to_jsonable
+from ..results import Results, run_case
+from ..timedomain import static_compliance
+from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
+from . import paper
+from .notes import Notes
+from .summary import first_minimum, rel_percent
 
-__all__ = ["Report", "Table", "add_reproduce_subcommand", "reproduce"]
-
-#: One-line physical explanations used in the report.
-NOTES: dict[str, str] = {
-    "thickness": "FEM vs blade: the real section (h/b = 0.103) raises Gamma' by 4-8 % and "
-                 "Gamma'' by 2-4 % at the Re of the air modes (validation/"
-                 "nb_fem_convergence.py), so FEM peaks are a few percent lower (more damping) "
-                 "and very slightly lower in frequency than the zero-thickness blade's.",
-    "tail": "Ring-down tail: in an unbounded 2D fluid Gamma'' ~ 1/(Re ln Re) as Re -> 0 "
-            "(Stokes paradox), giving a slow algebraic tail; a bounded box has a finite "
-            "zero-frequency drag, so the FEM ring-down decays exponentially at long times.",
-    "high_modes": "Modes 8-11: the paper's 3D simulation lies up to 1 % below theory in f_p "
-                  "(~20 time steps per period of mode 11); our spectra have no time stepping, "
-                  "so they follow theory there and the difference to the simulation column is "
-                  "numerical, not physical.",
-    "tung": "l_f = 2 um: the paper's theory column uses the near-wall fit of Tung et al. "
-            "(2008), whose coefficients we do not have; it is shown as published and not "
-            "recomputed.",
-    "minimum": "The real section (thickness) in the closed box has more added mass and "
-               "damping than the unbounded blade (-0.224 nm, 2 % off the paper), so its first "
-               "minimum is ~5 % shallower. " + "{tail}",
-    "floor": "A closer floor adds squeeze-film damping at low frequency (Gamma'' grows "
-             "~ (b/l_f)^3 / Re); the higher modes, with thinner Stokes layers, hardly feel it.",
-    "window": "The paper's simulation ran for 40 tau_1 only; its first-mode G_W,p is 2.8 % "
-              "low for that reason (stated in the paper), which our closed-form spectrum "
-              "does not share.",
-}
-
+__all__ = ["Report", "Table", "build_report", "paper_cases", "reproduce"]
 
 @dataclass(frozen=True)
 class Table:
@@ -82,8 +62,9 @@ class Table:
         return "\n".join(lines) + "\n"
 
     def to_dict(self) -> dict:
+        """JSON-able table (``null`` for missing or infinite values)."""
         return {"title": self.title, "columns": list(self.columns),
-                "rows": [[_json(v) for v in row] for row in self.rows], "notes": list(self.notes)}
+                "rows": to_jsonable(self.rows), "notes": list(self.notes)}
 
 
 def _cell(value, column: str) -> str:
@@ -103,25 +84,6 @@ def _cell(value, column: str) -> str:
     return f"{v:.5g}"
 
 
-def _json(value):
-    if value is None or isinstance(value, str):
-        return value
-    if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
-        return int(value)
-    v = float(value)
-    return v if math.isfinite(v) else None
-
-
-def rel_percent(ours, reference) -> float | None:
-    """100 (ours / reference - 1), or None if either is missing, infinite or reference is 0."""
-    if ours is None or reference is None:
-        return None
-    a, b = float(ours), float(reference)
-    if not (math.isfinite(a) and math.isfinite(b)) or b == 0.0:
-        return None
-    return 100.0 * (a / b - 1.0)
-
-
 @dataclass(frozen=True)
 class Report:
     """The reproduction report: tables of ours vs the paper, notes, timings.
@@ -131,15 +93,22 @@ class Report:
     tables : tuple of Table
         ``tab:fn-kn``, ``tab:fluid-prop``, ``tab:air-x0p25-fn`` (10 and 2 um),
         ``tab:air-x0p25-gwn`` (10 and 2 um) and the values quoted in the text.
-    results : dict
-        The :class:`~hydrofem.run.Results` of each case, by case name.
-    timings : dict
-        Wall times in s: per case and stage, and the total.
+    results : Mapping[str, Results]
+        The :class:`~hydrofem.Results` of each case, by case name.
+    timings : Mapping[str, float]
+        Wall times of the computation in s (``<fluid>.<stage>``, ``<fluid>.total``,
+        ``compute``); read-only. Writing the files is not timed here (see
+        validation/benchmark_reproduce.py).
     """
 
     tables: tuple[Table, ...]
-    results: dict = field(repr=False)
-    timings: dict = field(default_factory=dict)
+    results: Mapping = field(repr=False)
+    timings: Mapping = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "results", MappingProxyType(dict(self.results)))
+        object.__setattr__(self, "timings", MappingProxyType(
+            {k: float(v) for k, v in self.timings.items()}))
 
     def table(self, key: str) -> Table:
         """The table with ``key`` (e.g. ``"tab:air-x0p25-fn/10um"``)."""
@@ -152,63 +121,39 @@ class Report:
         """The whole report as Markdown."""
         parts = ["# Reproduction of Barbish & Paul, multimodal nanobeam", "",
                  f"hydrofem {__version__}. Ours: Sader blade (unbounded, zero thickness) and FEM "
-                 f"Gamma table (the real 0.9 um x 93 nm section in the real box). d% = "
-                 f"100 (ours / paper - 1).", ""]
+                 f"Gamma table (the real section in the real box). d% = 100 (ours / paper - 1).",
+                 ""]
         parts += [t.to_markdown() for t in self.tables]
         parts.append("### Timings (s)\n")
-        parts += [f"- {k}: {v:.2f}" for k, v in _flat_timings(self.timings).items()]
+        parts += [f"- {k}: {v:.2f}" for k, v in self.timings.items()]
         return "\n".join(parts) + "\n"
 
     def to_json(self) -> str:
         """The report as JSON text (tables, timings)."""
         data = {"hydrofem_version": __version__,
                 "tables": {t.key: t.to_dict() for t in self.tables},
-                "timings_s": _flat_timings(self.timings)}
+                "timings_s": dict(self.timings)}
         return json.dumps(data, indent=2, allow_nan=False) + "\n"
 
     def write(self, out_dir) -> list[Path]:
-        """Write ``report.md``, ``report.json`` and every case's outputs (prefixed) atomically.
-
-        Records the per-case plotting time and ``timings["write"]`` (everything but the two
-        report files) before writing the report, so that they appear in it.
-        """
-        from .cli import atomic_output_dir
-
+        """Write ``report.md``, ``report.json`` and every case's outputs (prefixed) atomically."""
         out = Path(out_dir)
-        t0 = time.perf_counter()
         with atomic_output_dir(out) as tmp:
             names = []
             for name, results in self.results.items():
                 names += results.write_files(tmp, prefix=f"{name}_", gamma_figure=False)
-                key = results.case.fluid.name
-                if isinstance(self.timings.get(key), dict):
-                    self.timings[key]["plotting"] = results.timings["plotting"]
-            self.timings["write"] = time.perf_counter() - t0
             (tmp / "report.md").write_text(self.to_markdown(), encoding="utf-8")
             (tmp / "report.json").write_text(self.to_json(), encoding="utf-8")
             names += ["report.md", "report.json"]
         return [out / n for n in names]
 
 
-NOTES["minimum"] = NOTES["minimum"].format(tail=NOTES["tail"])
-
-
-def _flat_timings(timings: dict) -> dict:
-    flat = {}
-    for k, v in timings.items():
-        if isinstance(v, dict):
-            flat.update({f"{k}.{s}": float(x) for s, x in v.items()})
-        else:
-            flat[k] = float(v)
-    return flat
-
-
 # --------------------------------------------------------------------------------------------
 # tables
 # --------------------------------------------------------------------------------------------
-def _fn_kn_table(beam) -> Table:
+def _fn_kn_table(beam, notes: Notes) -> Table:
     n_modes = paper.NATURAL_FREQUENCIES_MHZ.size
-    fn = beam.natural_frequencies(n_modes) / 1e6
+    fn = beam.natural_frequencies(n_modes) * HZ_TO_MHZ
     k_mid = beam.spring_constants(0.5, n_modes)
     k_q = beam.spring_constants(0.25, n_modes)
     rows = []
@@ -226,12 +171,10 @@ def _fn_kn_table(beam) -> Table:
                   "k_n(1/2) paper", "d% k(1/2)", "k_n(1/4) ours (N/m)", "k_n(1/4) paper",
                   "d% k(1/4)"),
                  tuple(rows),
-                 ("inf: x0 is a node of the mode. The paper's 3D solid-mechanics column (s) "
-                  "lies 0.1-0.3 % above theory (its beam mesh); ours is the exact "
-                  "Euler-Bernoulli theory.",))
+                 (notes.fn_kn,))
 
 
-def _fluid_table(air: Results, water: Results) -> Table:
+def _fluid_table(air: Results, water: Results, notes: Notes) -> Table:
     rows = []
     for res, x0, key in ((air, 0.25, "air"), (water, 0.25, "water")):
         ref = paper.FLUID_TABLE[key]
@@ -239,34 +182,30 @@ def _fluid_table(air: Results, water: Results) -> Table:
         blade = res.peak(None, x0, 1).frequency
         fem = res.peak(far, x0, 1).frequency
         delta = res.case.fluid.stokes_length(2 * np.pi * blade)
-        rows.append((key, x0, blade / 1e6, fem / 1e6, ref["peak_frequency_mhz"],
-                     rel_percent(blade / 1e6, ref["peak_frequency_mhz"]),
-                     rel_percent(fem / 1e6, ref["peak_frequency_mhz"]),
-                     delta * 1e6, ref["stokes_length_um"],
-                     rel_percent(delta * 1e6, ref["stokes_length_um"]),
-                     res.case.wall_gap / delta))
+        blade, fem, delta = blade * HZ_TO_MHZ, fem * HZ_TO_MHZ, delta * M_TO_UM
+        rows.append((key, x0, blade, fem, ref["peak_frequency_mhz"],
+                     rel_percent(blade, ref["peak_frequency_mhz"]),
+                     rel_percent(fem, ref["peak_frequency_mhz"]),
+                     delta, ref["stokes_length_um"],
+                     rel_percent(delta, ref["stokes_length_um"]),
+                     res.case.wall_gap * M_TO_UM / delta))
     return Table("tab:fluid-prop", "tab:fluid-prop: first peak and Stokes length",
                  ("fluid", "x0", "f_p,1 blade (MHz)", "f_p,1 FEM l_f=l_w (MHz)",
                   "f_p,1 paper (t)", "d% blade", "d% FEM", "delta_s,1 ours (um)",
                   "delta_s,1 paper", "d% delta", "l_w/delta_s,1"),
                  tuple(rows),
-                 ("f_p,1 is the first maximum of the total spectrum at x0 = 1/4 (in water the "
-                  "overlapping mode 2 pulls it up from 0.547 MHz); delta_s,1 = "
-                  "sqrt(nu / omega_p,1) at the blade's f_p,1.",
-                  "FEM in water: the real thickness and the walls at only ~10 Stokes lengths "
-                  "add mass loading (Gamma' up), which lowers f_p,1 by a few percent; in air "
-                  "(T0 ~ 1e-3) the same change of Gamma is invisible in f_p,1."))
+                 (notes.fluid_peak, notes.fluid_fem))
 
 
-def _air_peak_table(air: Results, gap_um: int, quantity: str) -> Table:
-    gap = gap_um * 1e-6
+def _air_peak_table(air: Results, gap_um: int, quantity: str, notes: Notes) -> Table:
+    gap = gap_um / M_TO_UM
     if quantity == "fn":
         ref = paper.AIR_QUARTER_PEAK_MHZ
-        unit, scale, key = "MHz", 1e-6, "tab:air-x0p25-fn"
+        unit, scale, key = "MHz", HZ_TO_MHZ, "tab:air-x0p25-fn"
         title = f"tab:air-x0p25-fn: peak frequency f_p,n (MHz), x0 = 1/4, l_f = {gap_um} um"
     else:
         ref = paper.AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ
-        unit, scale, key = "nm^2/GHz", 1e27, "tab:air-x0p25-gwn"
+        unit, scale, key = "nm^2/GHz", PSD_TO_NM2_PER_GHZ, "tab:air-x0p25-gwn"
         title = f"tab:air-x0p25-gwn: peak value G_W,p,n (nm^2/GHz), x0 = 1/4, l_f = {gap_um} um"
     theory, sim = ref[f"theory_{gap_um}um"], ref[f"simulation_{gap_um}um"]
     fem_gap = _matching_gap(air, gap)
@@ -279,15 +218,14 @@ def _air_peak_table(air: Results, gap_um: int, quantity: str) -> Table:
         rows.append((n, vb, vf, s, t, rel_percent(vb, t) if gap_um == 10 else None,
                      rel_percent(vf, s), rel_percent(vf, t), rel_percent(s, t)))
     theory_name = "paper theory" + (" (Tung fit)" if gap_um == 2 else " (blade)")
-    notes = [NOTES["thickness"], NOTES["high_modes"] if quantity == "fn" else NOTES["window"]]
+    lines = [notes.thickness, notes.high_modes if quantity == "fn" else notes.window]
     if gap_um == 2:
-        notes.append(NOTES["tung"])
-        notes.append(NOTES["floor"])
+        lines += [notes.tung, notes.floor]
     return Table(f"{key}/{gap_um}um", title,
                  ("n", f"Sader blade ({unit})", f"FEM table ({unit})", "paper 3D sim",
                   theory_name, "d% blade vs theory", "d% FEM vs sim", "d% FEM vs theory",
                   "d% paper sim vs theory"),
-                 tuple(rows), tuple(notes))
+                 tuple(rows), tuple(lines))
 
 
 def _matching_gap(results: Results, gap: float) -> float:
@@ -297,7 +235,7 @@ def _matching_gap(results: Results, gap: float) -> float:
     raise ValueError(f"floor gap {gap!r} m is not in case {results.case.name}")
 
 
-def _quoted_table(air: Results, water: Results) -> Table:
+def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
     q = paper.QUOTED_IN_TEXT
     rows = []
 
@@ -308,7 +246,7 @@ def _quoted_table(air: Results, water: Results) -> Table:
     far_w, near_w = max(water.floor_gaps), min(water.floor_gaps)
     add("Q_1 air", "blade", air.peak(None, 0.25, 1).quality_factor, paper.AIR_Q1,
         "Q at the peak, Sader eq. 24; the paper's 26.5 is from its ring-down")
-    add("Q_1 air", f"FEM l_f = {far_air * 1e6:g} um", air.peak(far_air, 0.25, 1).quality_factor,
+    add("Q_1 air", f"FEM l_f = {far_air * M_TO_UM:g} um", air.peak(far_air, 0.25, 1).quality_factor,
         paper.AIR_Q1, "")
     add("Q_1 water (~1)", "blade", water.peak(None, 0.5, 1).quality_factor, paper.WATER_Q1,
         "order of magnitude quoted")
@@ -316,14 +254,16 @@ def _quoted_table(air: Results, water: Results) -> Table:
         ref = paper.WATER_FIRST_MINIMUM_NM[key]
         _, w = first_minimum(water.times, water.fem[(gap, 0.5)].ringdown)
         add(f"first ring-down minimum, water x0 = 1/2, l_f = {key} (nm)",
-            f"FEM l_f = {gap * 1e6:g} um", None if w is None else w * 1e9, ref,
-            NOTES["minimum"] if key == "5um" else "squeeze film: more damping, shallower minimum")
+            f"FEM l_f = {gap * M_TO_UM:g} um", None if w is None else w * M_TO_NM, ref,
+            notes.minimum if key == "5um" else "squeeze film: more damping, shallower minimum")
     _, w = first_minimum(water.times, water.blade[0.5].ringdown)
-    add("first ring-down minimum, water x0 = 1/2 (nm)", "blade", None if w is None else w * 1e9,
+    add("first ring-down minimum, water x0 = 1/2 (nm)", "blade", None if w is None else w * M_TO_NM,
         paper.WATER_FIRST_MINIMUM_NM["5um"], "unbounded fluid, compare with l_f = 5 um")
+    sim = paper.AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ
     drop_fem = 1.0 - air.peak(near_air, 0.25, 1).psd / air.peak(far_air, 0.25, 1).psd
     add("drop of first air peak G_W,p,1, l_f 10 -> 2 um", "FEM", drop_fem,
-        paper.AIR_FIRST_PEAK_DROP, "the paper's 18.7 % is its simulation (10.485 -> 8.528)")
+        paper.AIR_FIRST_PEAK_DROP, f"the paper's {100 * paper.AIR_FIRST_PEAK_DROP:.1f} % is its "
+        f"simulation ({sim['simulation_10um'][0]} -> {sim['simulation_2um'][0]})")
     theory = paper.AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ
     add("drop of first air peak, paper theory columns", "paper (t) 10um vs Tung 2um",
         1.0 - theory["theory_2um"][0] / theory["theory_10um"][0], paper.AIR_FIRST_PEAK_DROP,
@@ -351,19 +291,20 @@ def _quoted_table(air: Results, water: Results) -> Table:
         f"quoted as ~0.4 % (4 pm of 1 nm); the paper's own k_n give {100 * share_paper:.2f} %")
     w = water.fem[(far_w, 0.5)].ringdown
     last = (water.times >= 9.0 * water.tau1) & (water.times <= 10.0 * water.tau1)
-    add("max abs(W) over 9-10 tau_1 / W(0), water x0 = 1/2", f"FEM l_f = {far_w * 1e6:g} um",
+    add("max abs(W) over 9-10 tau_1 / W(0), water x0 = 1/2", f"FEM l_f = {far_w * M_TO_UM:g} um",
         float(np.max(np.abs(w[last]))) / w[0], q["water_ringdown_10tau"],
         "order of magnitude quoted (~1e-4)")
     return Table("text", "Values quoted in the text",
                  ("quantity", "ours (model)", "ours", "paper", "d%", "note"), tuple(rows))
 
 
-def build_report(air: Results, water: Results, timings: dict | None = None) -> Report:
+def build_report(air: Results, water: Results, timings: Mapping | None = None) -> Report:
     """Assemble the :class:`Report` from the two cases' results."""
-    tables = (_fn_kn_table(air.case.beam), _fluid_table(air, water),
-              _air_peak_table(air, 10, "fn"), _air_peak_table(air, 2, "fn"),
-              _air_peak_table(air, 10, "gwn"), _air_peak_table(air, 2, "gwn"),
-              _quoted_table(air, water))
+    notes = Notes.compute(air, water)
+    tables = (_fn_kn_table(air.case.beam, notes), _fluid_table(air, water, notes),
+              _air_peak_table(air, 10, "fn", notes), _air_peak_table(air, 2, "fn", notes),
+              _air_peak_table(air, 10, "gwn", notes), _air_peak_table(air, 2, "gwn", notes),
+              _quoted_table(air, water, notes))
     return Report(tables=tables, results={air.case.name: air, water.case.name: water},
                   timings=dict(timings or {}))
 
@@ -406,62 +347,15 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
     air_case, water_case = paper_cases(air, water)
     check_output_path(out)
     t0 = time.perf_counter()
-    timings = {}
-    results = {}
+    timings, results = {}, {}
     for key, case in (("water", water_case), ("air", air_case)):
         t = time.perf_counter()
         results[key] = run_case(case, progress=progress, workers=workers,
                                 model_factory=model_factory, cache=cache)
-        timings[key] = dict(results[key].timings)
-        timings[key]["total"] = time.perf_counter() - t
+        timings.update({f"{key}.{k}": v for k, v in results[key].timings.items()})
+        timings[f"{key}.total"] = time.perf_counter() - t
+    timings["compute"] = time.perf_counter() - t0
     report = build_report(results["air"], results["water"], timings)
-    report.timings["compute"] = time.perf_counter() - t0
     if out is not None:
-        report.write(out)  # records timings["write"] (figures, netCDF, JSON) before the report
-    report.timings["total"] = time.perf_counter() - t0
+        report.write(out)
     return report
-
-
-# --------------------------------------------------------------------------------------------
-# command line
-# --------------------------------------------------------------------------------------------
-def add_reproduce_subcommand(subparsers):
-    """Register ``hydrofem reproduce [--out DIR] [--workers N]``."""
-    p = subparsers.add_parser(
-        "reproduce", help="all the paper's cases, compared with its tables",
-        description="Run the paper's water and air cases (FEM Gamma tables and Sader's blade) "
-                    "and write a Markdown + JSON report beside the paper's tables.")
-    p.add_argument("--out", default=Path("hydrofem-reproduce"), type=Path, metavar="DIR",
-                   help="output directory (default: ./hydrofem-reproduce)")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="processes for the FEM tables (default: all cores)")
-    p.set_defaults(func=_cmd_reproduce)
-    return p
-
-
-def _cmd_reproduce(args) -> int:
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
-    report = reproduce(args.out, progress=True, workers=args.workers)
-    print(report.to_markdown())
-    print(f"wrote the report to {args.out}")
-    return 0
-
-
-def main(argv=None) -> int:
-    """``python -m hydrofem.reproduce [--out DIR] [--workers N]`` (= ``hydrofem reproduce``)."""
-    import argparse
-    import sys
-
-    parser = argparse.ArgumentParser(prog="hydrofem")
-    add_reproduce_subcommand(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["reproduce", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return args.func(args)
-    except (ValueError, OSError) as exc:
-        print(f"hydrofem: error: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":  # pragma: no cover
-    raise SystemExit(main())

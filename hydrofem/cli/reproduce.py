@@ -1,0 +1,30 @@
+"""``hydrofem reproduce [--out DIR] [--workers N]``: the paper's cases beside its tables."""
+
+from __future__ import annotations
+
+from ..report.reproduce import reproduce
+from . import add_out_argument, add_workers_argument, check_workers
+
+#: Default output directory of ``hydrofem reproduce``.
+DEFAULT_OUT = "hydrofem-reproduce"
+
+
+def register(subparsers):
+    """Add the ``reproduce`` command."""
+    p = subparsers.add_parser(
+        "reproduce", help="all the paper's cases, compared with its tables",
+        description="Run the paper's water and air cases (FEM Gamma tables and Sader's blade) "
+                    "and write a Markdown + JSON report beside the paper's tables.")
+    add_out_argument(p, DEFAULT_OUT)
+    add_workers_argument(p, "processes for the FEM tables (default: all cores)")
+    p.set_defaults(func=reproduce_command)
+    return p
+
+
+def reproduce_command(args) -> int:
+    """Handler of ``hydrofem reproduce``."""
+    check_workers(args.workers)
+    report = reproduce(args.out, progress=True, workers=args.workers)
+    print(report.to_markdown())
+    print(f"wrote the report to {args.out}")
+    return 0

@@ -1,0 +1,35 @@
+"""``hydrofem run [CASE] [--out DIR] [--workers N]``: the main job (:func:`hydrofem.run_case`)."""
+
+from __future__ import annotations
+
+from ..case import load_case
+from ..io import check_output_path
+from ..results import run_case
+from . import add_case_argument, add_out_argument, add_workers_argument, check_workers
+
+
+def register(subparsers):
+    """Add the ``run`` command."""
+    p = subparsers.add_parser(
+        "run", help="FEM Gamma table, spectra, peaks and ring-downs of a case, with figures",
+        description="Build (or load from the cache) the FEM Gamma table of the case's section in "
+                    "its box, compute the noise spectra, peaks, autocorrelations and ring-downs "
+                    "per floor gap and x0, compare with Sader's blade, print a one-screen "
+                    "summary and write netCDF/JSON/Markdown/PNG outputs.")
+    add_case_argument(p)
+    add_out_argument(p)
+    add_workers_argument(p)
+    p.set_defaults(func=run_command)
+    return p
+
+
+def run_command(args) -> int:
+    """Handler of ``hydrofem run``: validate everything, compute, write, print the summary."""
+    check_workers(args.workers)
+    case = load_case(args.case)
+    check_output_path(args.out)
+    results = run_case(case, progress=True, workers=args.workers)
+    written = results.write(args.out)
+    print(results.summary_table())
+    print(f"wrote {len(written)} files to {args.out}")
+    return 0

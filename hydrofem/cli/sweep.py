@@ -1,0 +1,121 @@
+"""``hydrofem sweep CASE --floor-gaps START:STOP:N [--log] [--x0 X ...] [backend] [--out DIR]``.
+
+The peaks of every mode against the floor gap (:func:`hydrofem.sweep_floor_gaps`), written as
+``sweep.nc`` and ``sweep.png``.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from .._validation import require_positive
+from ..case import load_case
+from ..io import atomic_output_dir, save_dataset
+from ..report import sweep_summary
+from ..results import sweep_floor_gaps
+from . import add_case_argument, add_out_argument
+
+#: Names of the files written by ``hydrofem sweep``.
+SWEEP_FILENAME = "sweep.nc"
+FIGURE_FILENAME = "sweep.png"
+
+
+def floor_gap_grid(spec: str, log: bool = False) -> np.ndarray:
+    """Parse the command-line floor-gap syntax ``"START:STOP:N"`` (metres) into a grid.
+
+    Parameters
+    ----------
+    spec : str
+        ``START:STOP:N`` with START, STOP > 0 in m (START < STOP if N > 1) and N >= 1 an
+        integer, e.g. ``"1e-6:1e-5:10"``. N = 1 gives ``[START]`` (and needs STOP = START).
+    log : bool, optional
+        Log-spaced (``numpy.geomspace``) instead of linear (``numpy.linspace``) spacing.
+
+    Returns
+    -------
+    numpy.ndarray
+        N strictly increasing floor gaps in m, exactly START and STOP at the ends.
+
+    Raises
+    ------
+    ValueError
+        For any other syntax or value.
+    """
+    usage = "floor gaps must be given as START:STOP:N in metres, e.g. 1e-6:1e-5:10"
+    if not isinstance(spec, str):
+        raise ValueError(f"{usage}; got {spec!r}")
+    parts = [p.strip() for p in spec.split(":")]
+    if len(parts) != 3 or not all(parts):
+        raise ValueError(f"{usage}; got {spec!r}")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ValueError(f"{usage}; START and STOP must be numbers, got {spec!r}") from None
+    if not re.fullmatch(r"[+]?\d+", parts[2]):
+        raise ValueError(f"{usage}; N must be an integer >= 1, got {parts[2]!r}")
+    n = int(parts[2])
+    start = require_positive("floor-gap START", start, "m")
+    stop = require_positive("floor-gap STOP", stop, "m")
+    if n < 1:
+        raise ValueError(f"{usage}; N must be an integer >= 1, got {n}")
+    if n == 1:
+        if stop != start:
+            raise ValueError(f"{usage}; with N = 1 START and STOP must be equal, got {spec!r}")
+        return np.array([start])
+    if not start < stop:
+        raise ValueError(f"{usage}; START must be < STOP, got {spec!r}")
+    grid = np.geomspace(start, stop, n) if log else np.linspace(start, stop, n)
+    grid[0], grid[-1] = start, stop
+    return grid
+
+
+def register(subparsers) -> None:
+    """Add the ``sweep`` command."""
+    p = subparsers.add_parser(
+        "sweep",
+        help="peak frequencies, PSDs and Q of every mode against the floor gap (FEM tables)",
+        description="Sweep the floor gap: build the FEM Gamma table of every gap (cached), "
+                    "compute the noise spectrum at each x0 and record each mode's peak "
+                    "frequency, peak PSD, quality factor and their shift from the unbounded "
+                    "fluid (Sader blade). Writes sweep.nc and sweep.png into DIR.")
+    add_case_argument(p)
+    p.add_argument("--floor-gaps", required=True, metavar="START:STOP:N",
+                   help="floor gaps in m: N values from START to STOP, e.g. 1e-6:1e-5:10")
+    p.add_argument("--log", action="store_true", help="log-spaced floor gaps (default linear)")
+    p.add_argument("--x0", nargs="+", type=float, metavar="X",
+                   help="measurement position(s) in (0, 1) (default: the case's x0)")
+    backend = p.add_mutually_exclusive_group()
+    backend.add_argument("--workers", type=int, metavar="N",
+                         help="local worker processes (default: number of CPUs)")
+    backend.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                         help="submit to a running dask scheduler")
+    backend.add_argument("--dask-local", type=int, metavar="N",
+                         help="start a dask LocalCluster of N worker processes")
+    p.add_argument("--no-cache", action="store_true", help="do not use the Gamma-table cache")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_out_argument(p)
+    p.set_defaults(func=sweep_command)
+
+
+def sweep_command(args, model_factory=None) -> int:
+    """Handler of ``hydrofem sweep``: compute, then write sweep.nc and sweep.png atomically.
+
+    ``model_factory`` is for tests (a synthetic model instead of the FEM).
+    """
+    from ..plotting import plot_sweep
+
+    gaps = floor_gap_grid(args.floor_gaps, log=args.log)
+    case = load_case(args.case)
+    ds = sweep_floor_gaps(case, gaps, x0=args.x0, workers=args.workers,
+                          scheduler=args.scheduler, dask_local=args.dask_local,
+                          progress=not args.quiet, model_factory=model_factory,
+                          cache=not args.no_cache)
+    with atomic_output_dir(args.out) as tmp:
+        save_dataset(ds, tmp / SWEEP_FILENAME)
+        plot_sweep(ds, tmp / FIGURE_FILENAME)
+        written = sorted(p.name for p in tmp.iterdir())
+    print(sweep_summary(ds))
+    print(f"wrote {len(written)} files to {args.out}: {', '.join(written)}")
+    return 0

@@ -1,0 +1,30 @@
+"""Reports: what a person reads of a study.
+
+* :mod:`.summary` — the text / Markdown / JSON summary of a study Dataset (``hydrofem run``)
+  and of a floor-gap sweep (``hydrofem sweep``), built from the Dataset alone;
+* :mod:`.figures` — the files of a run (figures in the style of the paper's Figs. 2-5,
+  ``results.nc``, summaries);
+* :mod:`.reproduce` — every case of Barbish & Paul side by side with the published numbers
+  (:mod:`.paper`), with notes whose numbers are computed (:mod:`.notes`).
+"""
+
+from .figures import write_figures, write_results
+from .summary import (
+    first_minimum,
+    rel_percent,
+    summary_dict,
+    summary_markdown,
+    summary_text,
+    sweep_summary,
+)
+
+__all__ = [
+    "first_minimum",
+    "rel_percent",
+    "summary_dict",
+    "summary_markdown",
+    "summary_text",
+    "sweep_summary",
+    "write_figures",
+    "write_results",
+]

@@ -1,0 +1,115 @@
+"""The files of a run: the paper's Figs. 2-5 for every x0, the Gamma table, netCDF and summaries.
+
+:func:`write_results` is what :meth:`hydrofem.Results.write` writes. The figures come from
+:mod:`hydrofem.plotting` (which computes nothing); the colours follow the paper: red for the
+floor at the wall distance (the largest gap), blue for the near floor, black for the theory.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..hydrodynamics import SaderBlade
+from ..io import save_dataset, write_json
+from ..study import INITIAL_DEFLECTION, gap_label
+from ..timedomain import static_compliance
+from .summary import summary_dict, summary_markdown
+
+__all__ = ["write_figures", "write_results"]
+
+
+def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool = True
+                  ) -> list[str]:
+    """Write figures, ``results.nc``, ``summary.json`` and ``summary.md`` into ``directory``.
+
+    Parameters
+    ----------
+    results : hydrofem.Results
+        What :func:`hydrofem.run_case` returned.
+    directory : pathlib.Path
+        An existing directory (the caller makes the write atomic).
+    prefix : str
+        Prepended to every file name (``hydrofem reproduce`` writes several cases together).
+    gamma_figure : bool
+        Also draw ``gamma.png`` (the table itself is in ``results.nc``).
+
+    Returns
+    -------
+    list of str
+        The names of the files written.
+    """
+    names = write_figures(results, directory, prefix, gamma_figure=gamma_figure)
+    ds = results.dataset
+    save_dataset(ds, directory / f"{prefix}results.nc")
+    write_json(directory / f"{prefix}summary.json", summary_dict(ds))
+    (directory / f"{prefix}summary.md").write_text(summary_markdown(ds), encoding="utf-8")
+    return [*names, f"{prefix}results.nc", f"{prefix}summary.json", f"{prefix}summary.md"]
+
+
+def _gap_colour(results, gap: float) -> str:
+    """The floor gaps' colours, from the largest gap down, as in :func:`plot_spectrum`."""
+    from ..plotting import COMPARISON_COLOURS
+
+    ordered = sorted(results.floor_gaps, reverse=True)
+    return COMPARISON_COLOURS[ordered.index(gap) % len(COMPARISON_COLOURS)]
+
+
+def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool = True
+                  ) -> list[str]:
+    """Ring-down, spectrum and close-up figures for every x0, and the Gamma table; file names."""
+    from ..plotting import plot_gamma, plot_ringdowns, plot_spectrum
+
+    case = results.case
+    gaps = sorted(results.floor_gaps, reverse=True)
+    names = []
+    for x0 in results.x0:
+        tag = f"{prefix}x0-{x0:g}"
+        blade = results.blade[x0]
+        curves = {gap_label(g): (results.fem[(g, x0)].ringdown, _gap_colour(results, g))
+                  for g in gaps}
+        curves["Sader blade"] = (blade.ringdown, "black")
+        force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
+        title = f"{case.name}: {case.fluid.name}, x0 = {x0:g}"
+        inset = (0.0, 3.0) if blade.peaks[0].quality_factor > 5 else None
+        name = f"{tag}_ringdown.png"
+        plot_ringdowns(results.times, curves, force, case.temperature, results.tau1,
+                       directory / name, title=title + " (ring-down, autocorrelation)",
+                       inset=inset)
+        names.append(name)
+        comparison = {gap_label(g): results.fem[(g, x0)].spectrum for g in gaps}
+        name = f"{tag}_spectrum.png"
+        plot_spectrum(blade.spectrum, directory / name, title=title + " (noise spectrum)",
+                      comparison=comparison, label="Sader blade (theory)")
+        names.append(name)
+        name = f"{tag}_closeup.png"
+        _closeup(results, x0, directory / name, title + " (close-up, floor effect)")
+        names.append(name)
+    if gamma_figure:
+        table = results.table
+        re = np.geomspace(table.reynolds[0], table.reynolds[-1], 200)
+        gamma_curves = {"Sader blade": SaderBlade().gamma(re)}
+        for i, g in enumerate(table.floor_gaps):
+            gamma_curves[gap_label(g)] = (np.asarray(table.reynolds), np.asarray(table.values[i]))
+        name = f"{prefix}gamma.png"
+        plot_gamma(re, gamma_curves, directory / name,
+                   title=f"{case.name}: Gamma of the section in the box vs Sader blade")
+        names.append(name)
+    return names
+
+
+def _closeup(results, x0: float, path: Path, title: str):
+    """Evaluate the spectra round the first peak and draw the close-up (paper Fig. 3)."""
+    from ..plotting import plot_closeup
+
+    blade = results.blade[x0]
+    f_p = blade.peaks[0].frequency
+    q = max(blade.peaks[0].quality_factor, 0.5)
+    half = min(0.9, 6.0 / q) * f_p
+    f = np.linspace(max(f_p - half, 0.05 * f_p), f_p + 1.5 * half, 600)
+    curves = {"Sader blade (theory)": (blade.spectrum.evaluate(f).sum(axis=0), "black", "line")}
+    for g in sorted(results.floor_gaps, reverse=True):
+        psd = results.fem[(g, x0)].spectrum.evaluate(f).sum(axis=0)
+        curves[gap_label(g)] = (psd, _gap_colour(results, g), "markers")
+    return plot_closeup(f, curves, path, title)

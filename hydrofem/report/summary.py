@@ -1,0 +1,229 @@
+"""Text, Markdown and JSON summaries of a study Dataset (:mod:`hydrofem.schema`).
+
+Everything here reads the Dataset only (values and ``attrs``), so a summary can be made again
+from a saved ``results.nc``. Printed numbers use the paper's units (:mod:`hydrofem.units`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from ..io import to_jsonable
+from ..schema import INITIAL_DEFLECTION, STAGES, peaks_of
+from ..spectrum import Peak
+from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
+
+__all__ = ["first_minimum", "rel_percent", "summary_dict", "summary_markdown", "summary_text",
+           "sweep_summary"]
+
+
+def rel_percent(ours, reference) -> float | None:
+    """100 (ours / reference - 1), or None if either is missing, infinite or reference is 0."""
+    if ours is None or reference is None:
+        return None
+    a, b = float(ours), float(reference)
+    if not (math.isfinite(a) and math.isfinite(b)) or b == 0.0:
+        return None
+    return 100.0 * (a / b - 1.0)
+
+
+def first_minimum(times, ringdown) -> tuple[float | None, float | None]:
+    """Time (s) and value (m) of the first negative local minimum of a ring-down.
+
+    This is the paper's "first anti-node" of W(x0, t) (e.g. -0.22 nm in water), refined with a
+    parabola through the three samples round it. ``(None, None)`` if W never goes negative.
+    """
+    w = np.asarray(ringdown, dtype=float)
+    t = np.asarray(times, dtype=float)
+    inner = np.flatnonzero((w[1:-1] < w[:-2]) & (w[1:-1] <= w[2:]) & (w[1:-1] < 0.0)) + 1
+    if inner.size == 0:
+        return None, None
+    j = int(inner[0])
+    y0, y1, y2 = w[j - 1], w[j], w[j + 1]
+    curvature = y0 - 2.0 * y1 + y2
+    shift = 0.5 * (y0 - y2) / curvature if curvature > 0 else 0.0
+    dt = t[j + 1] - t[j]
+    return float(t[j] + shift * dt), float(y1 - 0.25 * (y0 - y2) * shift)
+
+
+# --------------------------------------------------------------------------------------------
+# the run summary (hydrofem run)
+# --------------------------------------------------------------------------------------------
+def _gaps(ds) -> list[float]:
+    """Floor gaps from the largest (l_f = l_w, the paper's first case) down."""
+    return sorted((float(g) for g in ds["floor_gap"].values), reverse=True)
+
+
+def _timings(ds) -> dict:
+    return json.loads(ds.attrs["timings_json"])
+
+
+def _pct(value: float | None, spec: str = "{:+.2f}") -> str:
+    return "n/a" if value is None else spec.format(value)
+
+
+def _summary_row(p: Peak, q: Peak) -> str:
+    if p.is_node:
+        return f"{p.mode:>3} {'node':>9}"
+    mark = "" if p.is_maximum else "*"
+    return (f"{p.mode:>3} {p.frequency * HZ_TO_MHZ:>9.4f} {q.frequency * HZ_TO_MHZ:>9.4f} "
+            f"{_pct(rel_percent(p.frequency, q.frequency)):>6}  "
+            f"{p.psd * PSD_TO_NM2_PER_GHZ:>10.4g}{mark:1}{q.psd * PSD_TO_NM2_PER_GHZ:>10.4g} "
+            f"{_pct(rel_percent(p.psd, q.psd), '{:+.1f}'):>6}  "
+            f"{p.quality_factor:>6.3g} {q.quality_factor:>6.3g}")
+
+
+def _markdown_row(p: Peak, q: Peak) -> str:
+    if p.is_node:
+        return f"| {p.mode} | node | node | | | | | | |"
+    return (f"| {p.mode} | {p.frequency * HZ_TO_MHZ:.4f} | {q.frequency * HZ_TO_MHZ:.4f} | "
+            f"{_pct(rel_percent(p.frequency, q.frequency))} | "
+            f"{p.psd * PSD_TO_NM2_PER_GHZ:.5g} | {q.psd * PSD_TO_NM2_PER_GHZ:.5g} | "
+            f"{_pct(rel_percent(p.psd, q.psd))} | "
+            f"{p.quality_factor:.3g} | {q.quality_factor:.3g} |")
+
+
+def _section(ds) -> str:
+    kind = json.loads(ds.attrs["section_json"])["kind"]
+    return (f"{kind} {ds.attrs['width_m'] * M_TO_UM:g} um x "
+            f"{ds.attrs['thickness_m'] * M_TO_NM:g} nm")
+
+
+def summary_text(ds) -> str:
+    """One-screen summary: per floor gap, x0 and mode, f_p,n (MHz), G_W,p,n (nm^2/GHz), Q_n.
+
+    Each FEM value is followed by the Sader-blade value and the relative difference
+    FEM / blade - 1 in percent.
+    """
+    a = ds.attrs
+    lines = [f"hydrofem run: {a['case_name']} ({a['fluid'] or 'fluid'}), wall gap "
+             f"{a['wall_gap_m'] * M_TO_UM:g} um, section {_section(ds)}",
+             "FEM table vs Sader blade (unbounded, h = 0); d% = FEM / blade - 1; "
+             "* = masked peak"]
+    header = (f"{'n':>3} {'f_p FEM':>9} {'blade':>9} {'d%':>6}  {'G_W,p FEM':>10} "
+              f"{'blade':>10} {'d%':>6}  {'Q FEM':>6} {'blade':>6}")
+    for gap in _gaps(ds):
+        for x0 in ds["x0"].values:
+            lines.append(f"-- l_f = {gap * M_TO_UM:g} um, x0 = {x0:g}   (f in MHz, "
+                         f"G_W in nm^2/GHz)")
+            lines.append(header)
+            for p, q in zip(peaks_of(ds, x0, gap), peaks_of(ds, x0), strict=True):
+                lines.append(_summary_row(p, q))
+    timings = _timings(ds)
+    lines.append("timings [s]: " + ", ".join(f"{k} {timings.get(k, 0.0):.2f}" for k in STAGES))
+    return "\n".join(lines)
+
+
+def summary_markdown(ds) -> str:
+    """Markdown version of :func:`summary_text` (one table per floor gap and x0)."""
+    a = ds.attrs
+    re = np.asarray(a["reynolds_grid"])
+    gaps = ", ".join(f"{g * M_TO_UM:g}" for g in _gaps(ds))
+    tau1 = 1.0 / float(ds["natural_frequency"].values[0])
+    lines = [f"# hydrofem run: {a['case_name']}", "",
+             f"Fluid {a['fluid']}, wall gap {a['wall_gap_m'] * M_TO_UM:g} um, floor gaps {gaps} "
+             f"um, section {_section(ds)}, T = {a['temperature_K']:g} K.", "",
+             f"FEM Gamma table: Re {re[0]:.3g} .. {re[-1]:.3g}, {re.size} points, "
+             f"discretisation {json.loads(a['discretisation_json'])}.", ""]
+    for gap in _gaps(ds):
+        for x0 in ds["x0"].values:
+            lines += [f"## l_f = {gap * M_TO_UM:g} um, x0 = {x0:g}", "",
+                      "| n | f_p FEM (MHz) | f_p blade (MHz) | diff (%) | G_W,p FEM "
+                      "(nm^2/GHz) | G_W,p blade | diff (%) | Q FEM | Q blade |",
+                      "|---|---|---|---|---|---|---|---|---|"]
+            for p, q in zip(peaks_of(ds, x0, gap), peaks_of(ds, x0), strict=True):
+                lines.append(_markdown_row(p, q))
+            if "ringdown" in ds:
+                w = ds["ringdown"].sel(floor_gap=gap, x0=x0).values
+                t_min, w_min = first_minimum(ds["time"].values, w)
+                if w_min is not None:
+                    lines += ["", f"First ring-down minimum (W(0) = "
+                                  f"{INITIAL_DEFLECTION * M_TO_NM:g} nm): "
+                                  f"{w_min * M_TO_NM:.4f} nm at t = {t_min / tau1:.3f} tau_1."]
+            lines.append("")
+    timings = _timings(ds)
+    lines.append("Timings (s): " + ", ".join(f"{k} {timings.get(k, 0.0):.2f}" for k in STAGES))
+    return "\n".join(lines) + "\n"
+
+
+def summary_dict(ds) -> dict:
+    """JSON-able summary: case, table grid, peaks per model, first ring-down minima, timings.
+
+    SI units; ``null`` for infinite or undefined values.
+    """
+    a = ds.attrs
+    case = json.loads(a["case_json"])
+    re = np.asarray(a["reynolds_grid"])
+    out = {
+        "hydrofem_version": a["hydrofem_version"],
+        "case": a["case_name"],
+        "case_source": a["case_source"],
+        "fluid": a["fluid"],
+        "wall_gap_m": a["wall_gap_m"],
+        "floor_gaps_m": _gaps(ds),
+        "x0": [float(x) for x in ds["x0"].values],
+        "section": json.loads(a["section_json"])["kind"],
+        "width_m": a["width_m"],
+        "thickness_m": a["thickness_m"],
+        "temperature_K": a["temperature_K"],
+        "n_modes": int(a["n_modes"]),
+        "fem": json.loads(a["discretisation_json"]),
+        "table": {"reynolds_min": float(re[0]), "reynolds_max": float(re[-1]), "n": int(re.size),
+                  "model": a["hydrodynamic_model"]},
+        "units": "SI (Hz, m^2/Hz, m, s); null = infinite or undefined",
+        "initial_deflection_m": a["initial_deflection_m"],
+        "beam": case.get("beam"),
+        "results": [],
+        "timings_s": {k: float(v) for k, v in _timings(ds).items()},
+    }
+    entries = [(None, x0) for x0 in ds["x0"].values]
+    entries += [(gap, x0) for gap in _gaps(ds) for x0 in ds["x0"].values]
+    for gap, x0 in entries:
+        name = "unbounded_ringdown" if gap is None else "ringdown"
+        t_min = w_min = None
+        if name in ds:
+            sel = ds[name].sel(x0=x0) if gap is None else ds[name].sel(floor_gap=gap, x0=x0)
+            t_min, w_min = first_minimum(ds["time"].values, sel.values)
+        out["results"].append({
+            "model": "sader-blade" if gap is None else "fem",
+            "label": "Sader blade (unbounded, h = 0)" if gap is None
+                     else f"FEM l_f = {gap * M_TO_UM:g} um",
+            "floor_gap_m": gap,
+            "x0": float(x0),
+            "peaks": [to_jsonable(vars(p)) for p in peaks_of(ds, x0, gap)],
+            "first_minimum": to_jsonable({"time_s": t_min, "ringdown_m": w_min}),
+        })
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# the sweep summary (hydrofem sweep)
+# --------------------------------------------------------------------------------------------
+def sweep_summary(ds, max_modes: int = 3) -> str:
+    """A few lines: the backend, failures and the shift of the first modes at the ends."""
+    gaps = ds["floor_gap"].values
+    lines = [f"floor-gap sweep of case {ds.attrs['case_name']}: {gaps.size} gaps "
+             f"{gaps[0]:.4g} .. {gaps[-1]:.4g} m, {ds.attrs['execution_backend']}, "
+             f"{ds.attrs['elapsed_s']:.1f} s"]
+    for x0 in ds["x0"].values:
+        sel = ds.sel(x0=x0)
+        lines.append(f"  x0 = {x0:g}: mode, f_p/MHz and Q at the smallest / largest gap "
+                     f"(shift vs unbounded)")
+        for n in ds["mode"].values[:max_modes]:
+            m = sel.sel(mode=n)
+            if bool(m["is_node"]):
+                lines.append(f"    {n:>2}  node")
+                continue
+            cells = [f"{m['peak_frequency'].values[j] * HZ_TO_MHZ:9.4f} "
+                     f"({100 * m['frequency_shift'].values[j]:+.2f} %) "
+                     f"Q {m['quality_factor'].values[j]:7.3g}" for j in (0, -1)]
+            lines.append(f"    {n:>2}  " + "  /  ".join(cells))
+    failures = json.loads(ds.attrs["failures"])
+    if failures:
+        first = next(iter(failures.values()))
+        lines.append(f"  {len(failures)} floor gap(s) FAILED (NaN): "
+                     f"{', '.join(f'{float(g):.4g}' for g in failures)} m; first error: {first}")
+    return "\n".join(lines)

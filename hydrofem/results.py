@@ -1,0 +1,293 @@
+"""The two everyday studies, as thin wrappers over :func:`hydrofem.study.solve`.
+
+* :func:`run_case` — what ``hydrofem run`` does: one case, all its floor gaps and positions,
+  spectra, peaks and time series, returned as :class:`Results` (the study Dataset with views
+  per model, a summary and file writers).
+* :func:`sweep_floor_gaps` — what ``hydrofem sweep`` does: the peaks of every mode over many
+  floor gaps, returned as the study Dataset itself.
+
+Both produce the same schema (see :mod:`hydrofem.study`): the same variable names for the same
+quantities.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+
+from .case import Case
+from .hydrodynamics import SaderBlade
+from .io import atomic_output_dir, check_output_path
+from .spectrum import Peak, noise_spectrum
+from .study import REFERENCE_LABEL, ModelResult, gap_label, solve
+
+__all__ = ["Results", "run_case", "sweep_floor_gaps"]
+
+
+@dataclass(frozen=True)
+class Results:
+    """What :func:`run_case` computed for one case: the study Dataset and views of it.
+
+    Attributes
+    ----------
+    case : Case
+        The case.
+    dataset : xarray.Dataset
+        The study (schema: :mod:`hydrofem.study`); the single source of every number here.
+    """
+
+    case: Case
+    dataset: object = field(repr=False)
+
+    # ---- access ------------------------------------------------------------------------
+    @property
+    def floor_gaps(self) -> tuple[float, ...]:
+        """The case's floor gaps in m (in the case's order)."""
+        return self.case.floor_gaps
+
+    @property
+    def x0(self) -> tuple[float, ...]:
+        """The case's positions."""
+        return self.case.x0
+
+    @property
+    def times(self) -> np.ndarray:
+        """Common time axis of all ring-downs, s."""
+        return self.dataset["time"].values
+
+    @property
+    def tau1(self) -> float:
+        """tau_1 = 1 / f_1 (vacuum), s."""
+        return 1.0 / float(self.case.beam.natural_frequencies(1)[0])
+
+    @property
+    def timings(self) -> Mapping[str, float]:
+        """Wall time in s per stage of the computation (``table``, ``spectra``, ``transforms``)."""
+        return MappingProxyType(json.loads(self.dataset.attrs["timings_json"]))
+
+    @cached_property
+    def table(self):
+        """The FEM :class:`~hydrofem.tables.GammaTable` over all floor gaps (from the Dataset)."""
+        from .tables import GammaTable, SectionInfo
+
+        ds = self.dataset
+        return GammaTable(
+            reynolds=ds["reynolds"].values, floor_gaps=ds["floor_gap"].values,
+            values=ds["gamma_real"].values + 1j * ds["gamma_imag"].values,
+            wall_gap=float(ds.attrs["wall_gap_m"]),
+            section=SectionInfo.from_dict(json.loads(ds.attrs["section_json"])),
+            discretisation=json.loads(ds.attrs["discretisation_json"]),
+            model=ds.attrs["hydrodynamic_model"])
+
+    @cached_property
+    def fem(self) -> Mapping[tuple[float, float], ModelResult]:
+        """FEM results per (floor gap in m, x0)."""
+        return _Views([(g, x) for g in self.floor_gaps for x in self.x0],
+                      lambda key: self._view(*key))
+
+    @cached_property
+    def blade(self) -> Mapping[float, ModelResult]:
+        """Sader-blade (unbounded, zero thickness) results per x0."""
+        return _Views(list(self.x0), lambda x: self._view(None, x))
+
+    def peak(self, floor_gap: float | None, x0: float, mode: int) -> Peak:
+        """Peak of ``mode`` (1-based); ``floor_gap=None``: the Sader blade."""
+        result = self.blade[x0] if floor_gap is None else self.fem[(floor_gap, x0)]
+        return result.peaks[mode - 1]
+
+    def _view(self, floor_gap, x0) -> ModelResult:
+        ds = self.dataset.sel(x0=x0)
+        prefix = "unbounded_" if floor_gap is None else ""
+        if floor_gap is not None:
+            ds = ds.sel(floor_gap=floor_gap)
+            model, label = self.table.at_floor_gap(floor_gap), gap_label(floor_gap)
+        else:
+            model, label = SaderBlade(), REFERENCE_LABEL
+        case = self.case
+        spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
+                                  case.n_modes, case.temperature)
+        peaks = tuple(Peak(int(n), float(ds[f"{prefix}peak_frequency"].sel(mode=n)),
+                           float(ds[f"{prefix}peak_psd"].sel(mode=n)),
+                           bool(ds[f"{prefix}is_maximum"].sel(mode=n)),
+                           float(ds[f"{prefix}quality_factor"].sel(mode=n)),
+                           bool(ds["is_node"].sel(mode=n)))
+                      for n in ds["mode"].values)
+        return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=spectrum,
+                           peaks=peaks, times=self.times,
+                           ringdown=ds[f"{prefix}ringdown"].values,
+                           autocorrelation=ds[f"{prefix}autocorrelation"].values)
+
+    # ---- text ----------------------------------------------------------------------------
+    def summary_table(self) -> str:
+        """One-screen summary: per floor gap, x0 and mode, f_p,n, G_W,p,n and Q_n vs the blade."""
+        from .report import summary_text
+
+        return summary_text(self.dataset)
+
+    def to_markdown(self) -> str:
+        """Markdown version of :meth:`summary_table`."""
+        from .report import summary_markdown
+
+        return summary_markdown(self.dataset)
+
+    def to_dict(self) -> dict:
+        """JSON-able summary (SI units; ``null`` for infinite or undefined values)."""
+        from .report import summary_dict
+
+        return summary_dict(self.dataset)
+
+    def to_dataset(self):
+        """The study :class:`xarray.Dataset`."""
+        return self.dataset
+
+    # ---- files ---------------------------------------------------------------------------
+    def write(self, out_dir) -> list[Path]:
+        """Write ``results.nc``, ``summary.json``, ``summary.md`` and the PNG figures.
+
+        Atomic: everything goes into a temporary directory next to ``out_dir`` first and is
+        moved into place only when complete (:func:`hydrofem.io.atomic_output_dir`).
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written (final locations).
+        """
+        out = Path(out_dir)
+        with atomic_output_dir(out) as tmp:
+            names = self.write_files(tmp)
+        return [out / n for n in names]
+
+    def write_files(self, directory, prefix: str = "", gamma_figure: bool = True) -> list[str]:
+        """Write all output files into the existing ``directory`` (not atomic); return names."""
+        from .report import write_results
+
+        return write_results(self, Path(directory), prefix, gamma_figure=gamma_figure)
+
+
+class _Views(Mapping):
+    """A read-only mapping whose values are built on first access (views of a Dataset)."""
+
+    def __init__(self, keys, build):
+        self._keys, self._build, self._memo = list(keys), build, {}
+
+    def __getitem__(self, key):
+        if key not in self._keys:
+            raise KeyError(key)
+        if key not in self._memo:
+            self._memo[key] = self._build(key)
+        return self._memo[key]
+
+    def __iter__(self) -> Iterator:
+        return iter(self._keys)
+
+    def __len__(self) -> int:
+        return len(self._keys)
+
+
+def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=None,
+             cache=True) -> Results:
+    """Run a case: FEM Gamma table, spectra, peaks and time series per floor gap and x0.
+
+    Parameters
+    ----------
+    case : Case, str or path-like, optional
+        A :class:`~hydrofem.case.Case`, a TOML case file or a built-in case name (default:
+        the built-in ``paper-air``).
+    out : path-like, optional
+        If given, :meth:`Results.write` the outputs there (atomically).
+    progress : bool
+        Progress bars on the long steps.
+    workers : int, optional
+        Processes for the table build (default: all cores).
+    model_factory : callable, optional
+        ``model_factory(section, box, **fem)`` -> hydrodynamic model; default
+        :class:`hydrofem.fem.FEMModel`.
+    cache : bool
+        Use the on-disk Gamma cache (default True).
+
+    Returns
+    -------
+    Results
+
+    Raises
+    ------
+    ValueError
+        Unknown case or key, missing section, floor gap <= 0, x0 outside (0, 1) (all raised
+        before any work or any file is written); a failed FEM solve re-raises its error.
+    """
+    from .study import _as_case
+
+    case = _as_case(case)
+    check_output_path(out)
+    ds = solve(case, workers=workers, progress=progress, cache=cache,
+               model_factory=model_factory, errors="raise")
+    results = Results(case=case, dataset=ds)
+    if out is not None:
+        results.write(out)
+    return results
+
+
+def sweep_floor_gaps(problem, floor_gaps=None, *, x0=None, reynolds=None, discretisation=None,
+                     workers=None, scheduler=None, dask_local=None, progress=True,
+                     model_factory=None, cache=True):
+    """Peak frequencies, peak PSDs and quality factors of every mode against the floor gap.
+
+    Parameters
+    ----------
+    problem : Case, str or path
+        What to compute: a :class:`~hydrofem.case.Case` (e.g. from
+        :meth:`Case.from_parameters`), a case file or a built-in case name.
+    floor_gaps : array_like, optional
+        Floor gaps l_f in m (> 0, distinct; sorted in the result). Default: the case's.
+    x0 : float or sequence of float, optional
+        Measurement positions in (0, 1), overriding the case's.
+    reynolds : array_like or mapping, optional
+        Re grid of the Gamma tables (an array, or ``{"re_min", "re_max", "n", "kind"}``).
+    discretisation : mapping, optional
+        FEM options overriding the case's ``[fem]`` (e.g. ``{"order": 3}``).
+    workers, scheduler, dask_local
+        The execution backend (see :func:`hydrofem.study.solve`).
+    progress, model_factory, cache
+        As for :func:`hydrofem.study.solve`.
+
+    Returns
+    -------
+    xarray.Dataset
+        The study schema with the ``peaks`` outputs: dims ``(floor_gap, x0, mode)``. A floor
+        gap whose task failed is NaN (and ``failed`` True), its error in
+        ``attrs["failures"]``, and one :class:`hydrofem.study.SweepWarning` lists them all.
+    """
+    from .study import _as_case
+
+    case = _as_case(problem)
+    changes = {}
+    if reynolds is not None:
+        changes["reynolds"] = reynolds
+    if discretisation is not None:
+        changes["fem"] = discretisation
+    if changes:
+        case = _with_grid_and_fem(case, **changes)
+    return solve(case, floor_gaps=floor_gaps, x0=x0, outputs=("peaks",), workers=workers,
+                 scheduler=scheduler, dask_local=dask_local, progress=progress, cache=cache,
+                 model_factory=model_factory)
+
+
+def _with_grid_and_fem(case: Case, reynolds=None, fem=None) -> Case:
+    """The case with another Re grid (array or mapping) and/or FEM options."""
+    changes = {}
+    if fem is not None:
+        if not isinstance(fem, Mapping):
+            raise ValueError(f"discretisation must be a mapping, got {type(fem).__name__}")
+        changes["fem"] = dict(fem)
+    if reynolds is not None:
+        probe = Case.from_parameters(case.beam, case.fluid, wall_gap=case.wall_gap, x0=case.x0,
+                                     f_min=case.f_min, f_max=case.f_max, reynolds=reynolds)
+        changes.update(reynolds=probe.reynolds, table=probe.table)
+    return dataclasses.replace(case, **changes)

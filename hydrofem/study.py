@@ -1,0 +1,434 @@
+"""A study: one case in, one :class:`xarray.Dataset` out.
+
+:func:`solve` is the single compute pipeline behind ``hydrofem run``, ``hydrofem sweep``,
+``hydrofem reproduce``, :func:`hydrofem.run_case` and :func:`hydrofem.sweep_floor_gaps`. It
+works in two stages:
+
+1. **Gamma tables.** For every box geometry of the study (the case's cross-section and wall
+   gap, or each value of a swept geometry parameter) one :class:`~hydrofem.tables.GammaTable`
+   over all floor gaps is built, or loaded from the disk cache, on the chosen execution
+   backend (:mod:`hydrofem.parallel`: in-process, local processes or Dask). A floor gap whose
+   solve fails is recorded (NaN in the result, ``failed`` True, the error in
+   ``attrs["failures"]``) and the study goes on.
+2. **Spectra.** For every sweep point, floor gap and position x0: the multimode noise spectrum
+   G_W(x0, f) (paper eq. ``eq:gx``) with the tabulated Gamma, its peaks, and the
+   autocorrelation and ring-down (eqs. ``eq:auto``, ``eq:noise``), computed in this process
+   (analytic modal sums, milliseconds each); and the same for the unbounded reference, Sader's
+   zero-thickness blade (the paper's theory).
+
+The result follows one schema, described (and assembled) in :mod:`hydrofem.schema`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validation import require_positive_array
+from .case import BOX_PARAMETERS, SWEEPABLE, Case, load_case
+from .hydrodynamics import SaderBlade
+from .io import canonical_json
+from .parallel import Backend, choose_backend, reissue_warnings
+from .schema import INITIAL_DEFLECTION, STAGES, assemble
+from .spectrum import Peak, Spectrum, noise_spectrum
+from .timedomain import autocorrelation, ringdown_from_autocorrelation, ringdown_times
+
+__all__ = [
+    "INITIAL_DEFLECTION",
+    "OUTPUTS",
+    "ModelResult",
+    "SweepWarning",
+    "model_result",
+    "ringdown_window",
+    "solve",
+]
+
+#: What :func:`solve` can compute (all of it by default).
+OUTPUTS = ("peaks", "spectra", "timeseries", "gamma")
+#: Label of the unbounded-fluid reference model in reports.
+REFERENCE_LABEL = "Sader blade (unbounded, h = 0)"
+
+class SweepWarning(UserWarning):
+    """Some points of a study failed (NaN in the result) or its tasks issued warnings."""
+
+
+# ============================================================================================
+# one model at one position: the compute path shared by every command
+# ============================================================================================
+@dataclass(frozen=True)
+class ModelResult:
+    """Spectrum, peaks and time series of one hydrodynamic model at one position x0.
+
+    Attributes
+    ----------
+    label : str
+        Human-readable model name (e.g. ``"FEM l_f = 2 um"``).
+    x0 : float
+        Normalised position in (0, 1).
+    floor_gap : float or None
+        Floor gap in m (None for the unbounded reference).
+    spectrum : Spectrum
+        G_W(x0, f) on the case's frequency grid (m^2/Hz).
+    peaks : tuple of Peak
+        One per mode (see :meth:`hydrofem.spectrum.Spectrum.peaks`).
+    times : ndarray or None
+        t in s (None if the time series were not asked for).
+    ringdown : ndarray or None
+        W(x0, t) in m, W(x0, 0) = :data:`INITIAL_DEFLECTION`.
+    autocorrelation : ndarray or None
+        C(t) = <w(x0, 0) w(x0, t)> in m^2.
+    """
+
+    label: str
+    x0: float
+    floor_gap: float | None
+    spectrum: Spectrum = field(repr=False)
+    peaks: tuple[Peak, ...] = field(repr=False)
+    times: np.ndarray | None = field(repr=False, default=None)
+    ringdown: np.ndarray | None = field(repr=False, default=None)
+    autocorrelation: np.ndarray | None = field(repr=False, default=None)
+
+
+def model_result(case: Case, model, x0: float, *, times=None, timeseries: bool = True,
+                 label: str = "", floor_gap=None, timings: dict | None = None) -> ModelResult:
+    """Spectrum, peaks and (optionally) autocorrelation and ring-down of one model at one x0.
+
+    Parameters
+    ----------
+    case : Case
+        Beam, fluid, frequency grid (Hz), modes and temperature (K).
+    model : HydrodynamicModel
+        Anything with ``gamma(reynolds)``.
+    x0 : float
+        Normalised position in (0, 1).
+    times : ndarray, optional
+        Ring-down times in s (default: :func:`hydrofem.timedomain.ringdown_times` of the
+        model's own first peak).
+    timeseries : bool
+        Compute C(t) and W(x0, t) (the slow part: one cosine transform, ~0.3 s).
+    label, floor_gap
+        Recorded in the result.
+    timings : dict, optional
+        Accumulates the seconds spent in ``spectra`` and ``transforms``.
+    """
+    t0 = time.perf_counter()
+    spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
+                              case.n_modes, case.temperature)
+    peaks = tuple(spectrum.peaks())
+    t1 = time.perf_counter()
+    c = w = None
+    if timeseries:
+        if times is None:
+            times = ringdown_times(float(spectrum.natural_frequencies[0]),
+                                   peaks[0].quality_factor)
+        c = autocorrelation(case.beam, case.fluid, model, x0, times, case.n_modes,
+                            case.temperature)
+        w = ringdown_from_autocorrelation(case.beam, x0, c, INITIAL_DEFLECTION, case.n_modes,
+                                          case.temperature)
+    t2 = time.perf_counter()
+    if timings is not None:
+        timings["spectra"] = timings.get("spectra", 0.0) + t1 - t0
+        timings["transforms"] = timings.get("transforms", 0.0) + t2 - t1
+    return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=spectrum, peaks=peaks,
+                       times=times if timeseries else None, ringdown=w, autocorrelation=c)
+
+
+def ringdown_window(case: Case) -> np.ndarray:
+    """Common time axis (s) of a study's ring-downs: ~1.5 Q_1 periods tau_1 = 1/f_1.
+
+    Q_1 is that of the unbounded reference at the case's first position, so every model and
+    floor gap of a study shares one time axis (40 tau_1 in air, 10 tau_1 in water, as in the
+    paper).
+    """
+    probe = noise_spectrum(case.beam, case.fluid, SaderBlade(), case.x0[0],
+                           case.beam.natural_frequencies(1), case.n_modes, case.temperature)
+    q1 = float(probe.quality_factors([probe._own_peak(0)[0]])[0])
+    return ringdown_times(float(probe.natural_frequencies[0]), q1)
+
+
+def gap_label(floor_gap: float) -> str:
+    """``"FEM l_f = 2 um"``."""
+    return f"FEM l_f = {floor_gap * 1e6:g} um"
+
+
+# ============================================================================================
+# the study
+# ============================================================================================
+def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
+          outputs=OUTPUTS, backend: Backend | None = None, workers=None, scheduler=None,
+          dask_local=None, progress: bool = True, cache: bool = True, model_factory=None,
+          errors: str = "record"):
+    """Solve a case: Gamma tables, spectra, peaks and time series over every coordinate.
+
+    Parameters
+    ----------
+    case : Case, str or path-like, optional
+        A :class:`~hydrofem.case.Case`, a TOML case file or a built-in case name (default:
+        ``paper-air``).
+    floor_gaps : array_like, optional
+        Floor gaps l_f in m (> 0, distinct; sorted in the result). Default: the case's.
+    x0 : float or sequence of float, optional
+        Positions in (0, 1), overriding the case's.
+    sweep : mapping, optional
+        Further coordinates, ``{name: values}``, with names from
+        :data:`hydrofem.case.SWEEPABLE` (e.g. ``{"wall_gap": [5e-6, 10e-6]}`` in m,
+        ``{"tension": [...]}`` in N). Each becomes a dimension of the result, in the order
+        given, before ``floor_gap``.
+    outputs : sequence of str
+        Any of :data:`OUTPUTS`: ``"peaks"``, ``"spectra"``, ``"timeseries"``, ``"gamma"``.
+    backend : hydrofem.parallel.Backend, optional
+        Where the FEM solves run; or give one of ``workers`` (local processes, default all
+        cores; 1: in-process), ``scheduler`` (``"tcp://HOST:PORT"`` of a Dask scheduler) or
+        ``dask_local`` (a temporary Dask LocalCluster of that many workers).
+    progress : bool
+        tqdm progress bars (table solves, spectra).
+    cache : bool
+        Use the Gamma-table disk cache (default True).
+    model_factory : callable, optional
+        ``model_factory(section, box, **fem)`` returning a hydrodynamic model; default
+        :class:`hydrofem.fem.FEMModel`. Picklable for the parallel backends.
+    errors : {"record", "raise"}
+        A failed floor gap is NaN in the result with its error in ``attrs["failures"]`` and one
+        :class:`SweepWarning` (``"record"``), or its exception is raised (``"raise"``).
+
+    Returns
+    -------
+    xarray.Dataset
+        The schema of the module docstring.
+
+    Raises
+    ------
+    ValueError
+        Bad input (before any work is done).
+    hydrofem.parallel.SchedulerConnectionError
+        The Dask scheduler cannot be reached.
+    """
+    t_start = time.perf_counter()
+    case = _as_case(case)
+    if x0 is not None:
+        case = case.with_parameters(x0=x0)
+    gaps = _validated_floor_gaps(case.floor_gaps if floor_gaps is None else floor_gaps)
+    outputs = _validated_outputs(outputs)
+    dims, values = _validated_sweep(sweep)
+    if errors not in ("record", "raise"):
+        raise ValueError(f"errors must be 'record' or 'raise', got {errors!r}")
+    if model_factory is not None and not callable(model_factory):
+        raise ValueError(f"model_factory must be callable, got {model_factory!r}")
+    backend = _backend(backend, workers, scheduler, dask_local)
+    grid = list(itertools.product(*values))
+    cases = [case.with_parameters(**dict(zip(dims, p, strict=True))) if dims else case
+             for p in grid]  # every point validated before any work
+    reynolds = case.reynolds_grid()
+    times = ringdown_window(case) if "timeseries" in outputs else None
+    timings = dict.fromkeys(STAGES, 0.0)
+
+    t0 = time.perf_counter()
+    builds = _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory)
+    timings["table"] = time.perf_counter() - t0
+    if errors == "raise":
+        _raise_first_failure(builds)
+
+    box = _box_results(cases, gaps, builds, times, outputs, progress, timings)
+    ref_dims = tuple(d for d in dims if d not in BOX_PARAMETERS)
+    ref_values = [values[dims.index(d)] for d in ref_dims]
+    reference = {p: _reference_results(case.with_parameters(**dict(zip(ref_dims, p,
+                                                                         strict=True)))
+                                       if ref_dims else case, times, outputs, timings)
+                 for p in itertools.product(*ref_values)}
+    study = _Study(case, gaps, dims, values, ref_dims, ref_values, outputs, reynolds, times,
+                   backend, model_factory)
+    ds = assemble(study, box, builds, reference, timings, time.perf_counter() - t_start)
+    _warn_about(ds, [w for b in builds for w in b.warnings] + box.warnings)
+    return ds
+
+
+# ============================================================================================
+# input handling
+# ============================================================================================
+def _as_case(case) -> Case:
+    if isinstance(case, Case):
+        return case
+    if case is None or isinstance(case, str) or hasattr(case, "__fspath__"):
+        return load_case(case)
+    raise ValueError(f"case must be a hydrofem Case, a case file or a built-in case name, "
+                     f"got {type(case).__name__}")
+
+
+def _validated_floor_gaps(floor_gaps) -> np.ndarray:
+    if floor_gaps is None or np.size(floor_gaps) == 0:
+        raise ValueError("floor_gaps is required (in m) unless the problem is a case with "
+                         "floor gaps")
+    gaps = np.sort(require_positive_array("floor_gaps", floor_gaps, "m").ravel())
+    if np.unique(gaps).size != gaps.size:
+        raise ValueError(f"floor_gaps must be distinct, got {gaps.tolist()}")
+    return gaps
+
+
+def _validated_outputs(outputs) -> tuple[str, ...]:
+    outputs = (outputs,) if isinstance(outputs, str) else tuple(outputs)
+    unknown = [o for o in outputs if o not in OUTPUTS]
+    if unknown or not outputs:
+        raise ValueError(f"outputs must be a non-empty selection of {', '.join(OUTPUTS)}, "
+                         f"got {list(outputs)!r}")
+    return tuple(o for o in OUTPUTS if o in outputs)
+
+
+def _validated_sweep(sweep) -> tuple[tuple[str, ...], list[tuple[float, ...]]]:
+    if not sweep:
+        return (), []
+    if not isinstance(sweep, Mapping):
+        raise ValueError(f"sweep must be a mapping {{name: values}}, got {type(sweep).__name__}")
+    dims, values = [], []
+    for name, vals in sweep.items():
+        if name in ("floor_gap", "floor_gaps", "x0"):
+            raise ValueError(f"{name} is a dimension of every study already; pass "
+                             f"{'floor_gaps' if name.startswith('floor') else 'x0'}= instead")
+        if name not in SWEEPABLE or name == "n_modes":
+            allowed = ", ".join(n for n in SWEEPABLE if n not in ("floor_gap", "floor_gaps",
+                                                                 "x0", "n_modes"))
+            raise ValueError(f"cannot sweep {name!r}; sweepable: {allowed}")
+        v = np.atleast_1d(np.asarray(vals, dtype=float)).ravel()
+        if v.size == 0 or np.unique(v).size != v.size or not np.all(np.isfinite(v)):
+            raise ValueError(f"sweep values of {name} must be distinct finite numbers, "
+                             f"got {v.tolist()}")
+        dims.append(name)
+        values.append(tuple(float(x) for x in v))
+    return tuple(dims), values
+
+
+def _backend(backend, workers, scheduler, dask_local) -> Backend:
+    if backend is None:
+        return choose_backend(workers=workers, scheduler=scheduler, dask_local=dask_local)
+    if not isinstance(backend, Backend):
+        raise ValueError(f"backend must be a hydrofem.parallel.Backend, got {backend!r}")
+    if any(v is not None for v in (workers, scheduler, dask_local)):
+        raise ValueError("give either backend or one of workers, scheduler, dask_local")
+    return backend
+
+
+# ============================================================================================
+# stage 1: the Gamma tables
+# ============================================================================================
+def _geometry_key(case: Case) -> str:
+    """What a Gamma table depends on, besides the floor gaps and the Re grid."""
+    from .tables import SectionInfo
+
+    return canonical_json({"section": SectionInfo.from_section(case.fem_section()).as_dict(),
+                           "wall_gap": case.wall_gap, "fem": dict(case.fem)})
+
+
+def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory) -> list:
+    """One :class:`hydrofem.tables.BuildResult` per point (points of one geometry share it)."""
+    from .tables import build_gaps
+
+    by_geometry: dict[str, object] = {}
+    out = []
+    for case in cases:
+        key = _geometry_key(case)
+        if key not in by_geometry:
+            by_geometry[key] = build_gaps(case.fem_section(), case.wall_gap, gaps, reynolds,
+                                          backend=backend, cache=cache, progress=progress,
+                                          model_factory=model_factory,
+                                          discretisation=dict(case.fem))
+        out.append(by_geometry[key])
+    return out
+
+
+def _raise_first_failure(builds) -> None:
+    for build in builds:
+        for gap, message in build.failures.items():
+            exc = build.exceptions.get(gap)
+            if exc is not None:
+                raise exc
+            raise ValueError(f"the Gamma table at floor_gap={gap!r} m failed: {message}")
+
+
+# ============================================================================================
+# stage 2: spectra of every point, floor gap and position
+# ============================================================================================
+@dataclass
+class _BoxResults:
+    """Stage 2 of the box models: results[(point, gap)] = [ModelResult per x0] or an error."""
+
+    results: dict = field(default_factory=dict)
+    errors: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+    seconds: dict = field(default_factory=dict)
+
+
+def _box_results(cases, gaps, builds, times, outputs, progress, timings) -> _BoxResults:
+    from tqdm.auto import tqdm
+
+    out = _BoxResults()
+    jobs = [(p, g) for p in range(len(cases)) for g in range(gaps.size)]
+    timeseries = "timeseries" in outputs
+    for p, g in tqdm(jobs, disable=not progress or len(jobs) < 2, unit="gap",
+                     desc=f"spectra {cases[0].name}"):
+        gap, build = float(gaps[g]), builds[p]
+        if gap in build.failures:
+            out.errors[(p, g)] = build.failures[gap]
+            continue
+        t0 = time.perf_counter()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                model = build.table.at_floor_gap(gap)
+                out.results[(p, g)] = [
+                    model_result(cases[p], model, x, times=times, timeseries=timeseries,
+                                 label=gap_label(gap), floor_gap=gap, timings=timings)
+                    for x in cases[p].x0]
+            except Exception as exc:  # noqa: BLE001 - recorded per point, the study goes on
+                out.errors[(p, g)] = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+        out.warnings += [(w.category, str(w.message)) for w in caught]
+        out.seconds[(p, g)] = time.perf_counter() - t0
+    return out
+
+
+def _reference_results(case: Case, times, outputs, timings) -> list[ModelResult]:
+    """The unbounded reference (Sader's blade) at every position of ``case``."""
+    model = SaderBlade()
+    return [model_result(case, model, x, times=times, timeseries="timeseries" in outputs,
+                         label=REFERENCE_LABEL, timings=timings) for x in case.x0]
+
+
+@dataclass(frozen=True)
+class _Study:
+    """The validated inputs of one :func:`solve` (what the Dataset is assembled from)."""
+
+    case: Case
+    gaps: np.ndarray
+    dims: tuple
+    values: list
+    ref_dims: tuple
+    ref_values: list
+    outputs: tuple
+    reynolds: np.ndarray
+    times: np.ndarray | None
+    backend: Backend
+    model_factory: object
+
+
+def _warn_about(ds, recorded) -> None:
+    """One :class:`SweepWarning` for the failed points; the tasks' warnings once per kind."""
+    failures = json.loads(ds.attrs["failures"])
+    if failures:
+        total = int(ds["failed"].size)
+        what = "floor gaps" if not ds.attrs["sweep_dims"] else "points"
+        unit = " m" if not ds.attrs["sweep_dims"] else ""
+        warnings.warn(f"{len(failures)} of {total} {what} failed and are NaN in the result "
+                      f"(details in attrs['failures']): {_gap_listing(failures, unit)}",
+                      SweepWarning, stacklevel=3)
+    if recorded:
+        reissue_warnings(recorded, f"study {ds.attrs['case_name']}", stacklevel=4)
+
+
+def _gap_listing(failures: dict, unit: str) -> str:
+    if unit:
+        return "; ".join(f"{float(k):.6g}{unit} ({msg})" for k, msg in failures.items())
+    return "; ".join(f"{k} ({msg})" for k, msg in failures.items())

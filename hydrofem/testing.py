@@ -1,0 +1,89 @@
+"""Cheap stand-ins for the FEM, for tests, benchmarks and examples (no NGSolve needed).
+
+:class:`SyntheticSqueezeFilmModel` is a bounded-box Gamma(Re) with the right asymptotics and a
+squeeze film that grows as the floor approaches; :class:`SyntheticSqueezeFilmFactory` is the
+picklable ``model_factory`` that :func:`hydrofem.study.solve` and
+:meth:`hydrofem.tables.GammaTable.build` accept in place of :class:`hydrofem.fem.FEMModel`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["SyntheticSqueezeFilmFactory", "SyntheticSqueezeFilmModel"]
+
+
+@dataclass(frozen=True)
+class SyntheticSqueezeFilmModel:
+    """A cheap bounded-box Gamma(Re) with a squeeze film that grows as the floor gap shrinks.
+
+    Gamma = 1 + 0.3 b/l_f + coth(q H_f)/q + coth(q H_w)/q + 8 / (pi H_f^3 q^2),
+    q^2 = -i Re, H = 2 l / b: the shear-wave (Couette) response of floor and walls plus the
+    lubrication (squeeze-film) damping Gamma''_sq = 8 / (pi Re H_f^3) of a plate near a wall
+    (:func:`hydrofem.fem.squeeze_film_damping`). Gamma' and Gamma'' > 0, Gamma'' ~ 1/Re as
+    Re -> 0 and ~ Re^-1/2 as Re -> inf, like the FEM in a bounded box.
+
+    Parameters
+    ----------
+    width, floor_gap, wall_gap : float
+        b, l_f and the wall gap in m.
+    cost : float, optional
+        CPU time per Reynolds number in s, burnt in a busy loop (to benchmark parallel
+        speed-ups).
+    """
+
+    width: float
+    floor_gap: float
+    wall_gap: float
+    cost: float = 0.0
+
+    def gamma(self, reynolds) -> np.ndarray:
+        re = np.atleast_1d(np.asarray(reynolds, dtype=float))
+        _busy(self.cost * re.size)
+        q2 = -1j * re
+        q = np.sqrt(q2)
+        h_floor, h_wall = 2 * self.floor_gap / self.width, 2 * self.wall_gap / self.width
+        squeeze = 8.0 / (np.pi * h_floor**3) / q2
+        return (1.0 + 0.3 * self.width / self.floor_gap + _coth_over_q(q, h_floor)
+                + _coth_over_q(q, h_wall) + squeeze)
+
+
+@dataclass(frozen=True)
+class SyntheticSqueezeFilmFactory:
+    """Picklable ``model_factory`` of :class:`SyntheticSqueezeFilmModel`.
+
+    Parameters
+    ----------
+    cost : float, optional
+        Busy CPU time per Reynolds number in s.
+    fail_gaps : tuple of float, optional
+        Floor gaps (m) for which the factory raises ``ValueError`` (to test failures).
+    """
+
+    cost: float = 0.0
+    fail_gaps: tuple = ()
+
+    def __call__(self, section, box, **_discretisation) -> SyntheticSqueezeFilmModel:
+        if any(math.isclose(box.floor_gap, g, rel_tol=1e-12) for g in self.fail_gaps):
+            raise ValueError(f"synthetic failure at floor_gap={box.floor_gap!r} m")
+        return SyntheticSqueezeFilmModel(section.width, box.floor_gap, box.wall_gap, self.cost)
+
+
+def _coth_over_q(q: np.ndarray, h: float) -> np.ndarray:
+    """coth(q h) / q, without overflow (e^{-2 q h} <= 1 since Re q > 0)."""
+    e = np.exp(-2.0 * q * h)
+    return (1.0 + e) / ((1.0 - e) * q)
+
+
+def _busy(seconds: float) -> None:
+    """Burn ``seconds`` of this process's CPU time (a sleep, or a wall-clock loop, would not
+    need a core of its own and would fake parallel speed-ups on a busy machine)."""
+    end = time.process_time() + seconds
+    x = 0.0
+    while time.process_time() < end:
+        x += math.sqrt(x + 1.0)
+
