@@ -313,7 +313,7 @@ def sweep_floor_gaps(problem, floor_gaps=None, *, x0=None, reynolds=None, discre
         ``gamma(reynolds)``; default ``hydrofem.fem.FEMModel``. Must be picklable for the
         parallel backends (a module-level function or class, or an instance of one).
     cache : bool, optional
-        Use the Gamma-table disk cache (:mod:`hydrofem.cache`; default True).
+        Use the Gamma-table disk cache (:mod:`hydrofem.tables.store`; default True).
 
     Returns
     -------
@@ -368,7 +368,7 @@ def save_sweep(ds, path) -> Path:
     pathlib.Path
         ``path``.
     """
-    from .cache import atomic_write
+    from .tables.store import atomic_write
 
     return atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
@@ -618,12 +618,12 @@ def _completed(backend: _Backend, tasks, stack) -> Iterator[tuple[int, _GapResul
 def _completed_processes(tasks, workers: int) -> Iterator[tuple[int, _GapResult]]:
     """Run in worker processes with :data:`WORKER_ENVIRONMENT`.
 
-    The start method is that of the table builds (:func:`hydrofem.tables.pool_context`: fork
+    The start method is that of the table builds (:func:`hydrofem.tables.table.pool_context`: fork
     while NGSolve is not loaded in this process, so scripts need no ``__main__`` guard, else
     spawn). The workers are started (at the submissions) inside :func:`_environment`, so they
     inherit one-thread BLAS/OpenMP settings; NGSolve and its BLAS load in the workers.
     """
-    from .tables import pool_context
+    from .tables.table import pool_context
 
     ctx = pool_context()
     pool = ProcessPoolExecutor(workers, mp_context=ctx)
@@ -802,7 +802,7 @@ def _relative(values: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 def _provenance(problem, gaps, results, backend, factory, elapsed) -> dict:
     from . import __version__
-    from .cache import canonical_json
+    from .tables.store import canonical_json
 
     failures = {repr(float(r.floor_gap)): r.error for r in results if r.error is not None}
     task_warnings = {repr(float(r.floor_gap)): list(r.warnings) for r in results if r.warnings}

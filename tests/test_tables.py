@@ -1,4 +1,4 @@
-"""Tests of hydrofem.tables (GammaTable) and hydrofem.cache; no FEM needed.
+"""Tests of hydrofem.tables (GammaTable) and its disk cache; no FEM needed.
 
 The "solver" is a synthetic, picklable bounded-box model with exactly known asymptotics:
 
@@ -25,15 +25,15 @@ import numpy as np
 import pytest
 from scipy import special
 
-from hydrofem import cache as hcache
 from hydrofem.tables import (
     ExtrapolationRange,
     GammaTable,
     GammaTableModel,
     SectionInfo,
-    _BuildPlan,
     reynolds_grid,
 )
+from hydrofem.tables import store as hcache
+from hydrofem.tables.table import _BuildPlan
 
 WIDTH, THICKNESS, WALL = 1e-6, 1e-7, 3e-6
 GAPS = np.array([0.5e-6, 1e-6, 2e-6, 4e-6])
@@ -350,7 +350,7 @@ def test_save_load_roundtrip(table, tmp_path, suffix):
 def test_netcdf_is_self_describing(table, tmp_path):
     import xarray as xr
 
-    from hydrofem.tables import _netcdf_engine
+    from hydrofem.tables.table import _netcdf_engine
 
     path = table.save(tmp_path / "t.nc")
     with xr.open_dataset(path, engine=_netcdf_engine()) as ds:

@@ -63,9 +63,9 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
-from . import cache as _cache
-from ._validation import require_count, require_positive, require_positive_array
-from .hydrodynamics.base import as_reynolds
+from .._validation import require_count, require_positive, require_positive_array
+from ..hydrodynamics.base import as_reynolds
+from . import store as _cache
 
 __all__ = [
     "BoxGeometry",
@@ -150,8 +150,8 @@ def reynolds_grid_for(beam, fluid, n_modes: int = 11, n: int = 40, kind: str = "
     low, high : float
         Factors on the lowest peak and the highest natural frequency.
     """
-    from .hydrodynamics import SaderBlade
-    from .spectrum import mass_loading
+    from ..hydrodynamics import SaderBlade
+    from ..spectrum import mass_loading
 
     fn = beam.natural_frequencies(n_modes)
     omega1 = 2.0 * np.pi * fn[0]
@@ -508,7 +508,7 @@ class GammaTable:
             even for one gap; each task assembles its geometry once. ``workers=1`` solves
             in-process without a pool.
         cache : bool, optional
-            Read and write the disk cache (:mod:`hydrofem.cache`), one file per floor gap, so
+            Read and write the disk cache (:mod:`hydrofem.tables.store`), one file per floor gap, so
             a sweep that adds a gap reuses the others. Unreadable cache files are rebuilt with
             a warning. Default True.
         progress : bool, optional
@@ -847,7 +847,7 @@ def _gap_interpolant(table: GammaTable):
 # --------------------------------------------------------------------------------------------
 def _fem_model_factory(section, box, **discretisation):
     """Default model factory: ``hydrofem.fem.FEMModel(section, box, **discretisation)``."""
-    from .fem import FEMModel
+    from ..fem import FEMModel
 
     return FEMModel(section, box, **discretisation)
 
@@ -867,7 +867,7 @@ def _factory_identity(factory) -> str:
 
 def _make_box(wall_gap: float, floor_gap: float, required: bool):
     try:
-        from .fem import Box
+        from ..fem import Box
     except ImportError as exc:
         if required:
             raise ImportError(f"GammaTable.build needs hydrofem.fem (FEMModel, Box) unless a "
