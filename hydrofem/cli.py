@@ -27,16 +27,11 @@ Raise ``ValueError`` (or :class:`CommandError`) for bad input; :func:`main` repo
 from __future__ import annotations
 
 import argparse
-import contextlib
-import csv
 import dataclasses
 import json
 import math
-import os
-import shutil
 import sys
-import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +40,8 @@ from . import __version__
 from .case import DEFAULT_CASE, Case, load_case
 from .diagnostics import DiagnosticsTable, continuum_warning, diagnostics_from_spectrum
 from .hydrodynamics import SaderBlade, SaderCylinder
+from .io import atomic_output_dir
+from .io import write_csv as _write_csv
 from .spectrum import Peak, Spectrum
 
 PROG = "hydrofem"
@@ -98,40 +95,6 @@ def _x0_label(x0: float) -> str:
     return f"x0-{x0:g}"
 
 
-@contextlib.contextmanager
-def atomic_output_dir(out) -> Iterator[Path]:
-    """Yield a fresh temporary directory next to ``out``; move its files into ``out`` on success.
-
-    The temporary directory ``.<name>.tmp-XXXX`` is created in the parent of ``out``. If the
-    ``with`` block raises, it is deleted and ``out`` is left untouched. Otherwise, if ``out``
-    does not exist the directory is renamed to ``out`` (atomic); if it exists, each file is
-    moved into it with :func:`os.replace` (atomic per file, overwriting files of the same name;
-    other files in ``out`` are kept).
-    """
-    out = Path(out).expanduser().absolute()
-    if out.exists() and not out.is_dir():
-        raise CommandError(f"output path {str(out)!r} exists and is not a directory")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    try:
-        umask = os.umask(0o022)
-        os.umask(umask)
-        tmp.chmod(0o777 & ~umask)  # mkdtemp makes it 0700; the result should follow the umask
-        yield tmp
-        if out.exists():
-            for entry in sorted(tmp.iterdir()):
-                target = out / entry.name
-                if target.is_dir():
-                    raise CommandError(f"cannot write {str(target)!r}: it is a directory")
-                os.replace(entry, target)
-            tmp.rmdir()
-        else:
-            os.replace(tmp, out)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
-
-
 def _json_value(value):
     """JSON-safe value: numpy scalars to Python, inf/nan to None (null)."""
     if isinstance(value, (np.floating, float)):
@@ -142,13 +105,6 @@ def _json_value(value):
     if isinstance(value, np.bool_):
         return bool(value)
     return value
-
-
-def _write_csv(path: Path, header: list[str], rows) -> None:
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(header)
-        writer.writerows(rows)
 
 
 def _warn(message: str) -> None:

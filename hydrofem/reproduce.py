@@ -172,7 +172,7 @@ class Report:
         Records the per-case plotting time and ``timings["write"]`` (everything but the two
         report files) before writing the report, so that they appear in it.
         """
-        from .cli import atomic_output_dir
+        from .io import atomic_output_dir
 
         out = Path(out_dir)
         t0 = time.perf_counter()

@@ -40,6 +40,7 @@ from . import __version__
 from ._validation import require_position, require_positive
 from .case import Case, load_case
 from .hydrodynamics import SaderBlade
+from .io import atomic_output_dir, check_output_path
 from .spectrum import Peak, Spectrum, noise_spectrum
 from .timedomain import (
     DEFAULT_INITIAL_DEFLECTION,
@@ -320,7 +321,7 @@ class Results:
         """Write ``results.nc``, ``summary.json``, ``summary.md`` and the PNG figures.
 
         Atomic: everything goes into a temporary directory next to ``out_dir`` first and is
-        moved into place only when complete (see :func:`hydrofem.cli.atomic_output_dir`); on
+        moved into place only when complete (see :func:`hydrofem.io.atomic_output_dir`); on
         any error nothing is left in ``out_dir``. Records the plotting time in
         ``timings["plotting"]``.
 
@@ -329,8 +330,6 @@ class Results:
         list of pathlib.Path
             The files written (final locations).
         """
-        from .cli import atomic_output_dir
-
         out = Path(out_dir)
         with atomic_output_dir(out) as tmp:
             names = self.write_files(tmp)
@@ -420,12 +419,6 @@ def first_minimum(times, ringdown) -> tuple[float | None, float | None]:
     shift = 0.5 * (y0 - y2) / curvature if curvature > 0 else 0.0
     dt = t[j + 1] - t[j]
     return float(t[j] + shift * dt), float(y1 - 0.25 * (y0 - y2) * shift)
-
-
-def check_output_path(out) -> None:
-    """Raise ValueError early if ``out`` exists and is not a directory (before any work)."""
-    if out is not None and Path(out).expanduser().exists() and not Path(out).expanduser().is_dir():
-        raise ValueError(f"output path {str(out)!r} exists and is not a directory")
 
 
 def _validated_case(case) -> Case:

@@ -368,7 +368,7 @@ def save_sweep(ds, path) -> Path:
     pathlib.Path
         ``path``.
     """
-    from .tables.store import atomic_write
+    from .io import atomic_write
 
     return atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
@@ -802,7 +802,7 @@ def _relative(values: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 def _provenance(problem, gaps, results, backend, factory, elapsed) -> dict:
     from . import __version__
-    from .tables.store import canonical_json
+    from .io import canonical_json
 
     failures = {repr(float(r.floor_gap)): r.error for r in results if r.error is not None}
     task_warnings = {repr(float(r.floor_gap)): list(r.warnings) for r in results if r.warnings}
@@ -893,7 +893,7 @@ def run_sweep_command(args, model_factory=None) -> int:
     ``model_factory`` is for tests (a synthetic model instead of the FEM).
     """
     from .case import load_case
-    from .cli import atomic_output_dir
+    from .io import atomic_output_dir
     from .plotting import plot_sweep
 
     gaps = floor_gap_grid(args.floor_gaps, log=args.log)

@@ -350,10 +350,10 @@ def test_save_load_roundtrip(table, tmp_path, suffix):
 def test_netcdf_is_self_describing(table, tmp_path):
     import xarray as xr
 
-    from hydrofem.tables.table import _netcdf_engine
+    from hydrofem.io import netcdf_engine
 
     path = table.save(tmp_path / "t.nc")
-    with xr.open_dataset(path, engine=_netcdf_engine()) as ds:
+    with xr.open_dataset(path, engine=netcdf_engine()) as ds:
         assert ds["gamma_imag"].dims == ("floor_gap", "reynolds")
         assert ds.attrs["section_type"] == "rectangle"
         assert ds.attrs["wall_gap_m"] == WALL
@@ -432,10 +432,7 @@ def test_corrupt_cache_file_rebuilt_with_warning(cache_dir, tmp_path):
     assert not [p for p in cache_dir.iterdir() if p.name.startswith(".")]  # no temp leftovers
 
 
-def test_canonical_json_and_labels():
-    assert hcache.canonical_json({"b": (1, 2.5), "a": np.float64(0.1)}) == '{"a":0.1,"b":[1,2.5]}'
-    with pytest.raises(ValueError):
-        hcache.canonical_json({"x": float("nan")})
+def test_labels():  # canonical_json: tests/test_io.py
     assert hcache.format_length(9.3e-8) == "93nm" and hcache.format_length(1e-5) == "10um"
     assert hcache.format_number(1e-3) == "1e-3" and hcache.format_number(40.0) == "40"
     assert hcache.format_number(1e3) == "1e3" and hcache.format_number(2.5e-7) == "2.5e-7"

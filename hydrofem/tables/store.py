@@ -18,15 +18,13 @@ so a crashed or concurrent writer never leaves a half-written file under the fin
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 import os
 import re
-import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 
-import numpy as np
+from ..io import canonical_json
 
 #: Bump whenever the tabulated values or the file layout change meaning (new FEM formulation,
 #: new normalisation, new file schema): every existing cache entry then misses.
@@ -63,17 +61,6 @@ def cache_dir(create: bool = True) -> Path:
     if create:
         path.mkdir(parents=True, exist_ok=True)
     return path
-
-
-def canonical_json(obj) -> str:
-    """Deterministic JSON text of ``obj`` (sorted keys, no whitespace, exact floats).
-
-    numpy scalars and arrays are converted to Python numbers and lists, tuples to lists.
-    Floats are written with :func:`repr` (shortest round-trip form), so two floats give the
-    same text if and only if they are bit-identical (apart from the sign of zero).
-    Non-finite floats are rejected, since they cannot be part of a meaningful key.
-    """
-    return json.dumps(_jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
 def cache_key(payload: Mapping) -> str:
@@ -113,55 +100,3 @@ def cache_filename(readable_parts: list[str], key: str, suffix: str = ".nc") -> 
     """
     readable = "_".join(_UNSAFE.sub("", p) for p in readable_parts if p)
     return f"{readable[:180]}_{key[:12]}{suffix}"
-
-
-def atomic_write(path: Path | str, writer: Callable[[Path], None]) -> Path:
-    """Write a file atomically.
-
-    Parameters
-    ----------
-    path : path-like
-        Final file name.
-    writer : callable
-        ``writer(tmp_path)`` writes the complete file to ``tmp_path`` (a fresh name in the
-        same directory, with the same suffix, so format inference by suffix still works).
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``. On any error the temporary file is removed and the error re-raised; an
-        existing file at ``path`` is then left untouched.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem[:40]}.", suffix=path.suffix)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        writer(tmp_path)
-        os.replace(tmp_path, path)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
-        raise
-    return path
-
-
-def _jsonable(obj):
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return [_jsonable(v) for v in obj.tolist()]
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        if not math.isfinite(v):
-            raise ValueError(f"cannot build a cache key from the non-finite number {v!r}")
-        return v
-    if obj is None or isinstance(obj, str):
-        return obj
-    raise TypeError(f"cannot build a cache key from {type(obj).__name__} value {obj!r}")

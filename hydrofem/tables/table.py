@@ -65,6 +65,7 @@ from scipy.interpolate import CubicSpline, make_interp_spline
 
 from .._validation import require_count, require_positive, require_positive_array
 from ..hydrodynamics.base import as_reynolds
+from ..io import atomic_write, canonical_json, netcdf_engine
 from . import store as _cache
 
 __all__ = [
@@ -821,7 +822,7 @@ def _section_extent(section, params, names) -> float:
 def _json_roundtrip(d: dict) -> dict:
     """The dict as it will come back from a file (tuples -> lists), checked JSON-able."""
     try:
-        return json.loads(_cache.canonical_json(d))
+        return json.loads(canonical_json(d))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"discretisation must be JSON-able (numbers, strings, lists): {exc}"
                          ) from None
@@ -980,8 +981,8 @@ def _read_cached_gap(plan: _BuildPlan, i: int) -> np.ndarray | None:
                  "wall_gap": table.wall_gap, "floor_gap": float(table.floor_gaps[0]),
                  "reynolds": table.reynolds, "discretisation": table.discretisation,
                  "solver_version": table.solver_version}
-        if table.floor_gaps.size != 1 or _cache.canonical_json(found) != \
-                _cache.canonical_json(expected):
+        if table.floor_gaps.size != 1 or canonical_json(found) != \
+                canonical_json(expected):
             raise ValueError("contents do not match the cache key")
         return np.array(table.values[0])
     except Exception as exc:  # noqa: BLE001 - any unreadable cache file is rebuilt
@@ -992,7 +993,7 @@ def _read_cached_gap(plan: _BuildPlan, i: int) -> np.ndarray | None:
 
 def _write_cached_gap(plan: _BuildPlan, i: int, table: GammaTable) -> None:
     try:
-        _cache.atomic_write(plan.cache_path(i), table.save)
+        atomic_write(plan.cache_path(i), table.save)
     except OSError as exc:
         warnings.warn(f"could not write the hydrofem cache ({exc}); continuing without",
                       stacklevel=3)
@@ -1177,15 +1178,15 @@ def _save_netcdf(table: GammaTable, path: Path) -> None:
     attrs = {
         "title": "hydrofem Gamma table",
         "description": _DESCRIPTION,
-        "metadata_json": _cache.canonical_json(meta),
+        "metadata_json": canonical_json(meta),
         "section_type": table.section.kind,
         "section_width_m": table.section.width,
         "section_height_m": table.section.height,
-        "section_params_json": _cache.canonical_json(dict(table.section.params)),
+        "section_params_json": canonical_json(dict(table.section.params)),
         "wall_gap_m": table.wall_gap,
         "thickness_over_width": table.thickness_over_width,
         "wall_gap_over_width": table.wall_gap_over_width,
-        "discretisation_json": _cache.canonical_json(table.discretisation),
+        "discretisation_json": canonical_json(table.discretisation),
         "model": table.model,
         "hydrofem_version": table.hydrofem_version,
         "created": table.created,
@@ -1206,28 +1207,13 @@ def _save_netcdf(table: GammaTable, path: Path) -> None:
         },
         attrs=attrs,
     )
-    ds.to_netcdf(path, engine=_netcdf_engine())
-
-
-def _netcdf_engine() -> str:
-    """``"h5netcdf"`` if its HDF5 backend (h5py) is importable, else ``"netcdf4"``.
-
-    Both write netCDF-4/HDF5 files that either engine reads.
-    """
-    from importlib.util import find_spec
-
-    if find_spec("h5netcdf") is not None and find_spec("h5py") is not None:
-        return "h5netcdf"
-    if find_spec("netCDF4") is not None:
-        return "netcdf4"
-    raise ImportError("writing .nc tables needs h5netcdf with h5py (or netCDF4); "
-                      "install h5py, or save as .npz")
+    ds.to_netcdf(path, engine=netcdf_engine())
 
 
 def _load_netcdf(path: Path) -> tuple[dict, dict]:
     import xarray as xr
 
-    with xr.open_dataset(path, engine=_netcdf_engine()) as ds:
+    with xr.open_dataset(path, engine=netcdf_engine()) as ds:
         arrays = {name: np.array(ds[name].values, dtype=float)
                   for name in ("reynolds", "floor_gap", "gamma_real", "gamma_imag")}
         meta = json.loads(ds.attrs["metadata_json"])
@@ -1242,7 +1228,7 @@ def _save_npz(table: GammaTable, path: Path) -> None:
             floor_gap=table.floor_gaps,
             gamma_real=table.values.real,
             gamma_imag=table.values.imag,
-            metadata_json=np.array(_cache.canonical_json(table.metadata)),
+            metadata_json=np.array(canonical_json(table.metadata)),
             description=np.array(_DESCRIPTION),
         )
 

@@ -1,0 +1,276 @@
+"""Files: atomic writes, JSON and CSV output, netCDF datasets.
+
+Every file hydrofem writes goes through this module, so that
+
+* a crashed or concurrent writer never leaves a half-written file under its final name:
+  :func:`atomic_write` writes a temporary file in the same directory and moves it into place
+  with :func:`os.replace`; :func:`atomic_output_dir` does the same for a whole directory of
+  outputs;
+* files end with the user's permissions (``0o666 & ~umask``, directories ``0o777 & ~umask``),
+  not the private ``0o600`` / ``0o700`` of :mod:`tempfile`;
+* JSON is produced by one sanitiser, :func:`to_jsonable` (numpy scalars and arrays to Python
+  numbers and lists, non-finite floats to ``null`` or an error), and cache keys by one
+  canonical form, :func:`canonical_json`;
+* netCDF files use one engine choice, :func:`netcdf_engine`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "atomic_output_dir",
+    "atomic_write",
+    "canonical_json",
+    "check_output_path",
+    "load_dataset",
+    "netcdf_engine",
+    "save_dataset",
+    "to_jsonable",
+    "write_csv",
+    "write_json",
+]
+
+
+# --------------------------------------------------------------------------------------------
+# atomic files and directories
+# --------------------------------------------------------------------------------------------
+def _umask() -> int:
+    """The process's current umask (read by setting and restoring it)."""
+    umask = os.umask(0o022)
+    os.umask(umask)
+    return umask
+
+
+def atomic_write(path: Path | str, writer: Callable[[Path], None]) -> Path:
+    """Write a file atomically.
+
+    Parameters
+    ----------
+    path : path-like
+        Final file name.
+    writer : callable
+        ``writer(tmp_path)`` writes the complete file to ``tmp_path`` (a fresh name in the
+        same directory, with the same suffix, so format inference by suffix still works).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, with permissions ``0o666 & ~umask``. On any error the temporary file is
+        removed and the error re-raised; an existing file at ``path`` is then left untouched.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem[:40]}.", suffix=path.suffix)
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        writer(tmp_path)
+        tmp_path.chmod(0o666 & ~_umask())  # mkstemp makes it 0600
+        os.replace(tmp_path, path)
+    except BaseException:
+        tmp_path.unlink(missing_ok=True)
+        raise
+    return path
+
+
+@contextlib.contextmanager
+def atomic_output_dir(out) -> Iterator[Path]:
+    """Yield a fresh temporary directory next to ``out``; move its files into ``out`` on success.
+
+    The temporary directory ``.<name>.tmp-XXXX`` is created in the parent of ``out``. If the
+    ``with`` block raises, it is deleted and ``out`` is left untouched. Otherwise, if ``out``
+    does not exist the directory is renamed to ``out`` (atomic); if it exists, each file is
+    moved into it with :func:`os.replace` (atomic per file, overwriting files of the same name;
+    other files in ``out`` are kept).
+
+    Raises
+    ------
+    ValueError
+        If ``out`` exists and is not a directory, or a file to write is a directory in ``out``.
+    """
+    out = Path(out).expanduser().absolute()
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"output path {str(out)!r} exists and is not a directory")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    try:
+        tmp.chmod(0o777 & ~_umask())  # mkdtemp makes it 0700; the result should follow the umask
+        yield tmp
+        if out.exists():
+            for entry in sorted(tmp.iterdir()):
+                target = out / entry.name
+                if target.is_dir():
+                    raise ValueError(f"cannot write {str(target)!r}: it is a directory")
+                os.replace(entry, target)
+            tmp.rmdir()
+        else:
+            os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def check_output_path(out) -> None:
+    """Raise ValueError early if ``out`` exists and is not a directory (before any work)."""
+    if out is not None and Path(out).expanduser().exists() and not Path(out).expanduser().is_dir():
+        raise ValueError(f"output path {str(out)!r} exists and is not a directory")
+
+
+# --------------------------------------------------------------------------------------------
+# JSON and CSV
+# --------------------------------------------------------------------------------------------
+def to_jsonable(obj, *, nonfinite: str = "null"):
+    """``obj`` as plain JSON-able Python data.
+
+    Mappings become dicts with ``str`` keys, numpy arrays, tuples and lists become lists,
+    numpy scalars become Python scalars (``bool`` stays ``bool``); ``None`` and strings pass.
+
+    Parameters
+    ----------
+    obj : object
+        The data.
+    nonfinite : {"null", "raise"}, optional
+        What to do with a non-finite float (nan, +-inf): ``"null"`` (default) gives ``None``,
+        ``"raise"`` a ValueError.
+
+    Returns
+    -------
+    object
+        dict / list / str / int / float / bool / None, recursively.
+
+    Raises
+    ------
+    ValueError
+        A non-finite float with ``nonfinite="raise"``, or a bad ``nonfinite``.
+    TypeError
+        Any other type (complex numbers, arbitrary objects, ...).
+    """
+    if nonfinite not in ("null", "raise"):
+        raise ValueError(f"nonfinite must be 'null' or 'raise', got {nonfinite!r}")
+    return _jsonable(obj, nonfinite == "raise")
+
+
+def _jsonable(obj, strict: bool):
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v, strict) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist(), strict)
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v, strict) for v in obj]
+    if isinstance(obj, bool):
+        return obj
+    if isinstance(obj, int):
+        return int(obj)
+    if isinstance(obj, float):
+        v = float(obj)
+        if math.isfinite(v):
+            return v
+        if strict:
+            raise ValueError(f"cannot convert the non-finite number {v!r} to JSON")
+        return None
+    if obj is None or isinstance(obj, str):
+        return obj
+    raise TypeError(f"cannot convert {type(obj).__name__} value {obj!r} to JSON")
+
+
+def canonical_json(obj) -> str:
+    """Deterministic JSON text of ``obj`` (sorted keys, no whitespace, exact floats).
+
+    numpy scalars and arrays are converted to Python numbers and lists, tuples to lists
+    (:func:`to_jsonable`). Floats are written with :func:`repr` (shortest round-trip form), so
+    two floats give the same text if and only if they are bit-identical (apart from the sign of
+    zero). Non-finite floats are rejected (ValueError), since they cannot be part of a
+    meaningful key.
+    """
+    return json.dumps(to_jsonable(obj, nonfinite="raise"), sort_keys=True,
+                      separators=(",", ":"), allow_nan=False)
+
+
+def write_json(path, obj) -> Path:
+    """Write ``to_jsonable(obj)`` (non-finite floats as ``null``) as indented JSON text.
+
+    Two-space indentation, keys in the given order, a trailing newline, UTF-8. Not atomic by
+    itself: write into :func:`atomic_output_dir` (or use :func:`atomic_write`).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    path = Path(path)
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump(to_jsonable(obj), fh, indent=2, allow_nan=False)
+        fh.write("\n")
+    return path
+
+
+def write_csv(path, header: list[str], rows: Iterable) -> Path:
+    """Write a CSV file: one ``header`` row, then ``rows`` (UTF-8, ``csv`` module dialect).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    path = Path(path)
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(header)
+        writer.writerows(rows)
+    return path
+
+
+# --------------------------------------------------------------------------------------------
+# netCDF
+# --------------------------------------------------------------------------------------------
+def netcdf_engine() -> str:
+    """``"h5netcdf"`` if its HDF5 backend (h5py) is importable, else ``"netcdf4"``.
+
+    Both write netCDF-4/HDF5 files that either engine reads.
+
+    Raises
+    ------
+    ImportError
+        Neither is installed.
+    """
+    from importlib.util import find_spec
+
+    if find_spec("h5netcdf") is not None and find_spec("h5py") is not None:
+        return "h5netcdf"
+    if find_spec("netCDF4") is not None:
+        return "netcdf4"
+    raise ImportError("writing .nc tables needs h5netcdf with h5py (or netCDF4); "
+                      "install h5py, or save as .npz")
+
+
+def save_dataset(ds, path) -> Path:
+    """Write an :class:`xarray.Dataset` to netCDF-4 atomically (engine :func:`netcdf_engine`).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    engine = netcdf_engine()
+    return atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine=engine))
+
+
+def load_dataset(path):
+    """Read a netCDF file into memory (an :class:`xarray.Dataset`; the file is closed)."""
+    import xarray as xr
+
+    with xr.open_dataset(path, engine=netcdf_engine()) as ds:
+        return ds.load()

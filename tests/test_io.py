@@ -1,0 +1,166 @@
+"""Tests of hydrofem.io: atomic files and directories, JSON/CSV writers, netCDF datasets."""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+
+import numpy as np
+import pytest
+
+from hydrofem import io as hio
+
+
+@pytest.fixture()
+def umask_027():
+    old = os.umask(0o027)
+    try:
+        yield 0o027
+    finally:
+        os.umask(old)
+
+
+def mode(path) -> int:
+    return stat.S_IMODE(os.stat(path).st_mode)
+
+
+# --------------------------------------------------------------------------------------------
+# atomic files and directories
+# --------------------------------------------------------------------------------------------
+def test_atomic_write_has_umask_permissions(tmp_path, umask_027):
+    path = hio.atomic_write(tmp_path / "sub" / "a.txt", lambda p: p.write_text("hello"))
+    assert path == tmp_path / "sub" / "a.txt" and path.read_text() == "hello"
+    assert mode(path) == 0o666 & ~0o027  # not mkstemp's 0o600
+    assert [p.name for p in path.parent.iterdir()] == ["a.txt"]
+
+
+def test_atomic_write_failure_leaves_old_file_and_no_temporary(tmp_path):
+    path = tmp_path / "a.nc"
+    path.write_text("old")
+
+    def broken(tmp):
+        assert tmp.parent == tmp_path and tmp.suffix == ".nc" and tmp.name.startswith(".a.")
+        tmp.write_text("half")
+        raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError, match="boom"):
+        hio.atomic_write(path, broken)
+    assert path.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.nc"]
+
+
+def test_atomic_output_dir(tmp_path):
+    out = tmp_path / "new"
+    with hio.atomic_output_dir(out) as tmp:
+        assert tmp.parent == tmp_path and tmp.name.startswith(".new.tmp-")
+        (tmp / "a.txt").write_text("a")
+    assert [p.name for p in tmp_path.iterdir()] == ["new"]
+    assert (out / "a.txt").read_text() == "a"
+    with pytest.raises(RuntimeError):
+        with hio.atomic_output_dir(out) as tmp:
+            (tmp / "b.txt").write_text("b")
+            raise RuntimeError("boom")
+    assert [p.name for p in tmp_path.iterdir()] == ["new"]
+    assert [p.name for p in out.iterdir()] == ["a.txt"]
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ValueError, match="not a directory"):
+        with hio.atomic_output_dir(tmp_path / "file"):
+            pass
+
+
+def test_atomic_output_dir_permissions_and_merge(tmp_path, umask_027):
+    out = tmp_path / "out"
+    with hio.atomic_output_dir(out) as tmp:
+        (tmp / "a.txt").write_text("1")
+    assert mode(out) == 0o777 & ~0o027  # not mkdtemp's 0o700
+    (out / "keep.txt").write_text("k")
+    with hio.atomic_output_dir(out) as tmp:
+        (tmp / "a.txt").write_text("2")
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "keep.txt"]
+    assert (out / "a.txt").read_text() == "2"
+    (out / "sub").mkdir()
+    with pytest.raises(ValueError, match="is a directory"):
+        with hio.atomic_output_dir(out) as tmp:
+            (tmp / "sub").write_text("x")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_check_output_path(tmp_path):
+    hio.check_output_path(None)
+    hio.check_output_path(tmp_path)
+    hio.check_output_path(tmp_path / "missing")
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ValueError, match="not a directory"):
+        hio.check_output_path(tmp_path / "file")
+
+
+# --------------------------------------------------------------------------------------------
+# JSON and CSV
+# --------------------------------------------------------------------------------------------
+def test_canonical_json():
+    assert hio.canonical_json({"b": (1, 2.5), "a": np.float64(0.1)}) == '{"a":0.1,"b":[1,2.5]}'
+    with pytest.raises(ValueError):
+        hio.canonical_json({"x": float("nan")})
+    assert hio.canonical_json({2: [np.int64(3), np.bool_(True), None, "s"]}) == \
+        '{"2":[3,true,null,"s"]}'
+    x = 0.1 + 0.2  # repr floats: exact round trip
+    assert json.loads(hio.canonical_json([x]))[0] == x
+
+
+def test_to_jsonable_types():
+    data = {
+        1: np.arange(3),
+        "t": (np.float32(0.5), [np.int16(2)]),
+        "b": [True, np.bool_(False)],
+        "m": np.array([[1.0, 2.0]]),
+        "s": np.str_("x"),
+        "n": None,
+        "0d": np.array(4.0),
+    }
+    out = hio.to_jsonable(data)
+    assert out == {"1": [0, 1, 2], "t": [0.5, [2]], "b": [True, False], "m": [[1.0, 2.0]],
+                   "s": "x", "n": None, "0d": 4.0}
+    assert type(out["1"][0]) is int and type(out["t"][0]) is float
+    assert type(out["b"][0]) is bool and type(out["b"][1]) is bool
+    json.dumps(out, allow_nan=False)
+
+
+def test_to_jsonable_nonfinite_and_bad_types():
+    values = [1.0, float("nan"), np.inf, -np.inf]
+    assert hio.to_jsonable(values) == [1.0, None, None, None]
+    assert hio.to_jsonable(np.array(values), nonfinite="null") == [1.0, None, None, None]
+    with pytest.raises(ValueError, match="non-finite"):
+        hio.to_jsonable(values, nonfinite="raise")
+    with pytest.raises(ValueError, match="nonfinite"):
+        hio.to_jsonable(values, nonfinite="drop")
+    for bad in (1 + 2j, np.complex128(1j), object(), {1, 2}):
+        with pytest.raises(TypeError):
+            hio.to_jsonable({"x": bad})
+
+
+def test_write_json_and_csv(tmp_path):
+    path = hio.write_json(tmp_path / "a.json", {"z": np.float64(np.nan), "a": (1, 2)})
+    text = path.read_text(encoding="utf-8")
+    assert text == '{\n  "z": null,\n  "a": [\n    1,\n    2\n  ]\n}\n'
+    with pytest.raises(TypeError):
+        hio.write_json(tmp_path / "b.json", {"x": 1j})
+    csv = hio.write_csv(tmp_path / "a.csv", ["f_Hz", "psd"], [(1.0, 2.5), (2, "x")])
+    assert csv.read_text(encoding="utf-8").splitlines() == ["f_Hz,psd", "1.0,2.5", "2,x"]
+
+
+# --------------------------------------------------------------------------------------------
+# netCDF
+# --------------------------------------------------------------------------------------------
+def test_save_and_load_dataset(tmp_path, umask_027):
+    import xarray as xr
+
+    assert hio.netcdf_engine() in ("h5netcdf", "netcdf4")
+    ds = xr.Dataset({"g": (("re",), np.array([1.0, 2.0 / 3.0]))}, coords={"re": [0.1, 1.0]},
+                    attrs={"title": "t"})
+    path = hio.save_dataset(ds, tmp_path / "d.nc")
+    assert mode(path) == 0o666 & ~0o027
+    loaded = hio.load_dataset(path)
+    path.unlink()  # loaded into memory, the file is closed
+    xr.testing.assert_identical(loaded, ds)
+    assert [p.name for p in tmp_path.iterdir()] == []
