@@ -18,19 +18,19 @@ NGSolve, whose results differ in the last bits between fresh processes):
   worker processes;
 * ``scheduler="tcp://HOST:PORT"``: an existing dask cluster.
 
-dask is optional (``pip install hydrofem[dask]``) and imported only when asked for.
+dask is optional (``pip install hydrofem[dask]``) and imported only when asked for. The
+backends are :mod:`hydrofem.parallel`'s.
 
 A task that raises does not end the sweep: its gap is NaN in the data, its error message is in
 ``ds.attrs["failures"]`` (JSON) and one :class:`SweepWarning` lists all failed gaps.
 
-Layout of the module: public API; tasks; backends; dataset assembly; command line; figure
+Layout of the module: public API; tasks; dataset assembly; command line; figure
 (:func:`sweep_figure`, to move to :mod:`hydrofem.plotting`); synthetic model for tests and
 benchmarks.
 """
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import datetime as _dt
 import inspect
@@ -41,8 +41,7 @@ import platform
 import re
 import time
 import warnings
-from collections.abc import Callable, Iterator, Mapping
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -52,6 +51,9 @@ from ._validation import require_count, require_position, require_positive, requ
 from .beam import Beam
 from .fluid import Fluid
 from .hydrodynamics import SaderBlade
+from .parallel import SCHEDULER_TIMEOUT, WORKER_ENVIRONMENT, SchedulerConnectionError
+from .parallel import choose_backend as _choose_backend
+from .parallel import run as _run_tasks
 from .spectrum import noise_spectrum
 
 __all__ = [
@@ -71,8 +73,6 @@ __all__ = [
     "sweep_summary",
 ]
 
-#: Seconds to wait for an existing dask scheduler before giving up.
-SCHEDULER_TIMEOUT = 5.0
 #: Re grid used when neither the case nor the caller gives one: Chebyshev nodes over the Re
 #: of the case's frequency range, this many points.
 DEFAULT_RE_POINTS = 41
@@ -81,22 +81,11 @@ SWEEP_FILENAME = "sweep.nc"
 #: Name of the figure written by ``hydrofem sweep``.
 FIGURE_FILENAME = "sweep.png"
 
-#: Environment of the local worker processes (variables the user has set are kept): one
-#: OpenMP/BLAS thread per process, as dask's nanny does, since the floor gaps are the
-#: parallelism. (Multi-threaded OpenBLAS in the FEM's umfpack fallback was measured 5-8x
-#: slower on a loaded 2-core machine.)
-WORKER_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-                      "MKL_NUM_THREADS": "1"}
-
 _PEAK_FIELDS = ("peak_frequency", "peak_psd", "quality_factor")
 
 
 class SweepWarning(UserWarning):
     """Some floor gaps of a sweep failed (NaN in the result) or their tasks issued warnings."""
-
-
-class SchedulerConnectionError(ConnectionError, ValueError):
-    """The dask scheduler given with ``scheduler=`` could not be reached."""
 
 
 # ============================================================================================
@@ -346,7 +335,9 @@ def sweep_floor_gaps(problem, floor_gaps=None, *, x0=None, reynolds=None, discre
     reference = _unbounded_reference(problem)
     tasks = [_GapTask(float(g), problem, model_factory, bool(cache)) for g in gaps]
     t0 = time.perf_counter()
-    results = _run(backend, tasks, progress)
+    outcomes = _run_tasks(_gap_peaks, tasks, backend, progress=progress,
+                          desc="floor-gap sweep", unit="gap")
+    results = [_gap_result(t, o) for t, o in zip(tasks, outcomes, strict=True)]
     elapsed = time.perf_counter() - t0
     ds = _assemble_dataset(problem, gaps, results, reference, backend, model_factory, elapsed)
     _warn_about(ds)
@@ -487,27 +478,22 @@ class _GapResult:
     cpu_seconds: float = math.nan
 
 
-def _run_gap_task(task: _GapTask) -> _GapResult:
-    """Gamma table of one gap (workers=1: no nested pools), then the peaks at every x0.
+def _gap_peaks(task: _GapTask) -> dict:
+    """Gamma table of one gap (workers=1: no nested pools), then the peaks at every x0:
+    arrays of shape (n_x0, n_modes)."""
+    model = _gap_model(task)
+    peaks = [_peak_arrays(task.problem, model, x0) for x0 in task.problem.x0]
+    return {name: np.stack([p[name] for p in peaks]) for name in peaks[0]}
 
-    Exceptions are returned as ``error`` (``"Type: message"``), warnings as strings, so that
-    every backend reports them the same way.
-    """
-    t0, cpu0 = time.perf_counter(), time.process_time()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            model = _gap_model(task)
-            peaks = [_peak_arrays(task.problem, model, x0) for x0 in task.problem.x0]
-        except Exception as exc:  # noqa: BLE001 - recorded per gap, the sweep goes on
-            error = _format_error(exc)
-            peaks = None
-    messages = tuple(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
-    timing = {"seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - cpu0}
-    if peaks is None:
-        return _GapResult(task.floor_gap, error=error, warnings=messages, **timing)
-    stacked = {name: np.stack([p[name] for p in peaks]) for name in peaks[0]}
-    return _GapResult(task.floor_gap, **stacked, warnings=messages, **timing)
+
+def _gap_result(task: _GapTask, outcome) -> _GapResult:
+    """The record of one gap from its :class:`hydrofem.parallel.Outcome` (errors as
+    ``"Type: message"``, warnings as distinct ``"Category: message"`` strings)."""
+    messages = tuple(dict.fromkeys(f"{c.__name__}: {m}" for c, m in outcome.warnings))
+    timing = {"seconds": outcome.seconds, "cpu_seconds": outcome.cpu_seconds}
+    if outcome.error is not None:
+        return _GapResult(task.floor_gap, error=outcome.error, warnings=messages, **timing)
+    return _GapResult(task.floor_gap, **outcome.value, warnings=messages, **timing)
 
 
 def _gap_model(task: _GapTask):
@@ -533,11 +519,6 @@ def _peak_arrays(problem: SweepProblem, model, x0: float) -> dict:
     }
 
 
-def _format_error(exc: BaseException) -> str:
-    text = " ".join(str(exc).split()) or "(no message)"
-    return f"{type(exc).__name__}: {text}"
-
-
 def _unbounded_reference(problem: SweepProblem) -> dict:
     """Peaks with Sader's blade (unbounded fluid), arrays (n_x0, n_modes), plus is_node."""
     model = SaderBlade()
@@ -546,168 +527,6 @@ def _unbounded_reference(problem: SweepProblem) -> dict:
     out["is_node"] = np.stack([~np.isfinite(problem.beam.spring_constants(x0, problem.n_modes))
                                for x0 in problem.x0])
     return out
-
-
-# ============================================================================================
-# backends
-# ============================================================================================
-@dataclass(frozen=True)
-class _Backend:
-    """How to run the tasks: ``kind`` in {"serial", "processes", "dask-local", "dask"}."""
-
-    kind: str
-    workers: int = 1
-    address: str = ""
-
-    def describe(self) -> str:
-        if self.kind == "serial":
-            return "serial (in-process)"
-        if self.kind == "processes":
-            return f"local processes (ProcessPoolExecutor, workers={self.workers})"
-        if self.kind == "dask-local":
-            return f"dask LocalCluster (n_workers={self.workers}, threads_per_worker=1)"
-        return f"dask scheduler {self.address}"
-
-
-_ADDRESS = re.compile(r"(tcp|tls|ws|wss)://[^\s:/]+:\d{1,5}")
-
-
-def _choose_backend(*, workers, scheduler, dask_local, n_tasks: int) -> _Backend:
-    given = [name for name, v in (("workers", workers), ("scheduler", scheduler),
-                                  ("dask_local", dask_local)) if v is not None]
-    if len(given) > 1:
-        raise ValueError(f"give at most one of workers, scheduler, dask_local; got "
-                         f"{', '.join(given)}")
-    if scheduler is not None:
-        if not isinstance(scheduler, str) or not _ADDRESS.fullmatch(scheduler.strip()):
-            raise ValueError(f"scheduler must be an address like tcp://HOST:PORT, "
-                             f"got {scheduler!r}")
-        return _Backend("dask", address=scheduler.strip())
-    if dask_local is not None:
-        return _Backend("dask-local", workers=require_count("dask_local", dask_local))
-    n = require_count("workers", workers) if workers is not None else (os.cpu_count() or 1)
-    n = min(n, n_tasks)
-    return _Backend("serial") if n == 1 else _Backend("processes", workers=n)
-
-
-def _run(backend: _Backend, tasks: list[_GapTask], progress: bool) -> list[_GapResult]:
-    """Run every task on ``backend``; results in task order (failures included)."""
-    from tqdm.auto import tqdm
-
-    results: dict[int, _GapResult] = {}
-    with contextlib.ExitStack() as stack:
-        completed = _completed(backend, tasks, stack)  # dask connects (or fails) here
-        with tqdm(total=len(tasks), disable=not progress, unit="gap",
-                  desc="floor-gap sweep") as bar:
-            for i, result in completed:
-                results[i] = result
-                bar.update(1)
-    return [results[i] for i in range(len(tasks))]
-
-
-def _completed(backend: _Backend, tasks, stack) -> Iterator[tuple[int, _GapResult]]:
-    if backend.kind == "serial":
-        return ((i, _run_gap_task(t)) for i, t in enumerate(tasks))
-    if backend.kind == "processes":
-        return _completed_processes(tasks, backend.workers)
-    distributed = _import_distributed()
-    client = stack.enter_context(_dask_client(distributed, backend))
-    return _completed_dask(tasks, distributed, client)
-
-
-def _completed_processes(tasks, workers: int) -> Iterator[tuple[int, _GapResult]]:
-    """Run in worker processes with :data:`WORKER_ENVIRONMENT`.
-
-    The start method is that of the table builds (:func:`hydrofem.tables.table.pool_context`: fork
-    while NGSolve is not loaded in this process, so scripts need no ``__main__`` guard, else
-    spawn). The workers are started (at the submissions) inside :func:`_environment`, so they
-    inherit one-thread BLAS/OpenMP settings; NGSolve and its BLAS load in the workers.
-    """
-    from .tables.table import pool_context
-
-    ctx = pool_context()
-    pool = ProcessPoolExecutor(workers, mp_context=ctx)
-    try:
-        with _environment(WORKER_ENVIRONMENT):
-            futures = {pool.submit(_run_gap_task, t): i for i, t in enumerate(tasks)}
-        for future in as_completed(futures):
-            i = futures[future]
-            yield i, _result_or_failure(future, tasks[i])
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-@contextlib.contextmanager
-def _environment(values: Mapping[str, str]):
-    """Set environment variables that are not set yet; restore on exit."""
-    added = [k for k in values if k not in os.environ]
-    os.environ.update({k: values[k] for k in added})
-    try:
-        yield
-    finally:
-        for k in added:
-            os.environ.pop(k, None)
-
-
-def _completed_dask(tasks, distributed, client) -> Iterator[tuple[int, _GapResult]]:
-    run_id = os.urandom(4).hex()
-    futures = {client.submit(_run_gap_task, t, key=f"hydrofem-gap-{run_id}-{i}"): i
-               for i, t in enumerate(tasks)}
-    try:
-        for future in distributed.as_completed(list(futures)):
-            i = futures[future]
-            yield i, _result_or_failure(future, tasks[i])
-    finally:
-        client.cancel(list(futures))
-
-
-def _result_or_failure(future, task: _GapTask) -> _GapResult:
-    """The task's result, or a failure record if the backend itself failed (crashed worker,
-    unpicklable task, ...)."""
-    try:
-        return future.result()
-    except Exception as exc:  # noqa: BLE001 - recorded per gap, the sweep goes on
-        return _GapResult(task.floor_gap, error=_format_error(exc))
-
-
-def _import_distributed():
-    try:
-        import distributed
-    except ImportError as exc:
-        raise ImportError(f"scheduler= and dask_local= need dask.distributed, which is not "
-                          f"installed ({exc}); pip install 'hydrofem[dask]'") from None
-    return distributed
-
-
-class _dask_client:
-    """Context manager: a Client on a fresh LocalCluster or connected to ``backend.address``."""
-
-    def __init__(self, distributed, backend: _Backend):
-        self.distributed, self.backend = distributed, backend
-        self.cluster = self.client = None
-
-    def __enter__(self):
-        d, b = self.distributed, self.backend
-        if b.kind == "dask-local":
-            self.cluster = d.LocalCluster(n_workers=b.workers, threads_per_worker=1,
-                                          processes=True, dashboard_address=None)
-            self.client = d.Client(self.cluster)
-            return self.client
-        try:
-            self.client = d.Client(b.address, timeout=f"{SCHEDULER_TIMEOUT:g}s")
-        except (OSError, TimeoutError) as exc:
-            raise SchedulerConnectionError(
-                f"cannot connect to the dask scheduler at {b.address} within "
-                f"{SCHEDULER_TIMEOUT:g} s ({type(exc).__name__}: {exc}); is it running?"
-            ) from None
-        return self.client
-
-    def __exit__(self, *exc):
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
-        return False
 
 
 # ============================================================================================
