@@ -1,4 +1,4 @@
-"""Tests of hydrofem.tables (GammaTable) and its disk cache; no FEM needed.
+"""Tests of hydrofem.tables (GammaTable, its builds and its disk cache); no FEM needed.
 
 The "solver" is a synthetic, picklable bounded-box model with exactly known asymptotics:
 
@@ -14,6 +14,7 @@ with a simple pole, i.e. finite Stokes drag, and ~1/q at large q (boundary layer
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import pickle
 import time
@@ -25,15 +26,17 @@ import numpy as np
 import pytest
 from scipy import special
 
+from hydrofem.parallel import Backend
 from hydrofem.tables import (
     ExtrapolationRange,
     GammaTable,
     GammaTableModel,
     SectionInfo,
+    build_gaps,
     reynolds_grid,
+    store,
 )
-from hydrofem.tables import store as hcache
-from hydrofem.tables.table import _BuildPlan
+from hydrofem.tables.build import _BuildPlan
 
 WIDTH, THICKNESS, WALL = 1e-6, 1e-7, 3e-6
 GAPS = np.array([0.5e-6, 1e-6, 2e-6, 4e-6])
@@ -106,6 +109,15 @@ class NegativeDampingModel(ChannelBoxModel):
     def gamma(self, reynolds):
         g = super().gamma(reynolds)
         return g.real - 1j * g.imag
+
+
+class FailAtGap(ChannelBoxModel):
+    """Raises a TypeError when built for the floor gap GAPS[1]."""
+
+    def __init__(self, section, box, **disc):
+        if box.floor_gap == GAPS[1]:
+            raise TypeError(f"no model at floor_gap={box.floor_gap!r}")
+        super().__init__(section, box, **disc)
 
 
 class WarningModel(ChannelBoxModel):
@@ -365,7 +377,7 @@ def test_netcdf_is_self_describing(table, tmp_path):
 # cache
 # --------------------------------------------------------------------------------------------
 def test_cache_dir_env_honoured(cache_dir, tmp_path):
-    assert hcache.cache_dir() == cache_dir and cache_dir.is_dir()
+    assert store.cache_dir() == cache_dir and cache_dir.is_dir()
     f = CountingFactory(str(tmp_path / "calls.log"))
     build(cache=True, model_factory=f)
     names = sorted(p.name for p in cache_dir.iterdir())
@@ -410,7 +422,7 @@ def test_cache_key_changes_with_every_parameter(monkeypatch):
         path(factory=NegativeDampingModel),
         path(factory=CountingFactory("a")),
     ]
-    monkeypatch.setattr(hcache, "SOLVER_VERSION", hcache.SOLVER_VERSION + 1)
+    monkeypatch.setattr(store, "SOLVER_VERSION", store.SOLVER_VERSION + 1)
     variants.append(path())
     keys = [base[-15:-3]] + [v[-15:-3] for v in variants]
     assert len(set(keys)) == len(keys)
@@ -433,9 +445,9 @@ def test_corrupt_cache_file_rebuilt_with_warning(cache_dir, tmp_path):
 
 
 def test_labels():  # canonical_json: tests/test_io.py
-    assert hcache.format_length(9.3e-8) == "93nm" and hcache.format_length(1e-5) == "10um"
-    assert hcache.format_number(1e-3) == "1e-3" and hcache.format_number(40.0) == "40"
-    assert hcache.format_number(1e3) == "1e3" and hcache.format_number(2.5e-7) == "2.5e-7"
+    assert store.format_length(9.3e-8) == "93nm" and store.format_length(1e-5) == "10um"
+    assert store.format_number(1e-3) == "1e-3" and store.format_number(40.0) == "40"
+    assert store.format_number(1e3) == "1e3" and store.format_number(2.5e-7) == "2.5e-7"
 
 
 # --------------------------------------------------------------------------------------------
@@ -448,6 +460,37 @@ def test_parallel_equals_serial(table):
     par = build(workers=2, progress=True)
     np.testing.assert_array_equal(par.values, table.values)
     np.testing.assert_array_equal(par.reynolds, re)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("distributed") is None,
+                    reason="dask.distributed is not installed")
+def test_build_on_dask_local_equals_serial(table):
+    t = build(gaps=GAPS[:2], workers=None, backend=Backend("dask-local", workers=2))
+    np.testing.assert_array_equal(t.values, table.values[:2])
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_build_gaps_collects_failures_and_build_raises_the_original(table, workers):
+    result = build_gaps(Rectangle(WIDTH, THICKNESS), WALL, GAPS, table.reynolds,
+                        workers=workers, cache=False, progress=False, model_factory=FailAtGap,
+                        discretisation={"order": 3})
+    np.testing.assert_array_equal(result.table.floor_gaps, GAPS[[0, 2, 3]])
+    np.testing.assert_array_equal(result.table.values, table.values[[0, 2, 3]])
+    assert list(result.failures) == [GAPS[1]]
+    assert result.failures[GAPS[1]].startswith("TypeError: no model at floor_gap")
+    assert isinstance(result.exceptions[GAPS[1]], TypeError)
+    assert sorted(result.seconds) == sorted(result.cpu_seconds) == sorted(GAPS)
+    assert all(s >= 0 for s in result.seconds.values())
+    with pytest.raises(TypeError, match="no model at floor_gap"):
+        build(model_factory=FailAtGap, workers=workers)
+
+
+def test_build_options_and_model_width(table):
+    with pytest.raises(ValueError, match="at most one of workers, backend"):
+        build(workers=2, backend=Backend("serial"))
+    with pytest.raises(ValueError, match="backend"):
+        build(workers=None, backend="dask")
+    assert table.at_floor_gap(GAPS[0]).width == WIDTH == table.section.width
 
 
 # --------------------------------------------------------------------------------------------
