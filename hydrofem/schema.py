@@ -36,6 +36,7 @@ import datetime as _dt
 import itertools
 import json
 import platform
+
 import numpy as np
 
 from .io import canonical_json

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from hydrofem.paper import PAPER_BEAM
+from hydrofem.report.paper import PAPER_BEAM
 
 
 @pytest.fixture

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from hydrofem import Beam
-from hydrofem.paper import (
+from hydrofem.report.paper import (
     NATURAL_FREQUENCIES_MHZ,
     PAPER_TENSION_PARAMETER,
     SPRING_CONSTANTS_MID,

@@ -22,7 +22,7 @@ from hydrofem.case import (
     parse_case,
 )
 from hydrofem.fem.geometry import Polygon, Rectangle
-from hydrofem.paper import PAPER_BEAM
+from hydrofem.report.paper import PAPER_BEAM
 
 try:  # Python >= 3.11
     import tomllib

@@ -21,7 +21,7 @@ from hydrofem.diagnostics import (
     mode_diagnostics,
 )
 from hydrofem.hydrodynamics import SaderBlade
-from hydrofem.paper import FLUID_TABLE, PAPER_BEAM
+from hydrofem.report.paper import FLUID_TABLE, PAPER_BEAM
 from hydrofem.spectrum import noise_spectrum
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from hydrofem import AIR, noise_spectrum
 from hydrofem.fem import Rectangle
-from hydrofem.paper import AIR_QUARTER_PEAK_MHZ, AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, PAPER_BEAM
+from hydrofem.report.paper import AIR_QUARTER_PEAK_MHZ, AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, PAPER_BEAM
 from hydrofem.tables import GammaTable, reynolds_grid
 
 

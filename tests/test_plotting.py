@@ -4,8 +4,8 @@ import numpy as np
 
 from hydrofem import AIR, noise_spectrum
 from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
-from hydrofem.paper import PAPER_BEAM
 from hydrofem.plotting import plot_gamma, plot_spectrum, plot_timeseries
+from hydrofem.report.paper import PAPER_BEAM
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -6,7 +6,11 @@ from scipy.integrate import quad
 
 from hydrofem import AIR, BOLTZMANN, WATER, noise_spectrum
 from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
-from hydrofem.paper import AIR_QUARTER_PEAK_MHZ, AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
+from hydrofem.report.paper import (
+    AIR_QUARTER_PEAK_MHZ,
+    AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ,
+    FLUID_TABLE,
+)
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +21,7 @@ def air_quarter(paper_beam_module):
 
 @pytest.fixture(scope="module")
 def paper_beam_module():
-    from hydrofem.paper import PAPER_BEAM
+    from hydrofem.report.paper import PAPER_BEAM
 
     return PAPER_BEAM
 

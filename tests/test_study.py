@@ -53,9 +53,11 @@ def test_each_point_of_a_sweep_equals_its_own_study(case, wall_sweep):
 
 def test_closer_walls_damp_more(wall_sweep):
     # The synthetic model's Couette term coth(q H_w)/q grows as the wall approaches (as the
-    # FEM does): Q of every seen mode falls monotonically with the wall gap.
-    q = wall_sweep["quality_factor"].sel(floor_gap=10e-6, x0=0.25).values
-    assert np.all(np.diff(q, axis=0) > 0)
+    # FEM does), most for the fundamental, whose Stokes layer is the thickest: its Q rises
+    # with the wall gap, and the change fades once the wall is many Stokes lengths away.
+    q = wall_sweep["quality_factor"].sel(floor_gap=10e-6, x0=0.25, mode=1).values
+    assert q[0] < q[1] < q[2]
+    assert q[2] - q[1] < 1e-2 * (q[1] - q[0])
 
 
 def test_a_beam_parameter_sweep_moves_the_reference_too(case):

@@ -6,7 +6,7 @@ from scipy.signal import find_peaks
 
 from hydrofem import AIR, BOLTZMANN, WATER, autocorrelation, ringdown, static_compliance
 from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
-from hydrofem.paper import AIR_Q1, PAPER_BEAM
+from hydrofem.report.paper import AIR_Q1, PAPER_BEAM
 from hydrofem.timedomain import cosine_transform
 
 F1 = PAPER_BEAM.natural_frequencies(1)[0]

@@ -13,7 +13,7 @@ import numpy as np
 from hydrofem import AIR, WATER, autocorrelation, noise_spectrum
 from hydrofem.hydrodynamics import SaderBlade
 from hydrofem.hydrodynamics.sader import gamma_cylinder, gamma_cylinder_exact
-from hydrofem.paper import PAPER_BEAM
+from hydrofem.report.paper import PAPER_BEAM
 
 
 def best_of(fn, repeat=7):

@@ -46,13 +46,13 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _common import fem_available  # noqa: E402
-
-from hydrofem.case import load_case  # noqa: E402
 from hydrofem.sweep import (  # noqa: E402
     SyntheticSqueezeFilmFactory,
     floor_gap_grid,
     sweep_floor_gaps,
 )
+
+from hydrofem.case import load_case  # noqa: E402
 
 COARSE_FEM = dict(order=4, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
 

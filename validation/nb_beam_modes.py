@@ -33,7 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hydrofem import static_compliance  # noqa: E402
-from hydrofem.paper import (  # noqa: E402
+from hydrofem.report.paper import (  # noqa: E402
     NATURAL_FREQUENCIES_MHZ,
     PAPER_BEAM,
     PAPER_TENSION_PARAMETER,

@@ -29,11 +29,11 @@ if "get_ipython" not in globals():
     matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from hydrofem.run import first_minimum  # noqa: E402
 
 from hydrofem import AIR, WATER, noise_spectrum, ringdown  # noqa: E402
 from hydrofem.fem import Box, FEMModel, Rectangle, squeeze_film_damping  # noqa: E402
-from hydrofem.paper import AIR_FIRST_PEAK_DROP, PAPER_BEAM, WATER_FIRST_MINIMUM_NM  # noqa: E402
-from hydrofem.run import first_minimum  # noqa: E402
+from hydrofem.report.paper import AIR_FIRST_PEAK_DROP, PAPER_BEAM, WATER_FIRST_MINIMUM_NM  # noqa: E402
 from hydrofem.tables import GammaTable, reynolds_grid  # noqa: E402
 
 QUICK = os.environ.get("HYDROFEM_QUICK") == "1"

@@ -26,10 +26,10 @@ import os
 import pathlib
 
 import numpy as np
+from hydrofem.reproduce import reproduce
 
 from hydrofem import paper
 from hydrofem.case import load_case
-from hydrofem.reproduce import reproduce
 
 QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
 OUT = (pathlib.Path(__file__).parent if "__file__" in globals() else pathlib.Path()) / "output"

@@ -41,7 +41,7 @@ from hydrofem.hydrodynamics.sader import (  # noqa: E402
     gamma_cylinder_exact,
     omega_blade,
 )
-from hydrofem.paper import AIR_Q1, PAPER_BEAM  # noqa: E402
+from hydrofem.report.paper import AIR_Q1, PAPER_BEAM  # noqa: E402
 
 QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
 OUT = (pathlib.Path(__file__).parent if "__file__" in globals() else pathlib.Path()) / "output"

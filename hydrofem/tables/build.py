@@ -167,7 +167,7 @@ def _fem_model_factory(section, box, **discretisation):
     return FEMModel(section, box, **discretisation)
 
 
-def _factory_identity(factory) -> str:
+def factory_identity(factory) -> str:
     """Stable import-path identity of a model factory (part of the cache key)."""
     if factory is None or factory is _fem_model_factory:
         return "hydrofem.fem.FEMModel"
@@ -212,7 +212,7 @@ class _BuildPlan:
             floor_gaps=np.sort(gaps),
             reynolds=re,
             factory=model_factory or _fem_model_factory,
-            model=_factory_identity(model_factory),
+            model=factory_identity(model_factory),
             discretisation=dict(discretisation),
         )
 
