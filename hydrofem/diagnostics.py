@@ -35,7 +35,8 @@ import numpy as np
 from ._validation import require_count, require_position, require_positive
 from .beam import Beam
 from .fluid import Fluid
-from .spectrum import Spectrum, noise_spectrum
+from .hydrodynamics.base import HydrodynamicModel, check_width
+from .spectrum import Spectrum, _noise_spectrum
 
 #: Upper bound of the continuum measure Wi_n + Kn below which the continuum description is
 #: accepted. Kara et al. (2017) find the continuum approximation valid for Wi + Kn <~ 1; the
@@ -237,8 +238,8 @@ def diagnostics_from_spectrum(spectrum: Spectrum) -> DiagnosticsTable:
     return DiagnosticsTable(tuple(rows), fluid_name=fluid.name, x0=spectrum.x0)
 
 
-def mode_diagnostics(beam: Beam, fluid: Fluid, model, x0: float, n_modes: int = 11,
-                     temperature: float = 298.0) -> DiagnosticsTable:
+def mode_diagnostics(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float,
+                     n_modes: int = 11, temperature: float = 298.0) -> DiagnosticsTable:
     """Per-mode diagnostics of paper Sec. II for a beam in fluid measured at x0.
 
     Parameters
@@ -247,8 +248,9 @@ def mode_diagnostics(beam: Beam, fluid: Fluid, model, x0: float, n_modes: int = 
         The beam (SI units).
     fluid : Fluid
         The fluid; its ``mean_free_path`` and ``relaxation_time`` (may be None) feed Kn and Wi.
-    model : object with ``gamma(reynolds)``
-        Hydrodynamic model that fixes the peak frequencies f_p,n (e.g. ``SaderBlade()``).
+    model : HydrodynamicModel
+        Hydrodynamic model that fixes the peak frequencies f_p,n (e.g. ``SaderBlade()``); as for
+        :func:`hydrofem.noise_spectrum`, a width other than the beam's warns.
     x0 : float
         Normalised measurement position in (0, 1).
     n_modes : int
@@ -263,9 +265,10 @@ def mode_diagnostics(beam: Beam, fluid: Fluid, model, x0: float, n_modes: int = 
     """
     n_modes = require_count("n_modes", n_modes)
     x0 = require_position("x0", x0)
+    check_width(model, beam.width)
     # Spectrum.peaks() searches the continuous spectrum; the sampling grid is irrelevant.
     probe = beam.natural_frequencies(n_modes)
-    spectrum = noise_spectrum(beam, fluid, model, x0, probe, n_modes, temperature)
+    spectrum = _noise_spectrum(beam, fluid, model, x0, probe, n_modes, temperature)
     return diagnostics_from_spectrum(spectrum)
 
 

@@ -22,6 +22,7 @@ from ._validation import require_count, require_position, require_positive, requ
 from .beam import Beam
 from .constants import BOLTZMANN
 from .fluid import Fluid
+from .hydrodynamics.base import HydrodynamicModel, check_width
 
 
 def mass_loading(beam: Beam, fluid: Fluid) -> float:
@@ -113,7 +114,7 @@ class Spectrum:
     modal_psd: np.ndarray
     beam: Beam = field(repr=False)
     fluid: Fluid = field(repr=False)
-    model: object = field(repr=False)
+    model: HydrodynamicModel = field(repr=False)
     x0: float = 0.5
     temperature: float = 298.0
     spring_constants: np.ndarray = field(repr=False, default=None)
@@ -214,8 +215,8 @@ def _refine_maximum(func, grid: np.ndarray, j: int) -> float:
     return float(np.exp(res.x))
 
 
-def noise_spectrum(beam: Beam, fluid: Fluid, model, x0: float, frequencies, n_modes: int = 11,
-                   temperature: float = 298.0) -> Spectrum:
+def noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float, frequencies,
+                   n_modes: int = 11, temperature: float = 298.0) -> Spectrum:
     """Multimode thermal noise spectrum G_W(x0, f) of paper eq. ``eq:gx``.
 
     Parameters
@@ -224,8 +225,10 @@ def noise_spectrum(beam: Beam, fluid: Fluid, model, x0: float, frequencies, n_mo
         The beam (SI units).
     fluid : Fluid
         The surrounding fluid.
-    model : object with ``gamma(reynolds)``
-        Hydrodynamic model, e.g. ``SaderBlade()`` or a FEM table at one floor gap.
+    model : HydrodynamicModel
+        Hydrodynamic model (:mod:`hydrofem.hydrodynamics.base`), e.g. ``SaderBlade()`` or a FEM
+        table at one floor gap. Gamma is evaluated at Re = rho_f omega b^2 / (4 mu_f) with the
+        beam's width b.
     x0 : float
         Position of measurement (and of the FDT force), normalised by the length, in (0, 1).
     frequencies : array_like
@@ -239,7 +242,21 @@ def noise_spectrum(beam: Beam, fluid: Fluid, model, x0: float, frequencies, n_mo
     -------
     Spectrum
         ``psd`` is the one-sided PSD per Hz in m^2/Hz (the paper's nm^2/GHz is 1e-27 m^2/Hz).
+
+    Warns
+    -----
+    UserWarning
+        If ``model.width`` is not None and differs from ``beam.width`` by more than 1e-9
+        relative (:func:`hydrofem.hydrodynamics.base.check_width`): the model describes
+        another section.
     """
+    check_width(model, beam.width)
+    return _noise_spectrum(beam, fluid, model, x0, frequencies, n_modes, temperature)
+
+
+def _noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float, frequencies,
+                    n_modes: int = 11, temperature: float = 298.0) -> Spectrum:
+    """:func:`noise_spectrum` without the width check (for callers that made it once)."""
     x0 = require_position("x0", x0)
     n_modes = require_count("n_modes", n_modes)
     temperature = require_positive("temperature", temperature, "K")

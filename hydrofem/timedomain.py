@@ -27,8 +27,11 @@ from __future__ import annotations
 import numpy as np
 
 from ._validation import require_positive
+from .beam import Beam
 from .constants import BOLTZMANN
-from .spectrum import noise_spectrum
+from .fluid import Fluid
+from .hydrodynamics.base import HydrodynamicModel, check_width
+from .spectrum import _noise_spectrum
 
 #: Frequency band integrated, relative to the first and the last natural frequency.
 LOW_CUTOFF = 1e-6
@@ -175,14 +178,16 @@ def _validated_times(times) -> np.ndarray:
     return t
 
 
-def autocorrelation(beam, fluid, model, x0, times, n_modes: int = 11, temperature: float = 298.0,
+def autocorrelation(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float, times,
+                    n_modes: int = 11, temperature: float = 298.0,
                     resolution: float = 1.0) -> np.ndarray:
     """Thermal autocorrelation C(t) = <w(x0, 0) w(x0, t)> in m^2 (paper eq. ``eq:noise`` inverted).
 
     Parameters
     ----------
     beam, fluid, model
-        As for :func:`hydrofem.noise_spectrum`.
+        As for :func:`hydrofem.noise_spectrum` (which warns, here once per call, if the model's
+        width is not the beam's).
     x0 : float
         Normalised position in (0, 1).
     times : array_like
@@ -194,11 +199,17 @@ def autocorrelation(beam, fluid, model, x0, times, n_modes: int = 11, temperatur
     resolution : float
         Density multiplier of the quadrature grid (see :func:`quadrature_frequencies`).
     """
+    check_width(model, beam.width)
+    return _autocorrelation(beam, fluid, model, x0, times, n_modes, temperature, resolution)
+
+
+def _autocorrelation(beam, fluid, model, x0, times, n_modes, temperature, resolution):
+    """:func:`autocorrelation` without the width check."""
     t = _validated_times(times)
-    probe = noise_spectrum(beam, fluid, model, x0, [beam.natural_frequencies(1)[0]], n_modes,
-                           temperature)
+    probe = _noise_spectrum(beam, fluid, model, x0, [beam.natural_frequencies(1)[0]], n_modes,
+                            temperature)
     f = quadrature_frequencies(probe, resolution)
-    g = noise_spectrum(beam, fluid, model, x0, f, n_modes, temperature).psd
+    g = _noise_spectrum(beam, fluid, model, x0, f, n_modes, temperature).psd
     c = cosine_transform(f, g, t)
     return c.reshape(np.shape(times)) if np.ndim(times) else float(c[0])
 
@@ -236,7 +247,7 @@ def ringdown_from_autocorrelation(beam, x0, autocorrelation_values,
     return force / (BOLTZMANN * temperature) * np.asarray(autocorrelation_values)
 
 
-def ringdown(beam, fluid, model, x0, times,
+def ringdown(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float, times,
              initial_deflection: float = DEFAULT_INITIAL_DEFLECTION, n_modes: int = 11,
              temperature: float = 298.0, resolution: float = 1.0) -> np.ndarray:
     """Deterministic ring-down W(x0, t) in m after removing a static force at x0 (eq. ``eq:auto``).
@@ -248,8 +259,9 @@ def ringdown(beam, fluid, model, x0, times,
     ----------
     initial_deflection : float
         W(x0, 0) in m (default 1 nm, the paper's choice; any small value: the response is linear).
-    Other parameters as for :func:`autocorrelation`.
+    Other parameters as for :func:`autocorrelation` (the width check warns once per call).
     """
     require_positive("initial_deflection", initial_deflection, "m")
-    c = autocorrelation(beam, fluid, model, x0, times, n_modes, temperature, resolution)
+    check_width(model, beam.width)
+    c = _autocorrelation(beam, fluid, model, x0, times, n_modes, temperature, resolution)
     return ringdown_from_autocorrelation(beam, x0, c, initial_deflection, n_modes, temperature)

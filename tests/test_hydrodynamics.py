@@ -61,6 +61,26 @@ def test_models_share_the_interface():
         assert out.shape == (2, 3) and out.dtype == complex
 
 
+def test_sader_models_are_scale_free():
+    # Gamma of the unbounded cylinder and blade depends on Re alone: width None, not a field
+    for model in (SaderBlade(), SaderCylinder()):
+        assert model.width is None
+        assert np.isscalar(model.gamma(2.0)) and isinstance(model.gamma(2.0), complex)
+    assert SaderBlade() == SaderBlade() and "width" not in repr(SaderBlade())
+
+
+def test_protocol_requires_gamma_and_width():
+    class GammaOnly:
+        def gamma(self, reynolds):
+            return np.ones_like(reynolds, dtype=complex)
+
+    class WithWidth(GammaOnly):
+        width = 1e-6
+
+    assert not isinstance(GammaOnly(), HydrodynamicModel)
+    assert isinstance(WithWidth(), HydrodynamicModel)
+
+
 @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, np.inf, [1.0, -2.0]])
 def test_bad_reynolds(bad):
     with pytest.raises(ValueError, match="reynolds"):

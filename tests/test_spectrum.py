@@ -1,11 +1,14 @@
 """Noise spectrum eq. gx against the paper's theory columns and against equipartition."""
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from hydrofem import AIR, BOLTZMANN, WATER, noise_spectrum
-from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
+from hydrofem import AIR, BOLTZMANN, WATER, autocorrelation, noise_spectrum, ringdown
+from hydrofem.diagnostics import mode_diagnostics
+from hydrofem.hydrodynamics import HydrodynamicModel, SaderBlade, SaderCylinder
 from hydrofem.paper import AIR_QUARTER_PEAK_MHZ, AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
 
 
@@ -118,3 +121,63 @@ def test_bad_spectrum_input(paper_beam_module, bad, name):
     kwargs = {"x0": 0.25, "frequencies": [1e6], "n_modes": 3, "temperature": 298.0, **bad}
     with pytest.raises(ValueError, match=name):
         noise_spectrum(paper_beam_module, AIR, SaderBlade(), **kwargs)
+
+
+class _TableLike:
+    """A GammaTableModel-like stub: Sader's blade, built for a section of ``width`` (m)."""
+
+    reynolds_range = (1e-3, 1e3)
+
+    def __init__(self, width):
+        self.width = width
+        self.calls = 0
+
+    def gamma(self, reynolds):
+        self.calls += 1
+        return SaderBlade().gamma(reynolds)
+
+
+def test_width_mismatch_warns_once(paper_beam_module):
+    model = _TableLike(2 * paper_beam_module.width)
+    assert isinstance(model, HydrodynamicModel)
+    with pytest.warns(UserWarning, match="width") as rec:
+        s = noise_spectrum(paper_beam_module, AIR, model, 0.25, [1e6, 2e6], n_modes=3)
+    assert len(rec) == 1 and rec[0].filename == __file__  # points at the caller
+    assert "1.8e-06 m" in str(rec[0].message) and "9e-07 m" in str(rec[0].message)
+    # the warning does not change the result: Gamma is still evaluated with the beam's width
+    ref = noise_spectrum(paper_beam_module, AIR, SaderBlade(), 0.25, [1e6, 2e6], n_modes=3)
+    np.testing.assert_array_equal(s.psd, ref.psd)
+
+
+@pytest.mark.parametrize("call", [
+    lambda b, m: autocorrelation(b, AIR, m, 0.25, [0.0, 1e-7], n_modes=3),
+    lambda b, m: ringdown(b, AIR, m, 0.25, [0.0, 1e-7], n_modes=3),
+    lambda b, m: mode_diagnostics(b, AIR, m, 0.25, n_modes=3),
+], ids=["autocorrelation", "ringdown", "mode_diagnostics"])
+def test_width_mismatch_warns_once_per_call_of_time_domain(paper_beam_module, call):
+    model = _TableLike(paper_beam_module.width * (1 + 1e-6))
+    with pytest.warns(UserWarning, match="width") as rec:
+        call(paper_beam_module, model)
+    assert len(rec) == 1 and rec[0].filename == __file__
+    assert model.calls >= 2  # several spectra inside, one warning
+
+
+@pytest.mark.parametrize("factor", [1.0, 1 + 1e-12, 1 - 5e-10])
+def test_matching_or_scale_free_width_does_not_warn(paper_beam_module, factor):
+    # within 1e-9 relative (rounding through files and tables) the widths are the same
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for model in (_TableLike(paper_beam_module.width * factor), SaderBlade()):
+            noise_spectrum(paper_beam_module, AIR, model, 0.25, [1e6], n_modes=3)
+            autocorrelation(paper_beam_module, AIR, model, 0.25, [0.0], n_modes=3)
+
+
+def test_model_without_width_is_treated_as_scale_free(paper_beam_module):
+    class GammaOnly:  # written before width was part of the contract
+        def gamma(self, reynolds):
+            return SaderBlade().gamma(reynolds)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        s = noise_spectrum(paper_beam_module, AIR, GammaOnly(), 0.25, [1e6], n_modes=3)
+    assert s.peaks()[0].is_maximum

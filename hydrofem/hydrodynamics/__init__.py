@@ -1,27 +1,36 @@
-"""Hydrodynamic models: anything with ``gamma(reynolds) -> complex ndarray`` (Sader convention).
+"""Hydrodynamic models: ``gamma(reynolds) -> complex`` (Sader convention) and a ``width``.
 
-* :class:`SaderCylinder`, :class:`SaderBlade` — analytic, unbounded fluid (Sader 1998).
-* ``hydrofem.fem.FEMModel`` — the cross-section in a bounded box, by FEM.
-* ``hydrofem.tables.GammaTable.at_floor_gap`` — interpolated FEM tables.
+The contract is :class:`HydrodynamicModel` (module :mod:`.base`). Implementations:
+
+* :class:`SaderCylinder`, :class:`SaderBlade` — analytic, unbounded fluid (Sader 1998);
+  scale-free (``width`` None).
+* ``hydrofem.fem.FEMModel`` — the cross-section in a bounded box, by FEM (``width`` = b in m).
+* ``hydrofem.tables.GammaTable.at_floor_gap`` — interpolated FEM tables (``width`` = b in m,
+  plus ``reynolds_range``).
 """
 
-from .base import HydrodynamicModel, as_reynolds
+from .base import WIDTH_RTOL, HydrodynamicModel, as_reynolds, check_width, shaped_like
 from .sader import (
     BLADE_FIT_RANGE,
     SaderBlade,
     SaderCylinder,
     gamma_blade,
     gamma_cylinder,
+    gamma_cylinder_exact,
     omega_blade,
 )
 
 __all__ = [
     "HydrodynamicModel",
+    "WIDTH_RTOL",
     "as_reynolds",
+    "check_width",
+    "shaped_like",
     "SaderBlade",
     "SaderCylinder",
     "gamma_blade",
     "gamma_cylinder",
+    "gamma_cylinder_exact",
     "omega_blade",
     "BLADE_FIT_RANGE",
 ]

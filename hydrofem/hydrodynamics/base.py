@@ -1,36 +1,126 @@
-"""The one interface every hydrodynamic model answers.
+"""The contract every hydrodynamic model answers.
 
-A hydrodynamic model maps the frequency Reynolds number Re = rho_f omega b^2 / (4 mu_f) to the
-complex hydrodynamic function Gamma(Re) = Gamma' + i Gamma'' in Sader's (1998) convention:
+A hydrodynamic model maps the frequency Reynolds number
+
+    Re = rho_f omega b^2 / (4 mu_f)          (Sader 1998; the paper's Re_omega after eq:blade)
+
+to the complex hydrodynamic function Gamma(Re) = Gamma' + i Gamma'' in Sader's (1998)
+convention:
 
 * time dependence e^{-i omega t};
 * hydrodynamic force per unit length on the beam F = (pi/4) rho_f omega^2 b^2 Gamma W, with W the
-  displacement amplitude;
+  displacement amplitude (Sader 1998);
 * Gamma' is the added-mass factor (Gamma' = 1 for potential flow round a circle of diameter b),
   Gamma'' > 0 is damping.
 
-The spectrum code only ever calls ``model.gamma(reynolds)``, so analytic models (Sader's cylinder
-and blade), FEM models and interpolated FEM tables are interchangeable.
+What a model is (:class:`HydrodynamicModel`):
+
+``gamma(reynolds)``
+    Gamma at Re > 0, a complex array of the input's shape (a scalar in gives a scalar out);
+    invalid Re (not finite, <= 0) raises ``ValueError`` naming ``reynolds``.
+``width``
+    The width b in m that defines the model's Re (and normalises its Gamma), or ``None`` for a
+    scale-free analytic model, whose Gamma(Re) holds for a section of any width (Sader's
+    cylinder and blade). The spectrum code evaluates Re with the *beam's* width, so a model
+    built for another width would be evaluated at the wrong Re: :func:`check_width` warns.
+``reynolds_range`` (optional)
+    ``(lo, hi)``, the Re where the model is valid or allowed (e.g. an interpolated table with
+    its extrapolation range); a model without it accepts every Re > 0.
+
+The spectrum and time-domain code only ever call ``model.gamma(reynolds)`` and read
+``model.width``, so analytic models (Sader's cylinder and blade), FEM models and interpolated FEM
+tables are interchangeable.
 """
 
 from __future__ import annotations
 
+import warnings
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from .._validation import require_positive_array
 
+#: Relative difference between a model's width and the beam's width above which
+#: :func:`check_width` warns. Widths that went through a TOML file, a netCDF table or a
+#: ``Rectangle`` round-trip agree to ~1e-16; 1e-9 only flags a real mismatch.
+WIDTH_RTOL = 1e-9
+
 
 @runtime_checkable
 class HydrodynamicModel(Protocol):
-    """Anything with ``gamma(reynolds) -> complex ndarray`` (same shape as ``reynolds``)."""
+    """A hydrodynamic model: ``gamma(reynolds)`` and the ``width`` that defines its Re.
 
-    def gamma(self, reynolds) -> np.ndarray:  # pragma: no cover - protocol
+    Attributes
+    ----------
+    width : float or None
+        Width b in m that defines Re = rho_f omega b^2 / (4 mu_f) for this model; ``None`` for
+        scale-free analytic models (valid for any width).
+    reynolds_range : tuple of float, optional
+        Not part of the structural check: models that have it state the (smallest, largest)
+        Re they accept.
+
+    Notes
+    -----
+    ``isinstance(obj, HydrodynamicModel)`` checks that ``gamma`` and ``width`` exist. The
+    spectrum functions also accept an object with ``gamma`` only and treat it as scale-free
+    (``width`` None), so models written before ``width`` was part of the contract keep working.
+    """
+
+    width: float | None
+
+    def gamma(self, reynolds) -> np.ndarray | complex:  # pragma: no cover - protocol
+        """Complex Gamma(Re) (Sader's convention), same shape as ``reynolds``."""
         ...
 
 
 def as_reynolds(reynolds) -> tuple[np.ndarray, bool]:
-    """Validate Reynolds numbers (finite, > 0); return (1-D float array, input_was_scalar)."""
+    """Validate Reynolds numbers (finite, > 0); return (float array, at least 1-D; was_scalar)."""
     scalar = np.ndim(reynolds) == 0
     return require_positive_array("reynolds", reynolds), scalar
+
+
+def shaped_like(values: np.ndarray, reynolds):
+    """Gamma values computed on ``as_reynolds(reynolds)[0]``, in the shape of ``reynolds``.
+
+    Parameters
+    ----------
+    values : ndarray of complex
+        One value per element of ``reynolds``, in C order (any shape of that size).
+    reynolds : float or array_like
+        The Re the caller was given.
+
+    Returns
+    -------
+    complex or ndarray of complex
+        A numpy complex scalar for a scalar ``reynolds``, else an array of its shape.
+    """
+    return values[0] if np.ndim(reynolds) == 0 else values.reshape(np.shape(reynolds))
+
+
+def check_width(model, width: float, *, stacklevel: int = 2) -> None:
+    """Warn if ``model.width`` is set and differs from ``width`` by more than :data:`WIDTH_RTOL`.
+
+    Parameters
+    ----------
+    model : HydrodynamicModel
+        The model; one without a ``width`` attribute counts as scale-free (no warning).
+    width : float
+        The beam's width b in m, with which the caller evaluates Re.
+    stacklevel : int, optional
+        As for :func:`warnings.warn`, counted from the caller of this function (2: the line
+        that called the caller).
+
+    Warns
+    -----
+    UserWarning
+        Once per call, naming both widths.
+    """
+    model_width = getattr(model, "width", None)
+    if model_width is None or abs(model_width - width) <= WIDTH_RTOL * abs(width):
+        return
+    warnings.warn(
+        f"the hydrodynamic model {type(model).__name__} was built for a section of width "
+        f"{model_width:.6g} m, but the beam's width is {width:.6g} m; Re = rho omega b^2/(4 mu) "
+        "is evaluated with the beam's width, so Gamma belongs to another section (build the "
+        "model for the beam's cross-section)", UserWarning, stacklevel=stacklevel + 1)

@@ -1,16 +1,22 @@
 """Analytic hydrodynamic functions for an unbounded fluid (Sader 1998, J. Appl. Phys. 84, 64).
 
-Both models answer ``gamma(reynolds)`` in Sader's convention (see :mod:`.base`).
+Both models answer the contract of :mod:`.base` (``gamma(reynolds)`` in Sader's convention) with
+``width = None``: in an unbounded fluid the only length is the width b itself, so Gamma is a
+function of Re = rho_f omega b^2 / (4 mu_f) alone and one model serves a section of any width.
+
+:func:`gamma_cylinder_exact` is the package's one implementation of Sader's Gamma_c (eq. 18);
+``hydrofem.fem.unbounded_cylinder_gamma`` is an alias of it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from scipy.special import kve
 
-from .base import as_reynolds
+from .base import as_reynolds, shaped_like
 
 # Sader (1998) eq. (21): Omega(tau) = Omega_r + i Omega_i, tau = log10(Re). Coefficients in
 # ascending powers of tau, as printed in the paper. (One public code has -0.000045510 for the
@@ -29,6 +35,16 @@ def gamma_cylinder_exact(reynolds: np.ndarray) -> np.ndarray:
 
     The ratio K1/K0 is evaluated with the exponentially scaled ``kve`` (the scale factors e^{z}
     cancel), so it stays finite up to Re ~ 1e300 where plain ``kv`` underflows beyond Re ~ 1e6.
+
+    Parameters
+    ----------
+    reynolds : ndarray
+        Re = rho_f omega b^2 / (4 mu_f) > 0 (dimensionless, b the diameter); not validated.
+
+    Returns
+    -------
+    ndarray of complex
+        Gamma_c, same shape (dimensionless).
     """
     root = np.sqrt(1j * reynolds)
     z = -1j * root
@@ -120,12 +136,12 @@ class SaderCylinder:
     """
 
     name: str = "sader-cylinder"
+    #: Scale-free: Gamma_c(Re) holds for a cylinder of any diameter b (Re carries b).
+    width: ClassVar[None] = None
 
     def gamma(self, reynolds) -> np.ndarray:
         """Complex hydrodynamic function at Reynolds number(s) Re = rho omega b^2 / (4 mu) > 0."""
-        re, scalar = as_reynolds(reynolds)
-        g = gamma_cylinder(re)
-        return g[0] if scalar else g.reshape(np.shape(reynolds))
+        return shaped_like(gamma_cylinder(as_reynolds(reynolds)[0]), reynolds)
 
 
 @dataclass(frozen=True)
@@ -137,9 +153,9 @@ class SaderBlade:
     """
 
     name: str = "sader-blade"
+    #: Scale-free: the zero-thickness blade has no length but b, so Gamma(Re) holds for any b.
+    width: ClassVar[None] = None
 
     def gamma(self, reynolds) -> np.ndarray:
         """Complex hydrodynamic function at Reynolds number(s) Re = rho omega b^2 / (4 mu) > 0."""
-        re, scalar = as_reynolds(reynolds)
-        g = gamma_blade(re)
-        return g[0] if scalar else g.reshape(np.shape(reynolds))
+        return shaped_like(gamma_blade(as_reynolds(reynolds)[0]), reynolds)
