@@ -1,8 +1,75 @@
-"""Helpers shared by the benchmark scripts in this folder (not part of the package)."""
+"""What the validation notebooks and scripts in this folder share (not part of the package).
+
+Importing this module
+
+* puts the repository root on ``sys.path`` (first), so a notebook or script uses the
+  ``hydrofem`` of the checkout it lives in, installed or not;
+* selects matplotlib's non-interactive ``Agg`` backend unless it runs inside IPython/Jupyter
+  (scripts and CI write PNG files; notebooks keep their inline figures).
+
+Names
+-----
+QUICK : bool
+    Reduced mode: the environment variable ``HYDROFEM_QUICK=1`` (what CI runs), or ``--quick``
+    for the scripts that accept it (:func:`script_parser`, :func:`is_quick`).
+ROOT, OUT : pathlib.Path
+    The repository root and ``validation/output`` (created by :func:`output_dir`).
+"""
 
 from __future__ import annotations
 
+import argparse
+import os
+import pathlib
+import sys
+
+import matplotlib
 import numpy as np
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+OUT = HERE / "output"
+QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
+
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+def _in_ipython() -> bool:
+    ipython = sys.modules.get("IPython")
+    return ipython is not None and ipython.get_ipython() is not None
+
+
+if not _in_ipython():
+    matplotlib.use("Agg")
+
+
+def output_dir() -> pathlib.Path:
+    """``validation/output``, created if missing."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    return OUT
+
+
+def save_figure(fig, name: str, dpi: int = 120) -> pathlib.Path:
+    """Lay out ``fig`` and write it to ``validation/output/name``; return the path."""
+    path = output_dir() / name
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+def script_parser(doc: str, *, quick: bool = True) -> argparse.ArgumentParser:
+    """Parser described by the first line of a script's docstring, with ``--quick`` if asked."""
+    parser = argparse.ArgumentParser(description=doc.strip().splitlines()[0])
+    if quick:
+        parser.add_argument("--quick", action="store_true",
+                            help="reduced CI mode (same as HYDROFEM_QUICK=1)")
+    return parser
+
+
+def is_quick(args: argparse.Namespace) -> bool:
+    """Reduced mode: ``--quick`` given or ``HYDROFEM_QUICK=1``."""
+    return bool(getattr(args, "quick", False)) or QUICK
 
 
 def fem_available(section, box, **discretisation) -> tuple[bool, str]:

@@ -8,11 +8,10 @@ Run:  python validation/benchmark_fem.py   [--quick]   (or HYDROFEM_QUICK=1)
 
 from __future__ import annotations
 
-import argparse
-import os
 import time
 
 import numpy as np
+from _common import is_quick, script_parser
 
 from hydrofem.fem import Box, FEMModel, Rectangle
 
@@ -46,10 +45,7 @@ def time_model(kw, reynolds):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true")
-    args = parser.parse_args(argv)
-    quick = args.quick or os.environ.get("HYDROFEM_QUICK") == "1"
+    quick = is_quick(script_parser(__doc__).parse_args(argv))
     cases = CASES[1:4] if quick else CASES
     _, ref, _, _ = time_model(REFERENCE, REYNOLDS)
     print(f"reference {REFERENCE}: Gamma = {np.array2string(ref, precision=6)}")

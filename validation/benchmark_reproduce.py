@@ -11,7 +11,6 @@ factorisation, solve). Targets: cold < 3 min, warm < 10 s (2 cores).
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -21,8 +20,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _common import ROOT, script_parser
 
-ROOT = Path(__file__).resolve().parents[1]
 TARGETS = {"cold": 180.0, "warm": 10.0}
 
 
@@ -95,7 +94,7 @@ def fem_profile(n_solves: int = 5) -> dict:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__, quick=False)
     parser.add_argument("--workers", type=int, default=None)
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as tmp:

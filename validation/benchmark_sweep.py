@@ -27,11 +27,9 @@ reproduces only to ~1e-14 between fresh processes). Target: near-linear speed-up
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import time
-from pathlib import Path
 
 # One OpenMP/BLAS thread in every process, set before numpy/NGSolve load, so that the serial
 # reference is single-threaded like the workers (hydrofem.sweep.WORKER_ENVIRONMENT, dask's
@@ -40,12 +38,7 @@ for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
 
 import numpy as np  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from _common import fem_available  # noqa: E402
+from _common import fem_available, script_parser  # noqa: E402  (puts the repo on sys.path)
 
 from hydrofem.case import load_case  # noqa: E402
 from hydrofem.sweep import (  # noqa: E402
@@ -58,7 +51,7 @@ COARSE_FEM = dict(order=4, max_reynolds=100.0, section_h=0.1, stokes_layer_resol
 
 
 def parse(argv):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = script_parser(__doc__, quick=False)
     p.add_argument("--gaps", type=int, default=20, help="number of floor gaps (default 20)")
     p.add_argument("--n-re", type=int, default=12, help="Re points per table (default 12)")
     p.add_argument("--order", type=int, default=COARSE_FEM["order"], help="FEM order")

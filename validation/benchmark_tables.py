@@ -27,14 +27,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from _common import fem_available, script_parser
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from _common import fem_available  # noqa: E402
-
-from hydrofem.tables import GammaTable, reynolds_grid  # noqa: E402
+from hydrofem.tables import GammaTable, reynolds_grid
 
 WIDTH, THICKNESS, WALL = 0.9e-6, 93e-9, 10e-6
 FLOOR_GAPS = (2e-6, 10e-6)
@@ -79,7 +74,7 @@ def warm_in_fresh_process(args) -> float:
 
 
 def setup(argv):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = script_parser(__doc__, quick=False)
     p.add_argument("--n-re", type=int, default=40)
     p.add_argument("--order", type=int, default=4, help="FEM velocity order (default 4)")
     p.add_argument("--workers", type=int, default=None)

@@ -10,6 +10,10 @@
 4. Finite thickness: Gamma(h/b)/Gamma_blade - 1 for h/b -> 0 and for the paper's h/b = 0.103.
 5. Box sensitivity of the paper's case (b = 0.9 um, wall/floor gap 10 um) when doubled.
 
+The models and error measures defined first (:func:`annulus_model`, :func:`circle_model`,
+:func:`rectangle_model`, :func:`squeeze_film_ratio`; lengths in units of b = B) are also the
+examples that nb_fem_convergence.py, nb_floor_effect.py and tests/test_fem.py import and assert.
+
 Run:  python validation/fem_convergence.py [--quick]   (or HYDROFEM_QUICK=1)
 Plots and the printed tables (fem_convergence.md, fem_convergence_quick.md) are written to
 validation/output/. The full mode takes 3-6 min (one core, ~3 CPU-min), the quick mode ~1 min.
@@ -17,34 +21,89 @@ validation/output/. The full mode takes 3-6 min (one core, ~3 CPU-min), the quic
 
 from __future__ import annotations
 
-import argparse
-import os
-import pathlib
 import time
 import warnings
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from _common import OUT, is_quick, output_dir, save_figure, script_parser
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from hydrofem.fem import (  # noqa: E402
+from hydrofem.fem import (
     Box,
     Circle,
     FEMModel,
     Rectangle,
     box_sensitivity,
     concentric_annulus_mesh,
-    concentric_cylinder_gamma,
-    squeeze_film_damping,
-    unbounded_cylinder_gamma,
+    exact,  # the closed-form references every study compares with
 )
+from hydrofem.hydrodynamics import SaderBlade
 
-OUT = pathlib.Path(__file__).parent / "output"
 B = 1e-3  # m; Gamma depends only on Re and the shape ratios
+RATIO = 4.0  # outer / inner radius R/a of the concentric annulus (section 1)
 
 
+# --------------------------------------------------------------------------------------------
+# the examples: models and error measures (imported by nb_fem_convergence.py, nb_floor_effect.py
+# and tests/test_fem.py, which assert them)
+# --------------------------------------------------------------------------------------------
+def rel(a, b):
+    """|a / b - 1|, elementwise (dimensionless)."""
+    return np.abs(np.asarray(a) / np.asarray(b) - 1)
+
+
+def annulus_model(order, maxh, *, inner_maxh=None, curve_order=None, width=B, length_unit=1.0):
+    """FEMModel.from_mesh on the annulus between a cylinder of diameter ``width`` (m) and a
+    concentric wall at R/a = :data:`RATIO`.
+
+    Parameters
+    ----------
+    order : int
+        Velocity order k (>= 2).
+    maxh, inner_maxh : float
+        Cell sizes, globally and on the cylinder, in units of ``width`` (default inner = maxh).
+    curve_order : int, optional
+        Order of the curved boundaries (default ``order``).
+    width : float
+        Cylinder diameter b in m (default :data:`B`).
+    length_unit : float
+        Mesh unit in m (default 1: drawn in metres), passed to the mesh and to ``from_mesh``.
+    """
+    mesh = concentric_annulus_mesh(
+        width, RATIO * width, maxh=maxh * width,
+        inner_maxh=None if inner_maxh is None else inner_maxh * width,
+        curve_order=order if curve_order is None else curve_order, length_unit=length_unit)
+    return FEMModel.from_mesh(mesh, width, length_unit=length_unit, order=order)
+
+
+def annulus_errors(reynolds, order, maxh, **mesh):
+    """(|Gamma_FEM / Gamma_exact - 1| per Re, the model) for :func:`annulus_model`; the exact
+    Gamma is eqs. S3-S4 of :mod:`hydrofem.fem.exact`."""
+    model = annulus_model(order, maxh, **mesh)
+    return rel(model.gamma(reynolds), exact.concentric_cylinder_gamma(reynolds, RATIO)), model
+
+
+def circle_model(gap, **discretisation):
+    """FEMModel of a circle of diameter B with walls and floor ``gap`` diameters away."""
+    return FEMModel(Circle(B), Box(gap * B, gap * B), **discretisation)
+
+
+def rectangle_model(thickness_ratio, gap, floor_gap=None, **discretisation):
+    """FEMModel of a B x (thickness_ratio B) rectangle; wall and floor gaps in units of B
+    (floor gap default: ``gap``)."""
+    floor = gap if floor_gap is None else floor_gap
+    return FEMModel(Rectangle(B, thickness_ratio * B), Box(gap * B, floor * B), **discretisation)
+
+
+def squeeze_film_ratio(reynolds, h_ratio, **discretisation):
+    """Gamma''_FEM / Gamma''_sq (eq. S5) of an h/b = 0.02 plate, walls 10 b, floor H = 2 l_f/b."""
+    model = rectangle_model(0.02, 10, h_ratio / 2, **discretisation)
+    return model.gamma(reynolds).imag / exact.squeeze_film_damping(reynolds, h_ratio)
+
+
+# --------------------------------------------------------------------------------------------
+# the report
+# --------------------------------------------------------------------------------------------
 _LINES: list[str] = []
 
 
@@ -52,10 +111,6 @@ def emit(line=""):
     """Print a line and keep it for the Markdown report."""
     print(line, flush=True)
     _LINES.extend(line.split("\n"))
-
-
-def rel(a, b):
-    return np.abs(np.asarray(a) / np.asarray(b) - 1)
 
 
 def row(label, values, fmt="{:10.2e}"):
@@ -85,19 +140,15 @@ def write_report(path, quick, seconds):
 
 
 def study_annulus(quick):
-    emit("\n== 1. concentric cylinders, R/a = 4: |Gamma_FEM/Gamma_exact - 1| ==")
-    ratio = 4.0
+    emit(f"\n== 1. concentric cylinders, R/a = {RATIO:g}: |Gamma_FEM/Gamma_exact - 1| ==")
     re = np.array([1e-2, 1.0, 1e2, 1e3])
-    exact = concentric_cylinder_gamma(re, ratio)
     row("Re", re, "{:10.0e}")
     # Stokes layer 1/sqrt(1e3) a = 0.016 b at both walls: cells 0.06 b
     orders, hp = ((2, 3, 4), 0.06) if quick else ((2, 3, 4, 5), 0.06)
     emit(f"-- p-convergence, cells h = {hp} b, curve order = k --")
     p_err = {}
     for k in orders:
-        mesh = concentric_annulus_mesh(B, ratio * B, maxh=hp * B, curve_order=k)
-        model = FEMModel.from_mesh(mesh, B, order=k)
-        p_err[k] = rel(model.gamma(re), exact)
+        p_err[k], model = annulus_errors(re, k, hp)
         row(f"P{k} ndof={model.solver.ndof}", p_err[k])
     hs = (0.24, 0.12, 0.06) if quick else (0.24, 0.12, 0.06, 0.03)
     # curve order 3 (isoparametric): the O(h^4) boundary error limits the rate to ~4-4.5;
@@ -113,8 +164,7 @@ def study_annulus(quick):
                 if co == 3 and h == hp:  # the p-study's P3 mesh
                     errs.append(p_err[3])
                 else:
-                    mesh = concentric_annulus_mesh(B, ratio * B, maxh=h * B, curve_order=co)
-                    errs.append(rel(FEMModel.from_mesh(mesh, B, order=3).gamma(re), exact))
+                    errs.append(annulus_errors(re, 3, h, curve_order=co)[0])
                 row(f"h = {h} b", errs[-1])
         errs = np.array(errs)
         rates = (np.log(errs[:-1] / errs[1:])
@@ -128,10 +178,8 @@ def study_annulus(quick):
     for unit, label in units[:2] if quick else units:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the metre mesh warns (that is the point)
-            mesh = concentric_annulus_mesh(b, ratio * b, maxh=0.1 * b, inner_maxh=0.05 * b,
-                                           curve_order=4, length_unit=unit)
-            model = FEMModel.from_mesh(mesh, b, length_unit=unit, order=4)
-        row(label, rel(model.gamma(re), exact))
+            err, _ = annulus_errors(re, 4, 0.1, inner_maxh=0.05, width=b, length_unit=unit)
+        row(label, err)
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
     for j, r in enumerate(re):
         ax[0].semilogy(orders, [p_err[k][j] for k in orders], "o-", label=f"Re={r:g}")
@@ -143,23 +191,20 @@ def study_annulus(quick):
     ax[1].loglog(hs, e0 * (np.array(hs) / hs[0]) ** 4, "k:", label="h^4")
     ax[0].legend(fontsize=7)
     ax[1].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(OUT / "fem_annulus_convergence.png", dpi=120)
+    save_figure(fig, "fem_annulus_convergence.png")
 
 
 THIN_RE = np.array([0.1, 1.0, 10.0, 100.0, 1000.0])
 
 
 def study_unbounded(quick):
-    from hydrofem.hydrodynamics import SaderBlade
-
     emit("\n== 2a. circle in a box (wall = floor gap G) vs Gamma_c: relative difference ==")
     re = np.array([1.0, 10.0, 100.0])
     gaps = (5, 10, 20) if quick else (5, 10, 20, 40)
     row("Re", re, "{:10.0e}")
     for g in gaps:
-        model = FEMModel(Circle(B), Box(g * B, g * B), max_reynolds=re.max())
-        row(f"G = {g} b", rel(model.gamma(re), unbounded_cylinder_gamma(re)))
+        model = circle_model(g, max_reynolds=re.max())
+        row(f"G = {g} b", rel(model.gamma(re), exact.unbounded_cylinder_gamma(re)))
     emit("\n== 2b. thin rectangle h/b = 0.02 in a box of gap G vs Sader's blade ==")
     re = THIN_RE
     blade = SaderBlade().gamma(re)
@@ -167,15 +212,13 @@ def study_unbounded(quick):
     row("Stokes length/b", 0.5 / np.sqrt(re), "{:10.3f}")
     gaps = (10, 40) if quick else (5, 10, 20, 40, 80)
     for g in gaps:
-        model = FEMModel(Rectangle(B, 0.02 * B), Box(g * B, g * B), max_reynolds=re.max())
+        model = rectangle_model(0.02, g, max_reynolds=re.max())
         row(f"G = {g} b", rel(model.gamma(re), blade))
         row("  (G / Stokes length)", g / (0.5 / np.sqrt(re)), "{:10.1f}")
 
 
 def study_thin_blade(quick):
     """Thin rectangle -> Sader's blade as h/b -> 0 (walls 40 b >= 25 Stokes lengths at Re 0.1)."""
-    from hydrofem.hydrodynamics import SaderBlade
-
     gap = 40
     re = THIN_RE
     blade = SaderBlade().gamma(re)
@@ -183,10 +226,7 @@ def study_thin_blade(quick):
     row("Re", re, "{:10.0e}")
     row("G / Stokes length", gap / (0.5 / np.sqrt(re)), "{:10.1f}")
     ratios = (0.04, 0.01) if quick else (0.04, 0.02, 0.01, 0.005)
-    gam = {}
-    for hb in ratios:
-        gam[hb] = FEMModel(Rectangle(B, hb * B), Box(gap * B, gap * B),
-                           max_reynolds=re.max()).gamma(re)
+    gam = {hb: rectangle_model(hb, gap, max_reynolds=re.max()).gamma(re) for hb in ratios}
     dev = {hb: rel(g, blade) for hb, g in gam.items()}
     for hb in ratios:
         row(f"h/b = {hb}", dev[hb])
@@ -205,12 +245,11 @@ def study_thin_blade(quick):
     if not quick:
         hb = ratios[-1]
         emit(f"-- checks for h/b = {hb}: discretisation and box --")
-        fine = FEMModel(Rectangle(B, hb * B), Box(gap * B, gap * B), max_reynolds=re.max(),
-                        order=5, stokes_layer_resolution=1.5, section_h=0.05,
-                        corner_h=1e-4).gamma(re)
+        fine = rectangle_model(hb, gap, max_reynolds=re.max(), order=5,
+                               stokes_layer_resolution=1.5, section_h=0.05,
+                               corner_h=1e-4).gamma(re)
         row("P5, cells /2, corner 1e-4", rel(fine, gam[hb]))
-        far = FEMModel(Rectangle(B, hb * B), Box(2 * gap * B, 2 * gap * B),
-                       max_reynolds=re.max()).gamma(re)
+        far = rectangle_model(hb, 2 * gap, max_reynolds=re.max()).gamma(re)
         row(f"walls {2 * gap} b vs {gap} b", rel(far, gam[hb]))
         row(f"walls {2 * gap} b vs blade", rel(far, blade))
     emit("-- within 1 % of the blade --")
@@ -226,25 +265,22 @@ def study_thin_blade(quick):
     ax.set(xlabel="Re", ylabel="|Gamma/Gamma_blade - 1|", title=f"thin rectangle vs blade, "
            f"walls {gap} b")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(OUT / "fem_thin_rectangle_vs_blade.png", dpi=120)
+    save_figure(fig, "fem_thin_rectangle_vs_blade.png")
 
 
 def study_floor(quick):
     emit("\n== 3. floor proximity, h/b = 0.02, walls 10 b: Gamma'' / (8/(pi Re H^3)) ==")
-    sec = Rectangle(B, 0.02 * B)
     hs = (0.4, 0.2, 0.1) if quick else (0.8, 0.4, 0.2, 0.1, 0.05, 0.025)
     res = (0.1, 1.0)
     emit(f"{'H = 2 l_f / b':>22s} " + " ".join(f"{h:10.3f}" for h in hs))
     ratios = {}
     for re in res:
-        ratios[re] = [FEMModel(sec, Box(10 * B, h * B / 2)).gamma(re).imag
-                      / squeeze_film_damping(re, h) for h in hs]
+        ratios[re] = [squeeze_film_ratio(re, h) for h in hs]
         row(f"Re = {re}", ratios[re], "{:10.4f}")
     emit("-- large floor gap -> box-only value (Re = 1) --")
-    far = FEMModel(sec, Box(10 * B, 10 * B)).gamma(1.0)
+    far = rectangle_model(0.02, 10).gamma(1.0)
     for lf in (1.0, 4.0, 8.0):
-        g = FEMModel(sec, Box(10 * B, lf * B)).gamma(1.0)
+        g = rectangle_model(0.02, 10, lf).gamma(1.0)
         emit(f"{'l_f = ' + str(lf) + ' b':>22s} Gamma = {complex(g):.5f}  "
              f"rel. diff to l_f = 10 b: {abs(g / far - 1):.2e}")
     fig, ax = plt.subplots(figsize=(5, 3.5))
@@ -253,20 +289,17 @@ def study_floor(quick):
     ax.axhline(1.0, color="k", ls=":")
     ax.set(xlabel="H = 2 l_f / b", ylabel="Gamma'' / squeeze-film", title="approach to lubrication")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(OUT / "fem_squeeze_film.png", dpi=120)
+    save_figure(fig, "fem_squeeze_film.png")
 
 
 def study_thickness(quick):
-    from hydrofem.hydrodynamics import SaderBlade
-
     emit("\n== 4. thickness effect, walls 20 b: Gamma/Gamma_blade - 1 (real; imag parts) ==")
     re = np.array([1.0, 10.0, 100.0])
     blade = SaderBlade().gamma(re)
     ratios = (0.103, 0.02) if quick else (0.103, 0.05, 0.02, 0.01)
     row("Re", re, "{:10.0e}")
     for hb in ratios:
-        g = FEMModel(Rectangle(B, hb * B), Box(20 * B, 20 * B), max_reynolds=re.max()).gamma(re)
+        g = rectangle_model(hb, 20, max_reynolds=re.max()).gamma(re)
         row(f"h/b = {hb}: Re part", g.real / blade.real - 1, "{:10.4f}")
         row("Im part", g.imag / blade.imag - 1, "{:10.4f}")
     emit("   (h/b -> 0 with walls 40 b and Re up to 1e3: section 2c)")
@@ -281,11 +314,8 @@ def study_box_paper(quick):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="reduced CI mode")
-    args = parser.parse_args(argv)
-    quick = args.quick or os.environ.get("HYDROFEM_QUICK") == "1"
-    OUT.mkdir(parents=True, exist_ok=True)
+    quick = is_quick(script_parser(__doc__).parse_args(argv))
+    output_dir()
     _LINES.clear()
     t0 = time.perf_counter()
     for study in (study_annulus, study_unbounded, study_thin_blade, study_floor,

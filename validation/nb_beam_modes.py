@@ -22,18 +22,12 @@
 # Run headless with `python validation/nb_beam_modes.py` (`HYDROFEM_QUICK=1`: reduced mode).
 
 # %%
-import os
-import pathlib
+import matplotlib.pyplot as plt
+import numpy as np
+from _common import QUICK, save_figure
 
-import matplotlib
-
-if "get_ipython" not in globals():
-    matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from hydrofem import static_compliance  # noqa: E402
-from hydrofem.paper import (  # noqa: E402
+from hydrofem import static_compliance
+from hydrofem.paper import (
     NATURAL_FREQUENCIES_MHZ,
     PAPER_BEAM,
     PAPER_TENSION_PARAMETER,
@@ -41,9 +35,6 @@ from hydrofem.paper import (  # noqa: E402
     SPRING_CONSTANTS_QUARTER,
 )
 
-QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
-OUT = (pathlib.Path(__file__).parent if "__file__" in globals() else pathlib.Path()) / "output"
-OUT.mkdir(parents=True, exist_ok=True)
 beam = PAPER_BEAM
 N = 11
 
@@ -93,8 +84,7 @@ assert np.all(np.diff(ratio) > 0)
 fig, ax = plt.subplots(figsize=(5, 3.5))
 ax.plot(np.arange(1, N + 1), ratio, "o-")
 ax.set(xlabel="mode n", ylabel="f_n / f_n (string)", title="tension-dominated beam")
-fig.tight_layout()
-fig.savefig(OUT / "beam_string_ratio.png", dpi=120)
+save_figure(fig, "beam_string_ratio.png")
 
 # %% [markdown]
 # ## 4. The mode shapes are orthonormal
@@ -119,8 +109,7 @@ ax.axvline(0.25, color="k", ls=":", lw=0.8)
 ax.axvline(0.5, color="k", ls=":", lw=0.8)
 ax.set(xlabel="x / L", ylabel="phi_n", title="mode shapes (dotted: x0 = 1/4, 1/2)")
 ax.legend(fontsize=8)
-fig.tight_layout()
-fig.savefig(OUT / "beam_mode_shapes.png", dpi=120)
+save_figure(fig, "beam_mode_shapes.png")
 
 # %% [markdown]
 # ## 5. The modal spring constants reproduce Table `tab:fn-kn`; even modes have a node at 1/2

@@ -16,42 +16,18 @@
 #
 # `hydrofem.fem.FEMModel` solves the 2D unsteady Stokes equations round the beam's
 # cross-section in a closed box (Taylor-Hood P_k/P_{k-1}, NGSolve) and returns Sader's
-# Gamma(Re). This tutorial checks it against an exact solution and its limits; the colleague's
-# script `validation/fem_convergence.py` runs the longer study (h-convergence, more boxes).
-# One claim per section, each asserted.
+# Gamma(Re). This tutorial checks it against an exact solution and its limits; the script
+# `validation/fem_convergence.py` runs the longer study (h-convergence, more boxes) and defines
+# the models used here. One claim per section, each asserted.
 
 # %%
-import os
-import pathlib
-import sys
+import matplotlib.pyplot as plt
+import numpy as np
+from _common import QUICK, save_figure
+from fem_convergence import RATIO, annulus_errors, circle_model, rel
 
-import matplotlib
-
-if "get_ipython" not in globals():
-    matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-HERE = pathlib.Path(__file__).parent if "__file__" in globals() else pathlib.Path()
-sys.path.insert(0, str(HERE))
-from fem_convergence import rel  # noqa: E402  (shared helper: |a / b - 1|)
-
-from hydrofem.fem import (  # noqa: E402
-    Box,
-    Circle,
-    FEMModel,
-    Rectangle,
-    box_sensitivity,
-    concentric_annulus_mesh,
-    concentric_cylinder_gamma,
-    unbounded_cylinder_gamma,
-)
-from hydrofem.hydrodynamics import SaderBlade  # noqa: E402
-
-QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
-OUT = HERE / "output"
-OUT.mkdir(parents=True, exist_ok=True)
-B = 1e-3  # m: Gamma depends only on Re and the shape ratios
+from hydrofem.fem import Box, FEMModel, Rectangle, box_sensitivity, unbounded_cylinder_gamma
+from hydrofem.hydrodynamics import SaderBlade
 
 # %% [markdown]
 # ## 1. The FEM converges exponentially in p to the exact concentric-cylinder Gamma
@@ -61,14 +37,11 @@ B = 1e-3  # m: Gamma depends only on Re and the shape ratios
 # mesh, raising the polynomial order k should reduce the error geometrically.
 
 # %%
-ratio = 4.0
 re = np.array([1e-2, 1.0, 1e2])
-exact = concentric_cylinder_gamma(re, ratio)
 orders = (2, 3, 4) if QUICK else (2, 3, 4, 5)
 errors = {}
-for k in orders:
-    mesh = concentric_annulus_mesh(B, ratio * B, maxh=0.12 * B, curve_order=k)
-    errors[k] = rel(FEMModel.from_mesh(mesh, B, order=k).gamma(re), exact)
+for k in orders:  # cells 0.12 b, curve order k (fem_convergence.annulus_model)
+    errors[k], _ = annulus_errors(re, k, 0.12)
     print(f"P{k}: max relative error {errors[k].max():.1e}")
 worst = np.array([errors[k].max() for k in orders])
 assert np.all(np.diff(np.log10(worst)) < -0.7)  # at least 5x per order
@@ -78,10 +51,9 @@ fig, ax = plt.subplots(figsize=(5, 3.5))
 for j, r in enumerate(re):
     ax.semilogy(orders, [errors[k][j] for k in orders], "o-", label=f"Re = {r:g}")
 ax.set(xlabel="order k", ylabel="|Gamma_FEM / Gamma_exact - 1|",
-       title="concentric cylinders, R = 4a: p-convergence")
+       title=f"concentric cylinders, R = {RATIO:g}a: p-convergence")
 ax.legend()
-fig.tight_layout()
-fig.savefig(OUT / "nb_fem_annulus_p.png", dpi=120)
+save_figure(fig, "nb_fem_annulus_p.png")
 
 # %% [markdown]
 # ## 2. A circle in a growing box tends to Sader's unbounded Gamma_c
@@ -93,8 +65,8 @@ fig.savefig(OUT / "nb_fem_annulus_p.png", dpi=120)
 # %%
 re = np.array([10.0, 100.0])
 gaps = (5, 10) if QUICK else (5, 10, 20)
-diff = [rel(FEMModel(Circle(B), Box(g * B, g * B), max_reynolds=100.0).gamma(re),
-            unbounded_cylinder_gamma(re)) for g in gaps]
+diff = [rel(circle_model(g, max_reynolds=100.0).gamma(re), unbounded_cylinder_gamma(re))
+        for g in gaps]
 for g, d in zip(gaps, diff, strict=True):
     print(f"box gap {g} b: relative difference at Re = 10, 100: {d}")
 assert np.all(np.diff(np.array(diff), axis=0) < 0)

@@ -20,25 +20,17 @@
 # effect on the spectrum. One claim per section, each asserted.
 
 # %%
-import os
-import pathlib
+import matplotlib.pyplot as plt
+import numpy as np
+from _common import QUICK, save_figure
+from fem_convergence import squeeze_film_ratio
 
-import matplotlib
+from hydrofem import AIR, WATER, noise_spectrum, ringdown
+from hydrofem.fem import Box, FEMModel, Rectangle
+from hydrofem.paper import AIR_FIRST_PEAK_DROP, PAPER_BEAM, WATER_FIRST_MINIMUM_NM
+from hydrofem.run import first_minimum
+from hydrofem.tables import GammaTable, reynolds_grid
 
-if "get_ipython" not in globals():
-    matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from hydrofem import AIR, WATER, noise_spectrum, ringdown  # noqa: E402
-from hydrofem.fem import Box, FEMModel, Rectangle, squeeze_film_damping  # noqa: E402
-from hydrofem.paper import AIR_FIRST_PEAK_DROP, PAPER_BEAM, WATER_FIRST_MINIMUM_NM  # noqa: E402
-from hydrofem.run import first_minimum  # noqa: E402
-from hydrofem.tables import GammaTable, reynolds_grid  # noqa: E402
-
-QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
-OUT = (pathlib.Path(__file__).parent if "__file__" in globals() else pathlib.Path()) / "output"
-OUT.mkdir(parents=True, exist_ok=True)
 DISC = {"order": 3, "section_h": 0.3, "corner_h": 0.01} if QUICK else {"order": 4}
 section = Rectangle(PAPER_BEAM.width, PAPER_BEAM.thickness)
 
@@ -68,14 +60,13 @@ assert rise_low > 2.0 and rise_high < 1.5 and rise_high - 1 < (rise_low - 1) / 5
 #
 # Reynolds' lubrication equation for a plate of width b at l_f << b, delta from a wall gives
 # Gamma''_sq = 8 / (pi Re H^3), H = 2 l_f / b (`hydrofem.fem.exact`). The ratio of the FEM
-# to this limit should approach 1 as H -> 0 (with corrections ~ H from the edges).
+# to this limit should approach 1 as H -> 0 (with corrections ~ H from the edges). The plate
+# (h/b = 0.02, walls 10 b) is the one of `validation/fem_convergence.py`, section 3.
 
 # %%
-plate = Rectangle(1e-3, 0.02e-3)
 hs = (0.4, 0.2, 0.1) if QUICK else (0.8, 0.4, 0.2, 0.1, 0.05)
 re_sq = 0.1
-ratio = np.array([FEMModel(plate, Box(10e-3, h * 1e-3 / 2), **DISC).gamma(re_sq).imag
-                  / squeeze_film_damping(re_sq, h) for h in hs])
+ratio = np.array([squeeze_film_ratio(re_sq, h, **DISC) for h in hs])
 print("H:", hs)
 print("Gamma''_FEM / Gamma''_squeeze:", np.round(ratio, 4))
 assert np.all(np.diff(np.abs(ratio - 1)) < 0)
@@ -86,8 +77,7 @@ ax.semilogx(hs, ratio, "o-")
 ax.axhline(1.0, color="k", ls=":")
 ax.set(xlabel="H = 2 l_f / b", ylabel="Gamma'' / squeeze-film limit",
        title=f"thin plate near the floor, Re = {re_sq}")
-fig.tight_layout()
-fig.savefig(OUT / "nb_floor_squeeze_film.png", dpi=120)
+save_figure(fig, "nb_floor_squeeze_film.png")
 
 
 # %% [markdown]
@@ -122,8 +112,7 @@ for lf, s in air.items():
     ax.loglog(f / 1e6, s.psd * 1e27, label=f"l_f = {lf * 1e6:g} um")
 ax.set(xlabel="f (MHz)", ylabel="G_W (nm^2/GHz)", title="air, x0 = 1/4: FEM Gamma tables")
 ax.legend()
-fig.tight_layout()
-fig.savefig(OUT / "nb_floor_air_spectrum.png", dpi=120)
+save_figure(fig, "nb_floor_air_spectrum.png")
 
 # %% [markdown]
 # ## 4. In water the floor shows in the ring-down: the first minimum becomes shallower

@@ -22,18 +22,15 @@
 
 # %%
 import dataclasses
-import os
-import pathlib
 
 import numpy as np
+from _common import QUICK, output_dir
 
 from hydrofem import paper
 from hydrofem.case import load_case
 from hydrofem.reproduce import reproduce
 
-QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
-OUT = (pathlib.Path(__file__).parent if "__file__" in globals() else pathlib.Path()) / "output"
-OUT.mkdir(parents=True, exist_ok=True)
+OUT = output_dir()
 
 
 def case(name):

@@ -22,30 +22,21 @@
 # their limits. One claim per section, each asserted.
 
 # %%
-import os
-import pathlib
+import matplotlib.pyplot as plt
+import numpy as np
+from _common import QUICK, save_figure
+from scipy.special import kv
 
-import matplotlib
-
-if "get_ipython" not in globals():
-    matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from scipy.special import kv  # noqa: E402
-
-from hydrofem import AIR, WATER, noise_spectrum  # noqa: E402
-from hydrofem.hydrodynamics import SaderBlade, SaderCylinder  # noqa: E402
-from hydrofem.hydrodynamics.sader import (  # noqa: E402
+from hydrofem import AIR, WATER, noise_spectrum
+from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
+from hydrofem.hydrodynamics.sader import (
     BLADE_FIT_RANGE,
     gamma_cylinder,
     gamma_cylinder_exact,
     omega_blade,
 )
-from hydrofem.paper import AIR_Q1, PAPER_BEAM  # noqa: E402
+from hydrofem.paper import AIR_Q1, PAPER_BEAM
 
-QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
-OUT = (pathlib.Path(__file__).parent if "__file__" in globals() else pathlib.Path()) / "output"
-OUT.mkdir(parents=True, exist_ok=True)
 re = np.geomspace(1e-6, 1e6, 200 if QUICK else 2000)
 
 # %% [markdown]
@@ -127,8 +118,7 @@ axes[1].loglog(re[re > 10], 2 * np.sqrt(2) / np.sqrt(re[re > 10]), "k:")
 axes[0].set(xlabel="Re", ylabel="Gamma'")
 axes[1].set(xlabel="Re", ylabel="Gamma''")
 axes[0].legend()
-fig.tight_layout()
-fig.savefig(OUT / "sader_gamma.png", dpi=120)
+save_figure(fig, "sader_gamma.png")
 
 # %% [markdown]
 # ## 5. The blade gives the paper's quality factor of the fundamental in air and water
