@@ -1,11 +1,17 @@
-"""Tests of hydrofem.fem: exact references, FEM accuracy on coarse meshes, API contract."""
+"""Tests of hydrofem.fem: exact references, FEM accuracy on coarse meshes, API contract.
+
+The FEM accuracy tests assert the models that validation/fem_convergence.py defines and studies
+(annulus, circle and rectangle in a box, squeeze film); B = 1e-3 m is its width.
+"""
 
 from __future__ import annotations
 
+import functools
 import pickle
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import mpmath as mp
 import numpy as np
@@ -14,6 +20,7 @@ import pytest
 from hydrofem.fem import (
     Box,
     Circle,
+    Discretisation,
     FEMModel,
     Polygon,
     Rectangle,
@@ -23,8 +30,19 @@ from hydrofem.fem import (
     squeeze_film_damping,
     unbounded_cylinder_gamma,
 )
+from hydrofem.fem.stokes import StokesSolver
+from hydrofem.hydrodynamics import HydrodynamicModel
 
-B = 1e-3  # width in m for the synthetic cases (Gamma depends on Re and shape ratios only)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+from fem_convergence import (  # noqa: E402
+    RATIO,
+    B,
+    annulus_model,
+    circle_model,
+    rectangle_model,
+    squeeze_film_ratio,
+)
+
 COARSE = dict(order=3, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
 
 
@@ -39,6 +57,7 @@ def _energy_gamma_mpmath(re, big_r):
     mp.mp.dps = 20
     k = mp.sqrt(-1j * re)
 
+    @functools.cache  # both integrals use the same Gauss-Legendre nodes
     def cols(r):  # values and r-derivatives of (r, 1/r, I1(kr), K1(kr))
         z = k * r
         i0, i1, k0, k1 = mp.besseli(0, z), mp.besseli(1, z), mp.besselk(0, z), mp.besselk(1, z)
@@ -81,12 +100,21 @@ def test_concentric_tends_to_unbounded_cylinder():
                                rtol=1e-5)
 
 
-def test_unbounded_cylinder_matches_sader_module():
-    from hydrofem.hydrodynamics import gamma_cylinder
+def _unbounded_gamma_mpmath(re):
+    """R -> inf limit of eq. S4 (exact.py), 1 + 4 K1(k) / (k K0(k)), k = sqrt(-i Re), 40 digits."""
+    mp.mp.dps = 40
+    k = mp.sqrt(-1j * mp.mpf(re))
+    return complex(1 + 4 * mp.besselk(1, k) / (k * mp.besselk(0, k)))
 
-    re = np.array([0.1, 1.0, 10.0, 100.0])
-    # sader.gamma_cylinder may use a fit; 1e-6 covers a Chebyshev fit, the formula is identical
-    np.testing.assert_allclose(unbounded_cylinder_gamma(re), gamma_cylinder(re), rtol=1e-6)
+
+@pytest.mark.parametrize("re", [1e-6, 1e-2, 0.1, 1.0, 10.0, 100.0, 1e4, 1e6])
+def test_unbounded_cylinder_matches_mpmath(re):
+    # the alias (sader.gamma_cylinder_exact, scipy's scaled Bessel ratio) against 40-digit
+    # mpmath: measured <= 5e-16 over Re = 1e-6 .. 1e6; 1e-13 allows for other Bessel builds
+    # (the test it replaces compared the formula with itself, to 1e-6)
+    assert unbounded_cylinder_gamma(re) == pytest.approx(_unbounded_gamma_mpmath(re), rel=1e-13)
+    assert unbounded_cylinder_gamma(np.array([re, re])) == pytest.approx(
+        [_unbounded_gamma_mpmath(re)] * 2, rel=1e-13)
 
 
 def test_concentric_potential_flow_limit():
@@ -105,28 +133,48 @@ def test_squeeze_film_formula():
 def test_fem_annulus_matches_exact():
     # P4 on a curved annulus mesh, cells 0.05 b (inner) / 0.1 b: error ~1e-5 up to Re = 100
     # (validation/fem_convergence.py); tolerance 1e-4 is the project target
-    radius_ratio = 4.0
-    mesh = concentric_annulus_mesh(B, radius_ratio * B, maxh=0.1 * B, inner_maxh=0.05 * B,
-                                   curve_order=4)
-    model = FEMModel.from_mesh(mesh, B, order=4)
+    model = annulus_model(4, 0.1, inner_maxh=0.05)  # R/a = 4, curve order 4, width B
     re = np.array([1e-2, 1.0, 100.0])
-    np.testing.assert_allclose(model.gamma(re), concentric_cylinder_gamma(re, radius_ratio),
+    np.testing.assert_allclose(model.gamma(re), concentric_cylinder_gamma(re, RATIO),
                                rtol=1e-4)
 
 
 def test_fem_annulus_built_in_micrometres_matches_exact():
     # the paper's b = 0.9 um drawn in um (length_unit = 1e-6): same mesh (in units of b) and
     # accuracy as the mm-scale test; drawn in metres the OCC tolerance (1e-7) gives ~1 % errors
-    b, radius_ratio = 0.9e-6, 4.0
+    b = 0.9e-6
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a safe unit must not trigger the scale warnings
-        mesh = concentric_annulus_mesh(b, radius_ratio * b, maxh=0.1 * b, inner_maxh=0.05 * b,
-                                       curve_order=4, length_unit=1e-6)
-        model = FEMModel.from_mesh(mesh, b, length_unit=1e-6, order=4)
+        model = annulus_model(4, 0.1, inner_maxh=0.05, width=b, length_unit=1e-6)
     assert model.length_unit == 1e-6 and model.half_width == pytest.approx(0.45)
     re = np.array([1e-2, 1.0, 100.0])
-    np.testing.assert_allclose(model.gamma(re), concentric_cylinder_gamma(re, radius_ratio),
+    np.testing.assert_allclose(model.gamma(re), concentric_cylinder_gamma(re, RATIO),
                                rtol=1e-4)
+
+
+def test_stokes_solver_defaults_are_the_safe_ones():
+    # StokesSolver's defaults are FEMModel's (P4, condensed): the pivot-free LDL^T solves without
+    # the umfpack fallback (a RuntimeWarning, made an error here) and gives FEMModel's Gamma
+    model = annulus_model(4, 0.2)  # P4 on 0.2 b cells: < 2e-5 for Re <= 10
+    re = np.array([1e-2, 1.0, 10.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        solver = StokesSolver(model.mesh, model.half_width)
+        g = solver.gamma(re)
+    d = Discretisation()
+    assert (solver.order, solver.condense) == (d.order, d.condense) == (4, True)
+    assert solver.inverse == "sparsecholesky"  # no fallback happened
+    np.testing.assert_allclose(g, model.gamma(re), rtol=1e-12)  # same operator, same solve
+    np.testing.assert_allclose(g, concentric_cylinder_gamma(re, RATIO), rtol=1e-4)
+
+
+def test_fem_model_width_is_the_section_width():
+    # the contract's width (m): section.width for a box model, the given width for a user mesh
+    assert FEMModel(Rectangle(0.9e-6, 93e-9), Box(1e-5, 1e-5)).width == 0.9e-6
+    assert FEMModel(Circle(2e-6), Box(1e-5, 1e-5)).width == 2e-6
+    model = annulus_model(2, 0.5, width=0.9e-6, length_unit=1e-6)
+    assert model.width == 0.9e-6 and isinstance(model, HydrodynamicModel)
+    assert pickle.loads(pickle.dumps(model)).width == 0.9e-6
 
 
 def test_from_mesh_scale_warnings():
@@ -150,7 +198,7 @@ def test_fem_energy_identity_consistent_with_residual_force():
     # eq. N3 (residual) and eq. N4 (energy) are algebraically equivalent for the discrete
     # solution up to the tiny div u_h term; check the FEM's Gamma'' is positive and the
     # circle in a wide box approaches Gamma_c: walls 20 b away -> image effect ~(1/40)^2
-    model = FEMModel(Circle(B), Box(20 * B, 20 * B), **COARSE)
+    model = circle_model(20, **COARSE)
     g = model.gamma(np.array([10.0, 100.0]))
     assert np.all(g.imag > 0)
     np.testing.assert_allclose(g, unbounded_cylinder_gamma(np.array([10.0, 100.0])), rtol=3e-3)
@@ -162,7 +210,7 @@ def test_thin_rectangle_tends_to_blade():
     # h/b = 0.02, walls 20 b (>= 60 Stokes lengths at Re = 10): Sader's blade fit is accurate
     # to ~0.1 %, the thickness adds ~1 %, the box < 0.5 % -> 2 %
     re = np.array([10.0, 100.0])
-    g = FEMModel(Rectangle(B, 0.02 * B), Box(20 * B, 20 * B), **COARSE).gamma(re)
+    g = rectangle_model(0.02, 20, **COARSE).gamma(re)
     np.testing.assert_allclose(g, SaderBlade().gamma(re), rtol=2e-2)
 
 
@@ -173,8 +221,8 @@ def test_thin_rectangle_deviation_shrinks_with_thickness():
     # and 0.4 % at h/b = 0.01 (validation/fem_convergence.py, section 2c); roughly linear in h/b
     re = 10.0
     blade = SaderBlade().gamma(re)
-    dev = {hb: abs(FEMModel(Rectangle(B, hb * B), Box(40 * B, 40 * B), order=3,
-                            max_reynolds=re).gamma(re) / blade - 1) for hb in (0.04, 0.01)}
+    dev = {hb: abs(rectangle_model(hb, 40, order=3, max_reynolds=re).gamma(re) / blade - 1)
+           for hb in (0.04, 0.01)}
     assert dev[0.01] < dev[0.04] / 2
     assert dev[0.01] < 1e-2
 
@@ -184,10 +232,8 @@ def test_squeeze_film_limit_from_above():
     # term; the FEM ratio must exceed 1 (top side, edge flow) and decrease towards 1
     re = 0.1
     ratios = []
-    for h_ratio in (0.2, 0.1):
-        box = Box(10 * B, h_ratio * B / 2)
-        g = FEMModel(Rectangle(B, 0.02 * B), box, **COARSE).gamma(re)
-        ratios.append(g.imag / squeeze_film_damping(re, h_ratio))
+    for h_ratio in (0.2, 0.1):  # plate h/b = 0.02, walls 10 b
+        ratios.append(squeeze_film_ratio(re, h_ratio, **COARSE))
     assert 1.0 < ratios[1] < ratios[0] < 1.6
 
 

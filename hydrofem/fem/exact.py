@@ -44,10 +44,17 @@ import numpy as np
 from scipy import special
 
 from .._validation import require_positive, require_positive_array
+from ..hydrodynamics.base import as_reynolds, shaped_like
+from ..hydrodynamics.sader import gamma_cylinder_exact
 
 
 def unbounded_cylinder_gamma(reynolds):
     """Sader's (1998) Gamma_c(Re) of a circular cylinder in unbounded fluid (eq. S4, R -> inf).
+
+    An alias of :func:`hydrofem.hydrodynamics.sader.gamma_cylinder_exact` (the package's one
+    implementation of Sader's eq. 18, exponentially scaled Bessel functions), with input
+    validation. In the notation above, 1 + 4 K_1(k) / (k K_0(k)) with k = sqrt(-i Re) is the
+    same function: k = -i sqrt(i Re).
 
     Parameters
     ----------
@@ -57,12 +64,10 @@ def unbounded_cylinder_gamma(reynolds):
     Returns
     -------
     complex or ndarray of complex
-        Gamma_c = 1 + 4 i K_1(-i sqrt(i Re)) / (sqrt(i Re) K_0(-i sqrt(i Re))) (dimensionless).
+        Gamma_c = 1 + 4 i K_1(-i sqrt(i Re)) / (sqrt(i Re) K_0(-i sqrt(i Re))) (dimensionless),
+        same shape as ``reynolds``.
     """
-    re = require_positive_array("reynolds", reynolds)
-    k = np.sqrt(-1j * re)
-    out = 1.0 + 4.0 * special.kve(1, k) / (k * special.kve(0, k))
-    return out if np.ndim(reynolds) else complex(out[0])
+    return shaped_like(gamma_cylinder_exact(as_reynolds(reynolds)[0]), reynolds)
 
 
 def concentric_cylinder_gamma(reynolds, radius_ratio):

@@ -1,8 +1,9 @@
 """The FEM hydrodynamic model: Gamma(Re) of a section in a box, or of a user's mesh.
 
-:class:`FEMModel` satisfies :class:`hydrofem.hydrodynamics.base.HydrodynamicModel`. It stores
-only parameters; the mesh and the assembled operator are built on first use, cached on the
-instance, and dropped when pickling, so models travel cheaply to worker processes.
+:class:`FEMModel` satisfies :class:`hydrofem.hydrodynamics.base.HydrodynamicModel` (its
+``width`` is the section's width b in m, which defines its Re). It stores only parameters; the
+mesh and the assembled operator are built on first use, cached on the instance, and dropped
+when pickling, so models travel cheaply to worker processes.
 """
 
 from __future__ import annotations
@@ -14,9 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import require_count, require_positive
-from ..hydrodynamics.base import as_reynolds
+from ..hydrodynamics.base import as_reynolds, shaped_like
 from .geometry import SECTION, WALL, Box, Circle, Polygon, Rectangle, build_box_mesh
-from .stokes import _DIRECT_SOLVERS, StokesSolver
+from .stokes import _DIRECT_SOLVERS, DEFAULT_CONDENSE, DEFAULT_ORDER, StokesSolver
 
 #: A section cell may exceed the Stokes length by this factor before a warning is issued:
 #: P_4 cells of 3 Stokes lengths still give ~1e-4 relative accuracy (validation/benchmark_fem.py)
@@ -53,7 +54,7 @@ class Discretisation:
         NGSolve threads per solve (default 1; keep 1 when tables run solves in processes).
     """
 
-    order: int = 4
+    order: int = DEFAULT_ORDER
     max_reynolds: float = 1e3
     stokes_layer_resolution: float = 3.0
     section_h: float = 0.1
@@ -61,7 +62,7 @@ class Discretisation:
     far_h: float | None = None
     grading: float = 0.3
     inverse: str = "sparsecholesky"
-    condense: bool = True
+    condense: bool = DEFAULT_CONDENSE
     threads: int = 1
 
     def __post_init__(self):
@@ -111,7 +112,6 @@ class FEMModel:
         self.section = section
         self.box = box
         self.discretisation = Discretisation(**discretisation)
-        self.width = section.width
         self._mesh = None
         self._solver = None
         self._warned = False
@@ -158,7 +158,7 @@ class FEMModel:
                 "mesh must be a 2D ngsolve.Mesh with boundaries named 'section' and 'wall'; "
                 f"missing: {sorted(missing) or 'none'} (dim={getattr(mesh, 'dim', None)})")
         self = cls.__new__(cls)
-        self.section, self.box, self.width = None, None, b
+        self.section, self.box, self._width = None, None, b
         self._unit = unit
         self.discretisation = Discretisation(**discretisation)
         self._mesh = mesh
@@ -180,6 +180,12 @@ class FEMModel:
         return f"FEMModel({src}, {self.discretisation!r})"
 
     # ------------------------------------------------------------------ lazy build
+    @property
+    def width(self) -> float:
+        """Width b in m that defines Re = rho omega b^2/(4 mu): ``section.width``, or the
+        ``width`` given to :meth:`from_mesh`."""
+        return self.section.width if self.section is not None else self._width
+
     @property
     def length_unit(self) -> float:
         """Length of one mesh unit in m (a = b/2 for generated meshes; as given for a user mesh)."""
@@ -239,13 +245,12 @@ class FEMModel:
 
         Returns
         -------
-        ndarray of complex
-            Same shape as ``reynolds`` (0-d for a scalar).
+        complex or ndarray of complex
+            Same shape as ``reynolds`` (a numpy complex scalar for a scalar).
         """
         re, _ = as_reynolds(reynolds)
         self._check_stokes_layer(float(re.max()))
-        out = self.solver.gamma(re.ravel())
-        return out.reshape(np.shape(reynolds))
+        return shaped_like(self.solver.gamma(re.ravel()), reynolds)
 
     def _check_stokes_layer(self, re_max: float):
         """Warn once if the section cells exceed the Stokes length delta/a = 1/sqrt(Re)."""

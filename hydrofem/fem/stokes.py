@@ -26,10 +26,13 @@ Gamma'' = (1/(pi Re)) int |grad u|^2 (a-units; eq. N4), used as a cross-check in
 The matrix is complex symmetric and factorised by NGSolve's LDL^T ``sparsecholesky`` (the
 symbolic factorisation is reused through ``Update``). Without condensation the Re-independent
 stiffness/divergence block K and velocity mass M are assembled once and K - i Re M is formed in
-place (identical sparsity); with ``condense=True`` (the FEMModel default) the velocity bubbles
-are eliminated element by element, which requires a re-assembly per Re (~0.05 s for P4) but
-gives the pressure block non-zero pivots, so the pivot-free LDL^T does not break down (without
-it, P2 and P3 were seen to produce NaN; that case falls back to ``umfpack``).
+place (identical sparsity); with ``condense=True`` (the default, here and in FEMModel) the
+velocity bubbles are eliminated element by element, which requires a re-assembly per Re
+(~0.05 s for P4) but gives the pressure block non-zero pivots, so the pivot-free LDL^T does not
+break down (without it, P2 and P3 were seen to produce NaN; that case falls back to
+``umfpack`` with a RuntimeWarning). The defaults, :data:`DEFAULT_ORDER` = 4 and
+:data:`DEFAULT_CONDENSE` = True, are that safe combination (~1e-5 accuracy on the meshes of
+validation/fem_convergence.py); :class:`hydrofem.fem.Discretisation` uses the same.
 The pressure constant (undetermined with all-Dirichlet velocity) is fixed by pinning one
 pressure dof, which leaves the velocity and the force unchanged.
 """
@@ -43,6 +46,10 @@ import warnings
 import numpy as np
 
 _DIRECT_SOLVERS = ("sparsecholesky", "umfpack")
+#: Default velocity order k of the Taylor-Hood pair P_k/P_{k-1}.
+DEFAULT_ORDER = 4
+#: Default static condensation: keeps the pivot-free LDL^T (``sparsecholesky``) stable.
+DEFAULT_CONDENSE = True
 
 
 class StokesSolver:
@@ -55,20 +62,23 @@ class StokesSolver:
     length_unit : float
         Length of the half-width a in mesh units (1 for meshes built in a-units; a in m for a
         user mesh in metres).
-    order : int
-        Velocity order k (pressure k - 1), k >= 2.
-    inverse : str
-        ``"sparsecholesky"`` (fast LDL^T; falls back to ``umfpack`` if it breaks down) or
-        ``"umfpack"``.
-    condense : bool
-        Statically condense the velocity element bubbles (re-assembles per Re).
+    order : int, optional
+        Velocity order k (pressure k - 1), k >= 2 (default :data:`DEFAULT_ORDER` = 4).
+    inverse : str, optional
+        ``"sparsecholesky"`` (default; fast LDL^T, falls back to ``umfpack`` if it breaks down)
+        or ``"umfpack"``.
+    condense : bool, optional
+        Statically condense the velocity element bubbles (re-assembles per Re; default
+        :data:`DEFAULT_CONDENSE` = True, without which ``sparsecholesky`` breaks down for
+        P2/P3).
     threads : int
         NGSolve worker threads for assembly and factorisation (1 = serial; use 1 when many
         processes solve in parallel).
     """
 
-    def __init__(self, mesh, length_unit: float = 1.0, order: int = 3,
-                 inverse: str = "sparsecholesky", condense: bool = False, threads: int = 1):
+    def __init__(self, mesh, length_unit: float = 1.0, order: int = DEFAULT_ORDER,
+                 inverse: str = "sparsecholesky", condense: bool = DEFAULT_CONDENSE,
+                 threads: int = 1):
         import ngsolve as ngs
 
         if inverse not in _DIRECT_SOLVERS:
