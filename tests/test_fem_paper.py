@@ -1,7 +1,9 @@
 """The paper's beam from the FEM Gamma table: peak tables tab:air-x0p25-fn / -gwn (issue 3).
 
-One cold table build (21 Re x 2 floor gaps, P4, ~10 s on 2 cores). The full-resolution
-comparison with every mode's deviation is in ``hydrofem reproduce`` / validation/.
+One cold table build (21 Re x 2 floor gaps, P4, ~10-17 s on 2 cores), so the module is marked
+``slow``: the default run (``-m "not slow"``) skips it, ``python -m pytest -q -m slow`` runs it
+(CI runs both). The full-resolution comparison with every mode's deviation is in
+``hydrofem reproduce`` / validation/.
 """
 
 import numpy as np
@@ -11,6 +13,8 @@ from hydrofem import AIR, noise_spectrum
 from hydrofem.fem import Rectangle
 from hydrofem.paper import AIR_QUARTER_PEAK_MHZ, AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, PAPER_BEAM
 from hydrofem.tables import GammaTable, reynolds_grid
+
+pytestmark = pytest.mark.slow  # cold P4 table build of the paper's section
 
 
 @pytest.fixture(scope="module")
