@@ -1,17 +1,16 @@
 """Benchmark: ``hydrofem reproduce`` from a cold and a warm Gamma cache, side by side.
 
 Run: ``python validation/benchmark_reproduce.py [--workers N]``. Both runs are subprocesses of
-the real command (``hydrofem reproduce`` through ``hydrofem.cli.main`` if the subcommand is
-wired, else ``python -m hydrofem.reproduce``) with ``HYDROFEM_CACHE_DIR`` set to a fresh
-temporary directory, so the first run builds every FEM table and the second finds them all.
-Then: where the time goes, from the report's stage timings (table, spectra, transforms,
-plotting, writing) and an in-process profile of one FEM table row (meshing, assembly,
-factorisation, solve). Targets: cold < 3 min, warm < 10 s (2 cores).
+the real command (``python -m hydrofem.cli reproduce``, what the ``hydrofem`` script runs) with
+``HYDROFEM_CACHE_DIR`` set to a fresh temporary directory, so the first run builds every FEM
+table and the second finds them all. Then: where the time goes, from the report's stage
+timings (table, spectra, transforms per fluid; the rest of the wall time is start-up, figures
+and files) and an in-process profile of one FEM table row (meshing, assembly, factorisation,
+solve). Targets: cold < 3 min, warm < 10 s (2 cores).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -21,26 +20,15 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _common import ROOT, script_parser
 
-ROOT = Path(__file__).resolve().parents[1]
 TARGETS = {"cold": 180.0, "warm": 10.0}
 
 
 def command(out: Path, workers: int | None) -> list[str]:
-    """The reproduce command line (the CLI entry point if it knows ``reproduce``)."""
+    """The ``hydrofem reproduce`` command line."""
     extra = ["--out", str(out)] + ([] if workers is None else ["--workers", str(workers)])
-    import contextlib
-    import io
-
-    try:
-        from hydrofem.cli import build_parser
-
-        with contextlib.redirect_stderr(io.StringIO()):
-            build_parser().parse_args(["reproduce", "--out", str(out)])
-        return [sys.executable, "-c", "import sys; from hydrofem.cli import main; "
-                "sys.exit(main(sys.argv[1:]))", "reproduce", *extra]
-    except SystemExit:
-        return [sys.executable, "-m", "hydrofem.reproduce", *extra]
+    return [sys.executable, "-m", "hydrofem.cli", "reproduce", *extra]
 
 
 def timed_run(cmd: list[str], env: dict) -> tuple[float, subprocess.CompletedProcess]:
@@ -95,7 +83,7 @@ def fem_profile(n_solves: int = 5) -> dict:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__, quick=False)
     parser.add_argument("--workers", type=int, default=None)
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as tmp:
@@ -114,8 +102,8 @@ def main(argv=None) -> int:
     for name, t in (("cold", t_cold), ("warm", t_warm)):
         ok = "ok" if t < TARGETS[name] else "MISSED"
         print(f"{name:<6} {t:>9.1f} {TARGETS[name]:>8.0f}  {ok}")
-    print(f"({n_cache} cached Gamma rows; the wall time includes interpreter start and imports,"
-          f" ~{t_warm - warm['compute'] - warm['write']:.1f} s warm)\n")
+    print(f"({n_cache} cached Gamma rows; the wall time includes interpreter start, imports, "
+          f"figures and files: ~{t_warm - warm['compute']:.1f} s warm)\n")
     print(stage_table(cold, warm))
     print("\nFEM, one table row (paper air box, l_f = 2 um, order 4), in-process:")
     prof = fem_profile()

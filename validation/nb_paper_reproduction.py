@@ -14,7 +14,7 @@
 # %% [markdown]
 # # Reproducing Barbish & Paul with FEM Gamma tables
 #
-# `hydrofem.reproduce.reproduce()` runs the paper's cases (water: x0 = 1/2 and 1/4, floor
+# `hydrofem.reproduce()` runs the paper's cases (water: x0 = 1/2 and 1/4, floor
 # gaps 5 and 2 um, walls 5 um; air: x0 = 1/4, floor gaps 10 and 2 um, walls 10 um) with the
 # FEM Gamma of the real 0.9 um x 93 nm section in the real box and with Sader's blade, and
 # puts the numbers beside the paper's tables. This tutorial runs it and asserts the headline
@@ -22,18 +22,15 @@
 
 # %%
 import dataclasses
-import os
-import pathlib
 
 import numpy as np
-from hydrofem.reproduce import reproduce
+from _common import QUICK, output_dir
 
-from hydrofem import paper
+from hydrofem.report import paper
 from hydrofem.case import load_case
+from hydrofem.report.reproduce import reproduce
 
-QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
-OUT = (pathlib.Path(__file__).parent if "__file__" in globals() else pathlib.Path()) / "output"
-OUT.mkdir(parents=True, exist_ok=True)
+OUT = output_dir()
 
 
 def case(name):
