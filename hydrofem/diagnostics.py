@@ -37,6 +37,7 @@ from .beam import Beam
 from .fluid import Fluid
 from .hydrodynamics.base import HydrodynamicModel, check_width
 from .spectrum import Spectrum, _noise_spectrum
+from .units import HZ_TO_MHZ, M_TO_UM
 
 #: Upper bound of the continuum measure Wi_n + Kn below which the continuum description is
 #: accepted. Kara et al. (2017) find the continuum approximation valid for Wi + Kn <~ 1; the
@@ -169,8 +170,9 @@ class DiagnosticsTable:
                 peak = "max" if r.is_maximum else "masked"
             ok = NOT_AVAILABLE if r.continuum_ok is None else ("ok" if r.continuum_ok else "NO")
             lines.append((
-                str(r.mode), f"{r.natural_frequency / 1e6:.4f}", f"{r.peak_frequency / 1e6:.4f}",
-                peak, f"{r.stokes_length * 1e6:.3f}", f"{r.reynolds:.3g}",
+                str(r.mode), f"{r.natural_frequency * HZ_TO_MHZ:.4f}",
+                f"{r.peak_frequency * HZ_TO_MHZ:.4f}",
+                peak, f"{r.stokes_length * M_TO_UM:.3f}", f"{r.reynolds:.3g}",
                 _fmt(r.knudsen_mode), _fmt(r.knudsen_width), _fmt(r.weissenberg),
                 _fmt(r.continuum_measure), ok, _fmt(r.effective_mass),
                 _fmt(r.spring_constant, "{:.4g}"), f"{r.quality_factor:.3g}",

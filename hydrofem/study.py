@@ -38,6 +38,7 @@ from .parallel import Backend, choose_backend, reissue_warnings
 from .schema import INITIAL_DEFLECTION, STAGES, assemble
 from .spectrum import Peak, Spectrum, noise_spectrum
 from .timedomain import autocorrelation, ringdown_from_autocorrelation, ringdown_times
+from .units import M_TO_UM
 
 __all__ = [
     "INITIAL_DEFLECTION",
@@ -154,7 +155,7 @@ def ringdown_window(case: Case) -> np.ndarray:
 
 def gap_label(floor_gap: float) -> str:
     """``"FEM l_f = 2 um"``."""
-    return f"FEM l_f = {floor_gap * 1e6:g} um"
+    return f"FEM l_f = {floor_gap * M_TO_UM:g} um"
 
 
 # ============================================================================================

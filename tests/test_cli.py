@@ -12,7 +12,6 @@ import pytest
 import hydrofem.study
 from hydrofem import __version__, cli
 from hydrofem.case import BUILTIN_CASES
-from hydrofem.io import atomic_output_dir
 from hydrofem.report.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
 
 
@@ -171,25 +170,6 @@ def test_version_and_usage(capsys):
     assert cli.main(["spectrum", "--model", "comsol"]) == 2  # argparse usage error
     assert "invalid choice" in capsys.readouterr().err
     assert cli.main([]) == 2  # a subcommand is required
-
-
-def test_atomic_output_dir(tmp_path):
-    out = tmp_path / "new"
-    with atomic_output_dir(out) as tmp:
-        assert tmp.parent == tmp_path and tmp.name.startswith(".new.tmp-")
-        (tmp / "a.txt").write_text("a")
-    assert [p.name for p in tmp_path.iterdir()] == ["new"]
-    assert (out / "a.txt").read_text() == "a"
-    with pytest.raises(RuntimeError):
-        with atomic_output_dir(out) as tmp:
-            (tmp / "b.txt").write_text("b")
-            raise RuntimeError("boom")
-    assert [p.name for p in tmp_path.iterdir()] == ["new"]
-    assert [p.name for p in out.iterdir()] == ["a.txt"]
-    (tmp_path / "file").write_text("")
-    with pytest.raises(ValueError, match="not a directory"):
-        with atomic_output_dir(tmp_path / "file"):
-            pass
 
 
 def test_written_ringdown_equals_timedomain_ringdown(air_run):

@@ -167,13 +167,10 @@ def test_floor_gaps_default_to_the_case_s(case):
         sweep_floor_gaps(problem, workers=1, model_factory=SYNTHETIC, **QUIET)
 
 
+# (every bad backend option is checked in tests/test_parallel.py; two show they reach it)
 @pytest.mark.parametrize("kwargs, match", [
     (dict(workers=2, dask_local=2), "at most one"),
-    (dict(workers=1, scheduler="tcp://127.0.0.1:8786"), "at most one"),
     (dict(scheduler="127.0.0.1:8786"), "tcp://HOST:PORT"),
-    (dict(scheduler="tcp://host"), "tcp://HOST:PORT"),
-    (dict(workers=0), "workers"),
-    (dict(dask_local=0), "dask_local"),
     (dict(x0=1.0), "x0"),
     (dict(model_factory="fem"), "model_factory"),
 ])

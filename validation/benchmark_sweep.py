@@ -2,7 +2,7 @@
 
 Usage::
 
-    PYTHONPATH=. python validation/benchmark_sweep.py [--gaps 20] [--n-re 12] [--order 3]
+    python validation/benchmark_sweep.py [--gaps 20] [--n-re 12] [--order 3]
                                                       [--synthetic] [--cost 0.15]
 
 Sweeps the built-in ``paper-air`` case (beam of the paper in air, wall gap 10 um, x0 = 0.5 and

@@ -2,7 +2,7 @@
 
 Usage::
 
-    PYTHONPATH=. python validation/benchmark_tables.py [--n-re 40] [--order 3] [--workers 2]
+    python validation/benchmark_tables.py [--n-re 40] [--order 3] [--workers 2]
                                                        [--synthetic]
 
 Builds a table for a 0.9 um x 93 nm rectangle, wall gap 10 um, floor gaps 2 and 10 um, on a

@@ -26,8 +26,8 @@ import dataclasses
 import numpy as np
 from _common import QUICK, output_dir
 
-from hydrofem.report import paper
 from hydrofem.case import load_case
+from hydrofem.report import paper
 from hydrofem.report.reproduce import reproduce
 
 OUT = output_dir()

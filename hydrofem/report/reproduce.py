@@ -32,7 +32,7 @@ from ..diagnostics import diagnostics_from_spectrum
 from ..io import atomic_output_dir, check_output_path, to_jsonable
 from ..results import Results, run_case
 from ..timedomain import static_compliance
-from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
+from ..units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from . import paper
 from .notes import Notes
 from .summary import first_minimum, rel_percent
@@ -245,7 +245,7 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
     far_air, near_air = max(air.floor_gaps), min(air.floor_gaps)
     far_w, near_w = max(water.floor_gaps), min(water.floor_gaps)
     add("Q_1 air", "blade", air.peak(None, 0.25, 1).quality_factor, paper.AIR_Q1,
-        "Q at the peak, Sader eq. 24; the paper's 26.5 is from its ring-down")
+        f"Q at the peak, Sader eq. 24; the paper's {paper.AIR_Q1} is from its ring-down")
     add("Q_1 air", f"FEM l_f = {far_air * M_TO_UM:g} um", air.peak(far_air, 0.25, 1).quality_factor,
         paper.AIR_Q1, "")
     add("Q_1 water (~1)", "blade", water.peak(None, 0.5, 1).quality_factor, paper.WATER_Q1,
@@ -257,8 +257,9 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
             f"FEM l_f = {gap * M_TO_UM:g} um", None if w is None else w * M_TO_NM, ref,
             notes.minimum if key == "5um" else "squeeze film: more damping, shallower minimum")
     _, w = first_minimum(water.times, water.blade[0.5].ringdown)
-    add("first ring-down minimum, water x0 = 1/2 (nm)", "blade", None if w is None else w * M_TO_NM,
-        paper.WATER_FIRST_MINIMUM_NM["5um"], "unbounded fluid, compare with l_f = 5 um")
+    add("first ring-down minimum, water x0 = 1/2 (nm)", "blade",
+        None if w is None else w * M_TO_NM, paper.WATER_FIRST_MINIMUM_NM["5um"],
+        f"unbounded fluid, compare with l_f = {far_w * M_TO_UM:g} um")
     sim = paper.AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ
     drop_fem = 1.0 - air.peak(near_air, 0.25, 1).psd / air.peak(far_air, 0.25, 1).psd
     add("drop of first air peak G_W,p,1, l_f 10 -> 2 um", "FEM", drop_fem,
@@ -279,16 +280,17 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
         add(f"Wi_11 + Kn {fluid}", "blade", diag[10].continuum_measure,
             q[f"{fluid}_continuum_11"])
     add("f_p,1 water (Hz)", "blade", water.peak(None, 0.5, 1).frequency, q["water_peak_1_hz"],
-        "quoted as ~550 kHz")
+        f"quoted as ~{q['water_peak_1_hz'] * HZ_TO_KHZ:g} kHz")
     add("f_p,11 water (Hz)", "blade", water.peak(None, 0.5, 11).frequency, q["water_peak_11_hz"],
-        "quoted as ~19 MHz")
+        f"quoted as ~{q['water_peak_11_hz'] * HZ_TO_MHZ:g} MHz")
     beam = water.case.beam
     share = (1.0 / beam.spring_constants(0.5, 11)[10]) / static_compliance(beam, 0.5, 11)
     k_paper = paper.SPRING_CONSTANTS_MID
     share_paper = (1.0 / k_paper[10]) / np.sum(1.0 / k_paper)
     add("mode-11 share of the static deflection, x0 = 1/2", "theory", share,
         q["mid_mode11_static_share"],
-        f"quoted as ~0.4 % (4 pm of 1 nm); the paper's own k_n give {100 * share_paper:.2f} %")
+        f"quoted as ~{100 * q['mid_mode11_static_share']:g} %; the paper's own k_n give "
+        f"{100 * share_paper:.2f} %")
     w = water.fem[(far_w, 0.5)].ringdown
     last = (water.times >= 9.0 * water.tau1) & (water.times <= 10.0 * water.tau1)
     add("max abs(W) over 9-10 tau_1 / W(0), water x0 = 1/2", f"FEM l_f = {far_w * M_TO_UM:g} um",
