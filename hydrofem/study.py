@@ -326,17 +326,16 @@ def _geometry_key(case: Case) -> str:
 
 def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory) -> list:
     """One :class:`hydrofem.tables.BuildResult` per point (points of one geometry share it)."""
-    from .tables import build_gaps
+    from .tables import GammaTable
 
     by_geometry: dict[str, object] = {}
     out = []
     for case in cases:
         key = _geometry_key(case)
         if key not in by_geometry:
-            by_geometry[key] = build_gaps(case.fem_section(), case.wall_gap, gaps, reynolds,
-                                          backend=backend, cache=cache, progress=progress,
-                                          model_factory=model_factory,
-                                          discretisation=dict(case.fem))
+            by_geometry[key] = GammaTable.build_gaps(
+                case.fem_section(), case.wall_gap, gaps, reynolds, backend=backend, cache=cache,
+                progress=progress, model_factory=model_factory, discretisation=dict(case.fem))
         out.append(by_geometry[key])
     return out
 

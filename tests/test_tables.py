@@ -32,7 +32,6 @@ from hydrofem.tables import (
     GammaTable,
     GammaTableModel,
     SectionInfo,
-    build_gaps,
     reynolds_grid,
     store,
 )
@@ -471,7 +470,7 @@ def test_build_on_dask_local_equals_serial(table):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_build_gaps_collects_failures_and_build_raises_the_original(table, workers):
-    result = build_gaps(Rectangle(WIDTH, THICKNESS), WALL, GAPS, table.reynolds,
+    result = GammaTable.build_gaps(Rectangle(WIDTH, THICKNESS), WALL, GAPS, table.reynolds,
                         workers=workers, cache=False, progress=False, model_factory=FailAtGap,
                         discretisation={"order": 3})
     np.testing.assert_array_equal(result.table.floor_gaps, GAPS[[0, 2, 3]])

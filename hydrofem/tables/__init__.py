@@ -20,13 +20,14 @@ Modules
   and their checks;
 * :mod:`~hydrofem.tables.table` -- the tables and the interpolation inside the grid;
 * :mod:`~hydrofem.tables.asymptotes` -- the physical extrapolation beyond the Re grid;
-* :mod:`~hydrofem.tables.build` -- solving a table in parallel (:func:`build_gaps`);
+* :mod:`~hydrofem.tables.build` -- solving a table in parallel (behind :meth:`GammaTable.build`
+  and :meth:`GammaTable.build_gaps`);
 * :mod:`~hydrofem.tables.store` -- the stored section description (:class:`SectionInfo`),
   file formats and the per-gap disk cache.
 """
 
 from .asymptotes import ExtrapolationRange, HighReAsymptote, LowReAsymptote
-from .build import BuildResult, build_gaps
+from .build import BuildResult
 from .grid import reynolds_grid, reynolds_grid_for
 from .table import GammaTable, GammaTableModel, SectionInfo
 
@@ -38,7 +39,6 @@ __all__ = [
     "HighReAsymptote",
     "LowReAsymptote",
     "SectionInfo",
-    "build_gaps",
     "reynolds_grid",
     "reynolds_grid_for",
 ]

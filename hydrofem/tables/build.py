@@ -1,6 +1,8 @@
 """Building Gamma tables: FEM solves planned as parallel tasks, cached per floor gap.
 
-:func:`build_gaps` (behind :meth:`GammaTable.build <hydrofem.tables.GammaTable.build>`)
+:func:`build_gaps` (behind :meth:`GammaTable.build <hydrofem.tables.GammaTable.build>` and
+:meth:`GammaTable.build_gaps <hydrofem.tables.GammaTable.build_gaps>`, which hand it the table
+class, so that this module does not import :mod:`hydrofem.tables.table`)
 
 1. validates the inputs into a plan (:class:`_BuildPlan`): the section, the sorted floor gaps
    (m) and Re grid, the model factory and its discretisation keywords;
@@ -33,7 +35,6 @@ from .._validation import require_positive, require_positive_array
 from . import store
 from .grid import check_reynolds_grid
 from .store import SectionInfo
-from .table import GammaTable
 
 __all__ = ["BuildResult", "build_gaps"]
 
@@ -44,7 +45,7 @@ class BuildResult:
 
     Parameters
     ----------
-    table : GammaTable or None
+    table : hydrofem.tables.GammaTable or None
         The floor gaps that succeeded (cached or solved); None if none did.
     failures : mapping of float to str
         Floor gap (m) -> ``"TypeName: message"`` of its first failed task.
@@ -56,7 +57,7 @@ class BuildResult:
         Floor gap (m) -> wall / CPU seconds of its tasks (sum; 0 for a cached gap).
     """
 
-    table: GammaTable | None
+    table: object
     failures: Mapping[float, str]
     exceptions: Mapping[float, BaseException]
     warnings: tuple
@@ -64,13 +65,15 @@ class BuildResult:
     cpu_seconds: Mapping[float, float]
 
 
-def build_gaps(section, wall_gap, floor_gaps, reynolds, *, backend=None, workers=None,
-               cache=True, progress=True, model_factory=None,
+def build_gaps(table_type, section, wall_gap, floor_gaps, reynolds, *, backend=None,
+               workers=None, cache=True, progress=True, model_factory=None,
                discretisation=None) -> BuildResult:
     """Gamma at every floor gap and Re of the grid: from the cache, or solved in parallel.
 
     Parameters
     ----------
+    table_type : type
+        :class:`hydrofem.tables.GammaTable` (constructs, loads and saves the tables).
     section, wall_gap, floor_gaps, reynolds, cache, progress, model_factory
         As for :meth:`GammaTable.build`.
     backend : hydrofem.parallel.Backend, optional
@@ -92,7 +95,7 @@ def build_gaps(section, wall_gap, floor_gaps, reynolds, *, backend=None, workers
         Bad input (names the parameter).
     """
     plan = _BuildPlan.create(section, wall_gap, floor_gaps, reynolds, model_factory,
-                             discretisation or {})
+                             discretisation or {}, table_type)
     if backend is not None and workers is not None:
         raise ValueError("give at most one of workers, backend; got both")
     if backend is not None and not isinstance(backend, parallel.Backend):
@@ -101,7 +104,8 @@ def build_gaps(section, wall_gap, floor_gaps, reynolds, *, backend=None, workers
     rows: dict[int, np.ndarray] = {}
     if cache:
         for i in range(n_gaps):
-            hit = store.read_cached_gap(plan.cache_payload(i), plan.info.label(), GammaTable.load)
+            hit = store.read_cached_gap(plan.cache_payload(i), plan.info.label(),
+                                       table_type.load)
             if hit is not None:
                 rows[i] = hit
     missing = [i for i in range(n_gaps) if i not in rows]
@@ -184,6 +188,7 @@ def factory_identity(factory) -> str:
 class _BuildPlan:
     """Validated inputs of :func:`build_gaps` (lengths in m)."""
 
+    table_type: type
     section: object
     info: SectionInfo
     wall_gap: float
@@ -194,7 +199,8 @@ class _BuildPlan:
     discretisation: dict
 
     @classmethod
-    def create(cls, section, wall_gap, floor_gaps, reynolds, model_factory, discretisation):
+    def create(cls, section, wall_gap, floor_gaps, reynolds, model_factory, discretisation,
+               table_type=None):
         wall = require_positive("wall_gap", wall_gap, "m")
         gaps = require_positive_array("floor_gaps", floor_gaps, "m").ravel()
         re = require_positive_array("reynolds", reynolds).ravel()
@@ -206,6 +212,7 @@ class _BuildPlan:
             raise ValueError(f"model_factory must be callable, got {model_factory!r}")
         re = check_reynolds_grid(np.sort(re))
         return cls(
+            table_type=table_type,
             section=section,
             info=SectionInfo.from_section(section),
             wall_gap=wall,
@@ -222,8 +229,9 @@ class _BuildPlan:
 
         return Box(self.wall_gap, float(self.floor_gaps[i]))
 
-    def table(self, floor_gaps, values) -> GammaTable:
-        return GammaTable(
+    def table(self, floor_gaps, values):
+        """A table of the plan's section, wall gap and grid (``table_type``)."""
+        return self.table_type(
             reynolds=self.reynolds, floor_gaps=np.asarray(floor_gaps, dtype=float),
             values=values, wall_gap=self.wall_gap, section=self.info,
             discretisation=self.discretisation, model=self.model,

@@ -41,7 +41,7 @@ from .._validation import require_positive, require_positive_array
 from ..hydrodynamics.base import as_reynolds
 from ..io import canonical_json
 from ..parallel import reissue_warnings
-from . import store
+from . import build, store
 from .asymptotes import (
     ExtrapolationRange,
     HighReAsymptote,
@@ -286,11 +286,9 @@ class GammaTable:
             The first failed solve's exception (of the smallest failed floor gap), with its
             original type. Solver warnings are shown once per category for the whole table.
         """
-        from .build import build_gaps  # the build needs this class: imported on use
-
-        result = build_gaps(section, wall_gap, floor_gaps, reynolds, backend=backend,
-                            workers=workers, cache=cache, progress=progress,
-                            model_factory=model_factory, discretisation=discretisation)
+        result = cls.build_gaps(section, wall_gap, floor_gaps, reynolds, backend=backend,
+                                workers=workers, cache=cache, progress=progress,
+                                model_factory=model_factory, discretisation=discretisation)
         label = SectionInfo.from_section(section).label()
         for gap, error in result.failures.items():
             exc = result.exceptions.get(gap)
@@ -300,6 +298,22 @@ class GammaTable:
                                f"floor_gap={gap!r} m: {error}")
         reissue_warnings(result.warnings, f"table {label}")
         return result.table
+
+    @classmethod
+    def build_gaps(cls, section, wall_gap, floor_gaps, reynolds, *, workers=None, backend=None,
+                   cache=True, progress=True, model_factory=None, discretisation=None
+                   ) -> build.BuildResult:
+        """As :meth:`build`, but failed floor gaps are recorded instead of raised.
+
+        Returns
+        -------
+        hydrofem.tables.BuildResult
+            The table of the gaps that succeeded, and the failures, warnings and timings per
+            floor gap (what :func:`hydrofem.study.solve` records per point of a study).
+        """
+        return build.build_gaps(cls, section, wall_gap, floor_gaps, reynolds, backend=backend,
+                                workers=workers, cache=cache, progress=progress,
+                                model_factory=model_factory, discretisation=discretisation)
 
     def with_extrapolation(self, low_factor: float = 1e-8, high_factor: float = 1e4) -> GammaTable:
         """Copy of the table with another :class:`ExtrapolationRange`."""
