@@ -26,6 +26,7 @@ from hydrofem.fem import (
     Rectangle,
     box_sensitivity,
     concentric_annulus_mesh,
+    concentric_cylinder_axial_gamma,
     concentric_cylinder_gamma,
     squeeze_film_damping,
     unbounded_cylinder_gamma,
@@ -326,3 +327,158 @@ def test_polygon_and_box_suggest():
     delta = WATER.stokes_length(2 * np.pi * 1e6)
     assert box.wall_gap == pytest.approx(10 * delta) and box.floor_gap == box.wall_gap
     assert Box.suggest(_Beam(), WATER, floor_gap=1e-6).floor_gap == 1e-6
+
+
+# ------------------------------------------------------------------------- axial flow (2.5D)
+def _axial_energy_gamma_mpmath(re, big_r, kappa):
+    """Gamma(Re, kappa) of the concentric cylinders from the energy identity, in mpmath.
+
+    Independent of eq. S7 and of exact.py's scaled Bessel columns: unscaled Bessel functions at
+    25 digits, its own 6x6 no-slip solve of eq. S6, then
+    Gamma = int |u|^2 r dr + (i/Re) int |grad_3 u|^2 r dr (per pi; cylindrical components).
+    Also returns max |div u| on a few radii (must vanish: checks the vector calculus of eq. S6).
+    """
+    mp.mp.dps = 25
+    k = mp.mpf(kappa) / 2
+    s = mp.sqrt(k**2 - 1j * mp.mpf(re))
+    ik = 1j * k
+
+    def z1(z, r):  # (values, d/dr, d2/dr2) of K1(zr), I1(zr)
+        x = z * r
+        v = [mp.besselk(1, x), mp.besseli(1, x)]
+        d = [-z * (mp.besselk(0, x) + v[0] / x), z * (mp.besseli(0, x) - v[1] / x)]
+        return v, d, [-d[j] / r + (1 / r**2 + z**2) * v[j] for j in range(2)]
+
+    @functools.cache
+    def basis(r):
+        r = mp.mpf(r)
+        f, g = z1(k, r), z1(s, r)
+        return f, g, g  # F from (K1, I1)(k r); G and H from (K1, I1)(s r)
+
+    def fields(r, coef):
+        (f, df, d2f), (g, dg, d2g), (h, dh, d2h) = basis(r)
+        a, b, c = coef[0:2], coef[2:4], coef[4:6]
+
+        def comb(x, y):
+            return x[0] * y[0] + x[1] * y[1]
+        F, dF, d2F = comb(a, f), comb(a, df), comb(a, d2f)
+        G, dG, d2G = comb(b, g), comb(b, dg), comb(b, d2g)
+        H, dH, d2H = comb(c, h), comb(c, dh), comb(c, d2h)
+        u = dF - G / r + ik * dH
+        v = F / r - dG + ik * H / r
+        w = ik * F - s**2 * H
+        du = d2F + G / r**2 - dG / r + ik * d2H
+        dv = dF / r - F / r**2 - d2G + ik * (dH / r - H / r**2)
+        dw = ik * dF - s**2 * dH
+        return u, v, w, du, dv, dw
+
+    rows = []
+    for r in (1, big_r):
+        (f, df, _), (g, dg, _), (h, dh, _) = basis(r)
+        rows.append([df[0], df[1], -g[0] / r, -g[1] / r, ik * dh[0], ik * dh[1]])
+        rows.append([f[0] / r, f[1] / r, -dg[0], -dg[1], ik * h[0] / r, ik * h[1] / r])
+        rows.append([ik * f[0], ik * f[1], 0, 0, -s**2 * h[0], -s**2 * h[1]])
+    coef = mp.lu_solve(mp.matrix(rows), mp.matrix([1, 1, 0, 0, 0, 0]))
+
+    def kinetic(r):
+        u, v, w, *_ = fields(r, coef)
+        return (abs(u) ** 2 + abs(v) ** 2 + abs(w) ** 2) * r
+
+    def dissipation(r):
+        u, v, w, du, dv, dw = fields(r, coef)
+        return (abs(du) ** 2 + abs(dv) ** 2 + abs(dw) ** 2 + 2 * abs(u - v) ** 2 / r**2
+                + abs(w) ** 2 / r**2 + k**2 * (abs(u) ** 2 + abs(v) ** 2 + abs(w) ** 2)) * r
+
+    kin = mp.quad(kinetic, [1, 1.5, big_r], method="gauss-legendre")
+    dis = mp.quad(dissipation, [1, 1.5, big_r], method="gauss-legendre")
+    div = max(abs(du + u / r - v / r + ik * w) for r in (1.2, 2.0, 3.1)
+              for u, v, w, du, _, _ in [fields(mp.mpf(r), coef)])
+    return complex(kin + 1j * dis / re), float(div)
+
+
+@pytest.mark.parametrize("re, kappa", [(0.3, 0.5), (5.0, 2.0), (20.0, 1.0), (1.0, 6.0)])
+def test_axial_exact_matches_energy_identity(re, kappa):
+    # eq. S7 (traction, scipy's scaled Bessel columns) vs the energy identity in 25-digit
+    # mpmath with its own 6x6 solve: agree to quadrature accuracy, 1e-9; div u = 0 to 1e-15
+    energy, div = _axial_energy_gamma_mpmath(re, 3.0, kappa)
+    assert div < 1e-15
+    assert concentric_cylinder_axial_gamma(re, 3.0, kappa) == pytest.approx(energy, rel=1e-9)
+
+
+def test_axial_exact_reduces_to_2d():
+    # kappa = 0: eq. S6-S7 is the 2D solution (measured 1e-14); kappa = 1e-6 moves Gamma by
+    # O(kappa^2 log kappa), measured 1.2e-12 (1.2e-10 at kappa = 1e-5, Re = 1e-2)
+    re = np.array([1e-2, 1.0, 10.0, 100.0, 1e3])
+    two_d = concentric_cylinder_gamma(re, RATIO)
+    np.testing.assert_allclose(concentric_cylinder_axial_gamma(re, RATIO, 0.0), two_d,
+                               rtol=1e-13)
+    np.testing.assert_allclose(concentric_cylinder_axial_gamma(re, RATIO, 1e-6), two_d,
+                               rtol=1e-10)
+    # axial flow relieves the fluid: added mass and damping both drop with kappa at Re = 1
+    g = concentric_cylinder_axial_gamma(1.0, RATIO, np.array([0.0, 0.5, 1.0, 2.0]))
+    assert g.shape == (4,) and np.all(np.diff(g.real) < 0) and np.all(np.diff(g.imag) < 0)
+
+
+def test_fem_axial_matches_exact_coarse():
+    # P4 on 0.1 b (cylinder) / 0.2 b (wall) cells: measured 4e-8 for Re <= 1 and 3.4e-6 at
+    # Re = 100 (outer Stokes layer 0.05 b on 0.2 b cells), kappa 0.5 and 3; tolerance 2e-5
+    # (validation/fem_convergence.py section 6 has the default discretisation and the rates)
+    model = annulus_model(4, 0.2, inner_maxh=0.1)
+    re = np.array([[1e-2], [1.0], [100.0]])
+    kappa = np.array([0.5, 3.0])
+    g = model.gamma(re, axial_wavenumber=kappa)
+    assert g.shape == (3, 2)
+    np.testing.assert_allclose(g, concentric_cylinder_axial_gamma(re, RATIO, kappa), rtol=2e-5)
+
+
+def test_fem_axial_zero_is_the_2d_solve():
+    # one operator: kappa = 0 through the three-component space (pressure pinned) equals the 2D
+    # solve, and the default solve (2 refinement steps) equals today's single correction
+    # (refinement=0) to round-off; the energy identity (uncondensed) equals the residual force
+    model = annulus_model(3, 0.3)
+    re = np.array([1e-2, 1.0, 100.0])
+    solver = model.solver
+    g2d = solver.gamma(re)
+    g3 = np.array([solver.force(r, 0.0, axial=True) / (1j * np.pi * r) for r in re])
+    np.testing.assert_allclose(g3, g2d, rtol=1e-12)
+    old = StokesSolver(model.mesh, model.half_width, order=3, refinement=0).gamma(re)
+    np.testing.assert_allclose(g2d, old, rtol=1e-12)
+    np.testing.assert_allclose(model.gamma(re, axial_wavenumber=1e-6), g2d, rtol=1e-10)
+    # straight cells (curve order 1): the assembled forms integrate exactly, so eq. N4 equals
+    # eq. N3 to round-off (measured 1.6e-14; curved P3 cells leave a 3e-8 quadrature gap)
+    straight = annulus_model(3, 0.3, curve_order=1)
+    plain = StokesSolver(straight.mesh, straight.half_width, order=3, condense=False)
+    for r, kappa in ((1.0, 0.0), (1.0, 1.5), (100.0, 0.7)):
+        res = plain.gamma([r], kappa)[0]
+        assert res == pytest.approx(straight.gamma(r, kappa), rel=1e-11)  # condensed
+        assert plain.energy_gamma(r, kappa) == pytest.approx(res, rel=1e-11)
+
+
+def test_axial_wavenumber_contract():
+    from hydrofem.hydrodynamics import SaderBlade, SaderCylinder, gamma_at
+
+    model = annulus_model(2, 0.5)
+    assert model.axial_flow and np.shape(model.gamma(1.0, axial_wavenumber=0.5)) == ()
+    assert model.gamma(np.array([1.0, 2.0]), 0.5).shape == (2,)
+    for bad in (-0.1, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="axial_wavenumber"):
+            model.gamma(1.0, axial_wavenumber=bad)
+    with pytest.raises(ValueError, match="broadcast"):
+        model.gamma(np.ones(2), axial_wavenumber=np.ones(3))
+    for two_d in (SaderBlade(), SaderCylinder()):
+        with pytest.raises(ValueError, match="axial_wavenumber"):
+            two_d.gamma(1.0, axial_wavenumber=0.5)
+        with pytest.raises(ValueError, match="axial_wavenumber"):
+            gamma_at(two_d, 1.0, 0.0)  # no silent 2D fallback, not even at kappa = 0
+
+    class TwoD:  # a model without the capability (e.g. a 2D Gamma table)
+        width = None
+
+        def gamma(self, reynolds):
+            return np.ones_like(reynolds, dtype=complex)
+
+    with pytest.raises(ValueError, match="axial_wavenumber"):
+        gamma_at(TwoD(), 1.0, 0.5)
+    assert gamma_at(TwoD(), 1.0) == 1.0
+    with pytest.raises(ValueError, match="axial_wavenumber"):
+        concentric_cylinder_axial_gamma(1.0, 2.0, -1.0)

@@ -64,13 +64,14 @@ def fem_profile(n_solves: int = 5) -> dict:
     grid = case.reynolds_grid()
     re = grid[:: max(1, len(grid) // n_solves)][:n_solves]
     assembly = factor = solve = 0.0
+    op = solver._operator(False)  # the 2D operator
     for r in re:  # the steps of StokesSolver.force, timed one by one (private API: profiling)
         t = time.perf_counter()
-        solver._set_reynolds(float(r))
+        op.set(float(r), 0.0)
         t1 = time.perf_counter()
-        solver._factorise()
+        op.factor(True, solver.inverse)
         t2 = time.perf_counter()
-        solver._solve_force()  # refactorises (Update) and back-substitutes
+        solver._solve_force(op, True)  # refactorises (Update) and back-substitutes
         t3 = time.perf_counter()
         assembly, factor = assembly + t1 - t, factor + t2 - t1
         solve += max((t3 - t2) - (t2 - t1), 0.0)  # minus the second factorisation

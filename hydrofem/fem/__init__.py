@@ -6,14 +6,21 @@ Public API
 ----------
 Rectangle, Circle, Polygon : cross-sections (SI lengths)
 Box : the container (wall and floor gaps in m), ``Box.suggest(beam, fluid)``
-FEMModel : ``FEMModel(section, box, **discretisation).gamma(re)``,
+FEMModel : ``FEMModel(section, box, **discretisation).gamma(re, axial_wavenumber=0.0)``
+    (kappa = k b > 0: 2.5D, with axial flow),
     ``FEMModel.from_mesh(mesh, width, length_unit=1.0)`` (mesh coordinates x length_unit = m)
 Discretisation : mesh/solver parameters
 box_sensitivity : relative change of Gamma when the box is enlarged
-concentric_cylinder_gamma, unbounded_cylinder_gamma, squeeze_film_damping : exact references
+concentric_cylinder_gamma, concentric_cylinder_axial_gamma, unbounded_cylinder_gamma,
+    squeeze_film_damping : exact references
 """
 
-from .exact import concentric_cylinder_gamma, squeeze_film_damping, unbounded_cylinder_gamma
+from .exact import (
+    concentric_cylinder_axial_gamma,
+    concentric_cylinder_gamma,
+    squeeze_film_damping,
+    unbounded_cylinder_gamma,
+)
 from .geometry import Box, Circle, Polygon, Rectangle, concentric_annulus_mesh
 from .model import BoxSensitivity, Discretisation, FEMModel, box_sensitivity
 
@@ -27,6 +34,7 @@ __all__ = [
     "Rectangle",
     "box_sensitivity",
     "concentric_annulus_mesh",
+    "concentric_cylinder_axial_gamma",
     "concentric_cylinder_gamma",
     "squeeze_film_damping",
     "unbounded_cylinder_gamma",

@@ -27,6 +27,33 @@ For R -> infinity (A = C = 0) this reduces to Sader's Gamma_c = 1 + 4 K_1(k) / (
 I_1 and K_1 are evaluated exponentially scaled (scipy ``ive``/``kve``) so that the 4x4 system
 stays well scaled for large k R.
 
+Concentric cylinders with axial flow (derivation)
+------------------------------------------------
+The inner cylinder now translates as e_y e^{ikz} (a flexural deflection with wavenumber k along
+the axis z), the outer one is fixed. Same units (a, V, mu V / a); kap = k a = kappa / 2 with
+kappa = k b. Every field carries e^{ikz}; the 3D Laplacian is L - kap^2 with L the 2D one. The
+flow is the sum of three parts (Lamb's decomposition), each with the cylinder's sin/cos
+dependence on theta:
+
+* potential, u = grad phi, phi = F(r) sin(theta), (L - kap^2) phi = 0, pressure p = i Re phi:
+  F = a1 kap K_1(kap r) + a2 I_1(kap r) / kap (scaled so that kap -> 0 gives 1/r, r/2);
+* vortical, (L - s^2) psi = 0 with s^2 = kap^2 - i Re (Re(s) > 0), divergence-free:
+  u = curl(psi e_z), psi = G(r) cos(theta), G = b1 K_1(s r) + b2 I_1(s r), and
+  u = curl curl(chi e_z), chi = H(r) sin(theta), H = c1 K_1(s r) + c2 I_1(s r).
+
+With u_r = U sin, u_theta = V cos, u_z = W sin:
+
+    U = F' - G/r + i kap H',   V = F/r - G' + i kap H/r,   W = i kap F - s^2 H.        (eq. S6)
+
+No slip, U = V = 1, W = 0 at r = 1 and U = V = W = 0 at r = R, is a 6x6 linear system. On
+r = 1 continuity gives U'(1) = 0, so sigma_rr = -p and sigma_rtheta = V'(1) cos(theta), and the
+force is F_y = pi (V'(1) - i Re F(1)), i.e.
+
+    Gamma = F_y / (i pi Re) = (V'(1) - i Re F(1)) / (i Re).                          (eq. S7)
+
+At kap = 0, H decouples (H = 0) and eqs. S6-S7 are the 2D solution (eq. S4; tested to 1e-13).
+The second derivatives follow from Bessel's equation, b'' = -b'/r + (1/r^2 + z^2) b.
+
 Squeeze film (derivation)
 -------------------------
 A plate of width b at a distance l_f << b (and l_f << Stokes length) from a plane wall, moving
@@ -44,7 +71,7 @@ import numpy as np
 from scipy import special
 
 from .._validation import require_positive, require_positive_array
-from ..hydrodynamics.base import as_reynolds, shaped_like
+from ..hydrodynamics.base import as_reynolds, broadcast_axial, shaped_like
 from ..hydrodynamics.sader import gamma_cylinder_exact
 
 
@@ -127,6 +154,75 @@ def _concentric_one(re: float, big_r: float) -> complex:
     phi = c * vi1 + d * vk1
     dphi = c * di1 + d * dk1
     return complex(dphi - phi - 1.0)
+
+
+def concentric_cylinder_axial_gamma(reynolds, radius_ratio, axial_wavenumber):
+    """Exact Gamma(Re, kappa) of a cylinder translating as e_y e^{ikz} in a fixed concentric one.
+
+    Parameters
+    ----------
+    reynolds : float or array_like
+        Re = rho omega b^2 / (4 mu) (dimensionless, > 0), b = diameter of the inner cylinder.
+    radius_ratio : float
+        Outer wall radius over inner cylinder radius, R / a (dimensionless, > 1).
+    axial_wavenumber : float or array_like
+        kappa = k b >= 0 (dimensionless), broadcast against ``reynolds``.
+
+    Returns
+    -------
+    complex or ndarray of complex
+        Gamma from eqs. S6-S7 (module docstring), of the broadcast shape.
+    """
+    re, kappa, shape = broadcast_axial(reynolds, axial_wavenumber)
+    big_r = require_positive("radius_ratio", radius_ratio)
+    if big_r <= 1.0:
+        raise ValueError(
+            f"radius_ratio must be > 1 (outer wall outside the cylinder), got {big_r!r}")
+    out = np.array([_axial_one(r, 0.5 * k, big_r) for r, k in zip(re, kappa, strict=True)])
+    return out.reshape(shape)[()] if shape == () else out.reshape(shape)
+
+
+def _bessel_pair(z, r, big_r):
+    """(value, d/dr, d2/dr2) of K_1(z r) e^{z} and I_1(z r) e^{-Re(z) R} (scaled, O(1))."""
+    zr = z * r
+    k0, k1 = special.kve(0, zr), special.kve(1, zr)
+    i0, i1 = special.ive(0, zr), special.ive(1, zr)
+    sk, si = np.exp(-z * (r - 1.0)), np.exp(z.real * (r - big_r))
+    vals = np.array([k1 * sk, i1 * si])
+    ders = np.array([-z * (k0 + k1 / zr) * sk, z * (i0 - i1 / zr) * si])
+    return vals, ders, -ders / r + (1.0 / r**2 + z * z) * vals
+
+
+def _potential_pair(kap, r, big_r):
+    """(value, d/dr, d2/dr2) of kap K_1(kap r), I_1(kap r) / kap (-> 1/r, r/2 as kap -> 0)."""
+    if kap == 0.0:
+        return (np.array([1.0 / r, 0.5 * r]), np.array([-1.0 / r**2, 0.5]),
+                np.array([2.0 / r**3, 0.0]))
+    vals, ders, secs = _bessel_pair(complex(kap), r, big_r)
+    scale = np.array([kap, 1.0 / kap])
+    return vals * scale, ders * scale, secs * scale
+
+
+def _axial_one(re: float, kap: float, big_r: float) -> complex:
+    """Solve the 6x6 no-slip system of eq. S6 for one (Re, kap) and return eq. S7."""
+    s = np.sqrt(kap * kap - 1j * re)  # principal root: Re(s) > 0
+    ik = 1j * kap
+    rows, cache = [], {}
+    for r in (1.0, big_r):
+        f, df, d2f = _potential_pair(kap, r, big_r)
+        g, dg, d2g = _bessel_pair(s, r, big_r)
+        h, dh = g / (s * s), dg / (s * s)  # chi columns scaled by 1/s^2
+        zero = np.zeros(2)
+        rows.append(np.concatenate([df, -g / r, ik * dh]))  # U
+        rows.append(np.concatenate([f / r, -dg, ik * h / r]))  # V
+        rows.append(np.concatenate([ik * f, zero, -s * s * h]))  # W
+        cache[r] = (f, df, d2f, g, dg, d2g, h, dh)
+    rhs = np.array([1, 1, 0, 0, 0, 0], dtype=complex)
+    coef = np.linalg.solve(np.array(rows, dtype=complex), rhs)
+    a, b, c = coef[:2], coef[2:4], coef[4:]
+    f, df, d2f, g, dg, d2g, h, dh = cache[1.0]
+    dv = a @ (df - f) - b @ d2g + ik * (c @ (dh - h))  # V'(1) = F' - F - G'' + i kap (H' - H)
+    return complex((dv - 1j * re * (a @ f)) / (1j * re))
 
 
 def squeeze_film_damping(reynolds, floor_gap_ratio):

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import require_count, require_positive
-from ..hydrodynamics.base import as_reynolds, shaped_like
+from ..hydrodynamics.base import as_reynolds, broadcast_axial
 from .geometry import SECTION, WALL, Box, Circle, Polygon, Rectangle, build_box_mesh
 from .stokes import _DIRECT_SOLVERS, DEFAULT_CONDENSE, DEFAULT_ORDER, StokesSolver
 
@@ -235,22 +235,38 @@ class FEMModel:
         return longest / self.half_width
 
     # ------------------------------------------------------------------ physics
-    def gamma(self, reynolds) -> np.ndarray:
-        """Hydrodynamic function Gamma(Re) (Sader 1998), dimensionless.
+    #: Capability of the model contract: ``gamma`` accepts ``axial_wavenumber`` (2.5D FEM).
+    axial_flow = True
+
+    def gamma(self, reynolds, axial_wavenumber=0.0) -> np.ndarray:
+        """Hydrodynamic function Gamma(Re, kappa) (Sader 1998; van Eysden & Sader 2007).
 
         Parameters
         ----------
         reynolds : float or array_like
             Re = rho omega b^2 / (4 mu) > 0.
+        axial_wavenumber : float or array_like, optional
+            kappa = k b >= 0 (dimensionless; k in rad/m the wavenumber of the deflection
+            W e^{ikx} along the beam, b the width). Default 0: the 2D Gamma(Re). Broadcast
+            against ``reynolds``; kappa > 0 solves the 2.5D problem (eq. N5 of
+            :mod:`hydrofem.fem.stokes`).
 
         Returns
         -------
         complex or ndarray of complex
-            Same shape as ``reynolds`` (a numpy complex scalar for a scalar).
+            Of the broadcast shape of ``reynolds`` and ``axial_wavenumber`` (a numpy complex
+            scalar if both are scalars).
+
+        Raises
+        ------
+        ValueError
+            Re not finite or <= 0 (``reynolds``); kappa < 0 or not finite
+            (``axial_wavenumber``).
         """
-        re, _ = as_reynolds(reynolds)
+        re, kappa, shape = broadcast_axial(reynolds, axial_wavenumber)
         self._check_stokes_layer(float(re.max()))
-        return shaped_like(self.solver.gamma(re.ravel()), reynolds)
+        values = self.solver.gamma(re, kappa)
+        return values.reshape(shape)[()] if shape == () else values.reshape(shape)
 
     def _check_stokes_layer(self, re_max: float):
         """Warn once if the section cells exceed the Stokes length delta/a = 1/sqrt(Re)."""

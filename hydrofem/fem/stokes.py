@@ -35,6 +35,24 @@ break down (without it, P2 and P3 were seen to produce NaN; that case falls back
 validation/fem_convergence.py); :class:`hydrofem.fem.Discretisation` uses the same.
 The pressure constant (undetermined with all-Dirichlet velocity) is fixed by pinning one
 pressure dof, which leaves the velocity and the force unchanged.
+
+Axial flow (2.5D). For a deflection W e^{ikx} along the beam axis x the fluid fields are
+u(y, z) e^{ikx}, u_x(y, z) e^{ikx}, p(y, z) e^{ikx}: three velocity components on the section
+mesh and d/dx -> ik in the gradient and the divergence. With the axial unknown w = i u_x (and
+the test function likewise) the weak form is complex symmetric,
+
+    R = int( grad u : grad v + grad w . grad w' - p div v - q div u
+             - kap (p w' + q w) + (kap^2 - i Re) (u . v + w w') ),  kap = k a = kappa/2 (eq. N5)
+
+i.e. K0 + kap K1 + (kap^2 - i Re) M with kappa = k b (van Eysden & Sader 2007). The force is
+eq. N3 with the same lifting (w = 0 on the section: the beam does not move axially); the
+energy identity becomes Gamma = (1/pi) int |U|^2 + i (int |grad U|^2 + kap^2 int |U|^2)/(pi Re)
+with U = (u, w) (eq. N4). For k > 0 the pressure has no null space and is not pinned (pinning
+would be an O(1e-5) error); at k = 0, w decouples and vanishes identically, so the 2D operator
+(u, p) is eq. N5 restricted to w = 0: one form, two spaces, and the 2D solve is unchanged.
+Uncondensed, K0, K1 and M are assembled once and combined per (Re, kappa); condensed, the form
+is re-assembled per (Re, kappa). Each solve is followed by :data:`DEFAULT_REFINEMENT` steps of
+iterative refinement.
 """
 
 from __future__ import annotations
@@ -50,6 +68,84 @@ _DIRECT_SOLVERS = ("sparsecholesky", "umfpack")
 DEFAULT_ORDER = 4
 #: Default static condensation: keeps the pivot-free LDL^T (``sparsecholesky``) stable.
 DEFAULT_CONDENSE = True
+#: Default steps of iterative refinement after each direct solve.
+DEFAULT_REFINEMENT = 2
+
+
+class _Operator:
+    """The discrete operator on one space: 2D (u, p) or 2.5D (u, w, p), with its factorisations.
+
+    Both are built by the same code from eq. N5; the 2D one is the 2.5D one without the axial
+    unknown w (which decouples exactly at kappa = 0, where it is zero).
+    """
+
+    def __init__(self, solver: StokesSolver, axial: bool):
+        import ngsolve as ngs
+
+        mesh, order, unit = solver.mesh, solver.order, solver.length_unit
+        vel = ngs.VectorH1(mesh, order=order, dirichlet="section|wall", complex=True)
+        pre = ngs.H1(mesh, order=order - 1, complex=True)
+        parts = [vel, ngs.H1(mesh, order=order, dirichlet="section|wall", complex=True)] \
+            if axial else [vel]
+        self.space = ngs.FESpace([*parts, pre])
+        self.axial = axial
+        self.condense = solver.condense
+        self.n_velocity = sum(s.ndof for s in parts)
+        trial, test = self.space.TnT()
+        u, p, v, q = trial[0], trial[-1], test[0], test[-1]
+        stiff = ngs.InnerProduct(ngs.grad(u), ngs.grad(v)) - ngs.div(u) * q - ngs.div(v) * p
+        mass = u * v
+        coupling = None
+        if axial:  # w = i u_x (trial and test): -(p w' + q w) carries the d/dx -> ik terms
+            w, wt = trial[1], test[1]
+            stiff = stiff + ngs.grad(w) * ngs.grad(wt)
+            mass = mass + w * wt
+            coupling = -(p * wt + q * w) / unit
+        mass = mass / unit**2  # eq. N5 in mesh units: Re -> Re / L^2, kappa/2 -> kappa/(2 L)
+        self._re, self._kap = ngs.Parameter(1.0), ngs.Parameter(0.0)
+        form = stiff + (self._kap * self._kap - 1j * self._re) * mass
+        if coupling is not None:
+            form = form + self._kap * coupling
+        if self.condense:
+            self.a = ngs.BilinearForm(self.space, condense=True)
+            self.a += form * ngs.dx
+            self._parts = None
+        else:  # assemble K0, K1, M once; combine per (Re, kappa) in place (same sparsity)
+            forms = [stiff, mass] + ([coupling] if coupling is not None else [])
+            self._parts = [ngs.BilinearForm(f * ngs.dx).Assemble() for f in forms]
+            self.a = ngs.BilinearForm(form * ngs.dx).Assemble()
+        self.freedofs = {}
+        for pin in (True, False) if axial else (True,):
+            free = ngs.BitArray(self.space.FreeDofs(self.condense))
+            if pin:
+                free.Clear(self.n_velocity)  # the first pressure (vertex) dof: p = 0 there
+            self.freedofs[pin] = free
+        self.factors = {}
+        lift = ngs.GridFunction(self.space)
+        lift.components[0].Set(ngs.CF((0, 1)), definedon=mesh.Boundaries("section"))
+        self.lift = lift.vec
+
+    def set(self, re: float, kap: float):
+        """Form the matrix K0 + kap K1 + (kap^2 - i Re) M (kap = kappa / 2, a-units)."""
+        re, kap = float(re), float(kap)  # numpy scalars times an NGSolve vector crash it
+        if self.condense:
+            self._re.Set(re)
+            self._kap.Set(kap)
+            self.a.Assemble()
+            return
+        values = self.a.mat.AsVector()
+        stiff, mass, *coupling = (f.mat.AsVector() for f in self._parts)
+        values.data = stiff + (kap * kap - 1j * re) * mass
+        if coupling:
+            values.data += kap * coupling[0]
+
+    def factor(self, pin: bool, inverse: str):
+        inv = self.factors.get(pin)
+        if inv is not None and inverse == "sparsecholesky":
+            inv.Update()
+        else:
+            inv = self.factors[pin] = self.a.mat.Inverse(self.freedofs[pin], inverse=inverse)
+        return inv
 
 
 class StokesSolver:
@@ -74,122 +170,144 @@ class StokesSolver:
     threads : int
         NGSolve worker threads for assembly and factorisation (1 = serial; use 1 when many
         processes solve in parallel).
+    refinement : int, optional
+        Steps of iterative refinement after the direct solve (default
+        :data:`DEFAULT_REFINEMENT` = 2; each costs a matrix-vector product and a
+        back-substitution).
+
+    Notes
+    -----
+    The 2D operator is built on construction; the 2.5D one (three velocity components) on the
+    first call with ``kappa > 0``, and then kept.
     """
 
     def __init__(self, mesh, length_unit: float = 1.0, order: int = DEFAULT_ORDER,
                  inverse: str = "sparsecholesky", condense: bool = DEFAULT_CONDENSE,
-                 threads: int = 1):
-        import ngsolve as ngs
-
+                 threads: int = 1, refinement: int = DEFAULT_REFINEMENT):
         if inverse not in _DIRECT_SOLVERS:
             raise ValueError(f"inverse must be one of {_DIRECT_SOLVERS}, got {inverse!r}")
+        if isinstance(refinement, bool) or int(refinement) != refinement or refinement < 0:
+            raise ValueError(f"refinement must be an integer >= 0, got {refinement!r}")
         self.mesh = mesh
         self.length_unit = float(length_unit)
         self.order = int(order)
         self.inverse = inverse
         self.condense = bool(condense)
         self.threads = int(threads)
-        vel = ngs.VectorH1(mesh, order=order, dirichlet="section|wall", complex=True)
-        pre = ngs.H1(mesh, order=order - 1, complex=True)
-        self.space = vel * pre
-        self._re = ngs.Parameter(1.0)
-        self._build_forms()
-        self._freedofs = self._free_dofs(vel.ndof)
-        self._lift = self._lifting()
-        self._factor = None
+        self.refinement = int(refinement)
+        self._ops = {False: _Operator(self, axial=False)}
 
-    # ---------------------------------------------------------------- assembly
-    def _build_forms(self):
-        import ngsolve as ngs
-
-        (u, p), (v, q) = self.space.TnT()
-        stiff = ngs.InnerProduct(ngs.grad(u), ngs.grad(v)) - ngs.div(u) * q - ngs.div(v) * p
-        mass = u * v / self.length_unit**2  # eq. N1 in mesh units: Re -> Re / a^2
-        if self.condense:
-            self._a = ngs.BilinearForm(self.space, condense=True)
-            self._a += (stiff - 1j * self._re * mass) * ngs.dx
-            self._k = self._m = None
-        else:
-            self._k = ngs.BilinearForm(stiff * ngs.dx).Assemble()
-            self._m = ngs.BilinearForm(self.space)
-            self._m += mass * ngs.dx
-            self._m.Assemble()
-            self._a = ngs.BilinearForm(self.space)
-            self._a += (stiff - 1j * mass) * ngs.dx
-            self._a.Assemble()
-
-    def _free_dofs(self, n_velocity_dofs: int):
-        import ngsolve as ngs
-
-        free = ngs.BitArray(self.space.FreeDofs(self.condense))
-        free.Clear(n_velocity_dofs)  # pin the first pressure (vertex) dof: p = 0 there
-        return free
-
-    def _lifting(self):
-        import ngsolve as ngs
-
-        lift = ngs.GridFunction(self.space)
-        lift.components[0].Set(ngs.CF((0, 1)), definedon=self.mesh.Boundaries("section"))
-        return lift.vec
-
-    def _set_reynolds(self, re: float):
-        if self.condense:
-            self._re.Set(re)
-            self._a.Assemble()
-        else:
-            values = self._a.mat.AsVector()
-            values.data = self._k.mat.AsVector() - (1j * re) * self._m.mat.AsVector()
-
-    def _factorise(self):
-        if self._factor is not None and self.inverse == "sparsecholesky":
-            self._factor.Update()
-        else:
-            self._factor = self._a.mat.Inverse(self._freedofs, inverse=self.inverse)
-        return self._factor
+    def _operator(self, axial: bool) -> _Operator:
+        if axial not in self._ops:
+            self._ops[axial] = _Operator(self, axial=True)
+        return self._ops[axial]
 
     # ---------------------------------------------------------------- public
     @property
+    def space(self):
+        """The 2D Taylor-Hood space (u, p)."""
+        return self._ops[False].space
+
+    @property
     def ndof(self) -> int:
-        """Total number of velocity + pressure dofs."""
+        """Total number of velocity + pressure dofs of the 2D operator."""
         return self.space.ndof
 
     @property
     def nfree(self) -> int:
-        """Number of unknowns actually factorised."""
-        return int(sum(self._freedofs))
+        """Number of unknowns actually factorised by the 2D operator."""
+        return int(sum(self._ops[False].freedofs[True]))
 
-    def force(self, re: float) -> complex:
-        """Nondimensional y-force F (units mu V) of the fluid on the section, eq. N3."""
+    def ndof_axial(self) -> tuple[int, int]:
+        """(total, factorised) dofs of the 2.5D operator (builds it if needed)."""
+        op = self._operator(True)
+        return op.space.ndof, int(sum(op.freedofs[False]))
+
+    def force(self, re: float, kappa: float = 0.0, *, axial: bool | None = None) -> complex:
+        """Nondimensional y-force F (units mu V per length) on the section, eq. N3.
+
+        Parameters
+        ----------
+        re : float
+            Re = rho omega b^2 / (4 mu) > 0 (not validated here).
+        kappa : float
+            Axial wavenumber k b >= 0 (not validated here).
+        axial : bool, optional
+            Use the 2.5D operator (default: only for kappa > 0). ``axial=True`` at kappa = 0
+            solves the three-component problem with the pressure pinned (a test of eq. N5's
+            k -> 0 limit).
+        """
+        use_axial = kappa > 0.0 if axial is None else bool(axial)
+        op = self._operator(use_axial)
+        pin = kappa == 0.0  # the pressure constant is free only at k = 0
         with _threads(self.threads):
-            self._set_reynolds(re)
-            value = self._solve_force()
+            op.set(re, 0.5 * kappa)
+            value = self._solve_force(op, pin)
         if not math.isfinite(value.real) or not math.isfinite(value.imag):
             if self.inverse == "sparsecholesky":
                 warnings.warn(
                     "sparsecholesky (LDL^T without pivoting) broke down; switching this solver "
                     "to umfpack", RuntimeWarning, stacklevel=2)
-                self.inverse, self._factor = "umfpack", None
+                self.inverse = "umfpack"
+                for o in self._ops.values():
+                    o.factors.clear()
                 with _threads(self.threads):
-                    value = self._solve_force()
+                    value = self._solve_force(op, pin)
             if not math.isfinite(value.real) or not math.isfinite(value.imag):
                 raise FloatingPointError(
-                    f"the unsteady Stokes factorisation failed at Re = {re!r} (non-finite force)")
+                    f"the unsteady Stokes factorisation failed at Re = {re!r}, kappa = "
+                    f"{kappa!r} (non-finite force)")
         return value
 
-    def _solve_force(self) -> complex:
-        mat = self._a.mat
-        inv = self._factorise()
-        x = self._lift.CreateVector()
-        x.data = self._lift
+    def _solve_force(self, op: _Operator, pin: bool) -> complex:
+        mat = op.a.mat
+        inv = op.factor(pin, self.inverse)
+        x = op.lift.CreateVector()
+        x.data = op.lift
         r = x.CreateVector()
-        r.data = -mat * x
-        x.data += inv * r
+        for _ in range(1 + self.refinement):  # solve, then iterative refinement
+            r.data = -mat * x
+            x.data += inv * r
         r.data = mat * x
-        return complex(-np.dot(self._lift.FV().NumPy(), r.FV().NumPy()))
+        return complex(-np.dot(op.lift.FV().NumPy(), r.FV().NumPy()))
 
-    def gamma(self, reynolds) -> np.ndarray:
-        """Gamma(Re) (eq. N2) for a 1-D array of Re > 0, reusing the assembled matrices."""
-        return np.array([self.force(re) / (1j * math.pi * re) for re in reynolds], dtype=complex)
+    def gamma(self, reynolds, kappa=0.0) -> np.ndarray:
+        """Gamma(Re, kappa) (eq. N2) for 1-D arrays of Re > 0 and kappa >= 0 (broadcast)."""
+        re, kap = np.broadcast_arrays(np.asarray(reynolds, float), np.asarray(kappa, float))
+        return np.array([self.force(r, k) / (1j * math.pi * r)
+                         for r, k in zip(re.ravel(), kap.ravel(), strict=True)],
+                        dtype=complex).reshape(re.shape)
+
+    def energy_gamma(self, re: float, kappa: float = 0.0) -> complex:
+        """Gamma from the energy identity eq. N4 (a cross-check of eq. N3; uncondensed only).
+
+        (1/pi) int |U|^2 + i (int |grad U|^2 + (kappa/2)^2 int |U|^2) / (pi Re), a-units,
+        U = (u, w).
+        """
+        import ngsolve as ngs
+
+        if self.condense:
+            raise ValueError("energy_gamma needs condense=False (the bubbles are not kept)")
+        op = self._operator(kappa > 0.0)
+        with _threads(self.threads):
+            op.set(re, 0.5 * kappa)
+            inv = op.factor(kappa == 0.0, self.inverse)
+            gf = ngs.GridFunction(op.space)
+            gf.vec.data = op.lift
+            r = gf.vec.CreateVector()
+            for _ in range(1 + self.refinement):
+                r.data = -op.a.mat * gf.vec
+                gf.vec.data += inv * r
+        comps = gf.components[:-1]
+        order = 2 * self.order + 2  # a few bonus orders for curved and graded cells
+        unit2 = self.length_unit**2
+        def integral(f):  # int |f|^2 over the mesh (mesh units), real and imaginary parts
+            return sum(ngs.Integrate(ngs.InnerProduct(g, g), self.mesh, order=order)
+                       for g in (f.real, f.imag))
+
+        kin = sum(integral(c) for c in comps) / unit2
+        grad = sum(integral(ngs.grad(c)) for c in comps)
+        return complex(kin / math.pi, (grad + 0.25 * kappa**2 * kin) / (math.pi * re))
 
 
 @contextlib.contextmanager

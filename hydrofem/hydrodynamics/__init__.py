@@ -9,7 +9,17 @@ The contract is :class:`HydrodynamicModel` (module :mod:`.base`). Implementation
   plus ``reynolds_range``).
 """
 
-from .base import WIDTH_RTOL, HydrodynamicModel, as_reynolds, check_width, shaped_like
+from .base import (
+    WIDTH_RTOL,
+    HydrodynamicModel,
+    as_axial_wavenumber,
+    as_reynolds,
+    broadcast_axial,
+    check_width,
+    gamma_at,
+    shaped_like,
+    supports_axial_flow,
+)
 from .sader import (
     BLADE_FIT_RANGE,
     SaderBlade,
@@ -23,7 +33,11 @@ from .sader import (
 __all__ = [
     "HydrodynamicModel",
     "WIDTH_RTOL",
+    "as_axial_wavenumber",
     "as_reynolds",
+    "broadcast_axial",
+    "gamma_at",
+    "supports_axial_flow",
     "check_width",
     "shaped_like",
     "SaderBlade",

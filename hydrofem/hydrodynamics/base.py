@@ -27,6 +27,19 @@ What a model is (:class:`HydrodynamicModel`):
     ``(lo, hi)``, the Re where the model is valid or allowed (e.g. an interpolated table with
     its extrapolation range); a model without it accepts every Re > 0.
 
+``axial_flow`` (optional capability, default False)
+    True for a model whose ``gamma(reynolds, axial_wavenumber=kappa)`` gives the
+    hydrodynamic function of a deflection W e^{ikx} varying along the beam with the
+    dimensionless axial wavenumber kappa = k b (van Eysden & Sader 2007; b the width that
+    defines Re). ``reynolds`` and ``axial_wavenumber`` broadcast against each other (the result
+    has the broadcast shape); ``axial_wavenumber=0`` is the 2D Gamma(Re). Invalid kappa (< 0 or
+    not finite) raises ``ValueError`` naming ``axial_wavenumber``. A model without the
+    capability (Sader's 2D functions, the 2D FEM tables) must never be asked for kappa:
+    :func:`gamma_at` raises ``ValueError`` naming ``axial_wavenumber`` instead of silently
+    returning the 2D value, and Sader's models do the same when given ``axial_wavenumber``.
+    Implementations: ``hydrofem.fem.FEMModel`` (2.5D FEM) and
+    :class:`hydrofem.hydrodynamics.VanEysdenSader` (their table for the blade).
+
 The spectrum and time-domain code only ever call ``model.gamma(reynolds)`` and read
 ``model.width``, so analytic models (Sader's cylinder and blade), FEM models and interpolated FEM
 tables are interchangeable.
@@ -78,6 +91,62 @@ def as_reynolds(reynolds) -> tuple[np.ndarray, bool]:
     """Validate Reynolds numbers (finite, > 0); return (float array, at least 1-D; was_scalar)."""
     scalar = np.ndim(reynolds) == 0
     return require_positive_array("reynolds", reynolds), scalar
+
+
+def as_axial_wavenumber(axial_wavenumber) -> np.ndarray:
+    """Validate dimensionless axial wavenumbers kappa = k b (finite, >= 0); float ndarray."""
+    a = np.asarray(axial_wavenumber, dtype=float)
+    bad = ~np.isfinite(a) | (a < 0.0)
+    if bad.any():
+        raise ValueError(
+            "axial_wavenumber (kappa = k b, dimensionless) must be finite and >= 0; "
+            f"{int(bad.sum())} value(s) are not (first: {a[bad].flat[0]!r})")
+    return a
+
+
+def broadcast_axial(reynolds, axial_wavenumber):
+    """Validated, broadcast (Re, kappa): (re, kappa, shape); shape () for two scalars.
+
+    ``re`` and ``kappa`` are flat float arrays of the broadcast size.
+    """
+    re = np.asarray(require_positive_array("reynolds", reynolds).reshape(np.shape(reynolds)))
+    kappa = as_axial_wavenumber(axial_wavenumber)
+    try:
+        re_b, kappa_b = np.broadcast_arrays(re, kappa)
+    except ValueError:
+        raise ValueError(
+            f"reynolds (shape {np.shape(reynolds)}) and axial_wavenumber (shape "
+            f"{np.shape(axial_wavenumber)}) do not broadcast") from None
+    return re_b.ravel(), kappa_b.ravel(), re_b.shape
+
+
+def supports_axial_flow(model) -> bool:
+    """True if ``model`` declares the ``axial_flow`` capability (see the module docstring)."""
+    return bool(getattr(model, "axial_flow", False))
+
+
+def no_axial_flow(model, axial_wavenumber) -> None:
+    """Raise ``ValueError`` naming ``axial_wavenumber`` unless it is None (a 2D-only model)."""
+    if axial_wavenumber is not None:
+        raise ValueError(
+            f"axial_wavenumber: the hydrodynamic model {type(model).__name__} is 2D (no axial "
+            "flow); use a model with axial_flow = True (hydrofem.fem.FEMModel, "
+            "hydrofem.hydrodynamics.VanEysdenSader) for a mode-dependent Gamma(Re, kappa)")
+
+
+def gamma_at(model, reynolds, axial_wavenumber=None):
+    """``model.gamma(reynolds)``, or with ``axial_wavenumber`` if given (never a 2D fallback).
+
+    Raises
+    ------
+    ValueError
+        ``axial_wavenumber`` given for a model without the ``axial_flow`` capability.
+    """
+    if axial_wavenumber is None:
+        return model.gamma(reynolds)
+    if not supports_axial_flow(model):
+        no_axial_flow(model, axial_wavenumber)
+    return model.gamma(reynolds, axial_wavenumber=axial_wavenumber)
 
 
 def shaped_like(values: np.ndarray, reynolds):

@@ -16,7 +16,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.special import kve
 
-from .base import as_reynolds, shaped_like
+from .base import as_reynolds, no_axial_flow, shaped_like
 
 # Sader (1998) eq. (21): Omega(tau) = Omega_r + i Omega_i, tau = log10(Re). Coefficients in
 # ascending powers of tau, as printed in the paper. (One public code has -0.000045510 for the
@@ -139,8 +139,13 @@ class SaderCylinder:
     #: Scale-free: Gamma_c(Re) holds for a cylinder of any diameter b (Re carries b).
     width: ClassVar[None] = None
 
-    def gamma(self, reynolds) -> np.ndarray:
-        """Complex hydrodynamic function at Reynolds number(s) Re = rho omega b^2 / (4 mu) > 0."""
+    def gamma(self, reynolds, axial_wavenumber=None) -> np.ndarray:
+        """Complex hydrodynamic function at Reynolds number(s) Re = rho omega b^2 / (4 mu) > 0.
+
+        2D only: giving ``axial_wavenumber`` raises ``ValueError`` (see
+        :func:`hydrofem.hydrodynamics.base.gamma_at`).
+        """
+        no_axial_flow(self, axial_wavenumber)
         return shaped_like(gamma_cylinder(as_reynolds(reynolds)[0]), reynolds)
 
 
@@ -156,6 +161,11 @@ class SaderBlade:
     #: Scale-free: the zero-thickness blade has no length but b, so Gamma(Re) holds for any b.
     width: ClassVar[None] = None
 
-    def gamma(self, reynolds) -> np.ndarray:
-        """Complex hydrodynamic function at Reynolds number(s) Re = rho omega b^2 / (4 mu) > 0."""
+    def gamma(self, reynolds, axial_wavenumber=None) -> np.ndarray:
+        """Complex hydrodynamic function at Reynolds number(s) Re = rho omega b^2 / (4 mu) > 0.
+
+        2D only: giving ``axial_wavenumber`` raises ``ValueError``; the blade with axial flow
+        is :class:`hydrofem.hydrodynamics.VanEysdenSader`.
+        """
+        no_axial_flow(self, axial_wavenumber)
         return shaped_like(gamma_blade(as_reynolds(reynolds)[0]), reynolds)
