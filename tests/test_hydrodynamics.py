@@ -1,11 +1,20 @@
 """Sader's analytic hydrodynamic functions against independent references."""
 
+import sys
+from pathlib import Path
+
 import mpmath as mp
 import numpy as np
 import pytest
 
 from hydrofem import AIR, WATER, Fluid
-from hydrofem.hydrodynamics import BLADE_FIT_RANGE, HydrodynamicModel, SaderBlade, SaderCylinder
+from hydrofem.hydrodynamics import (
+    BLADE_FIT_RANGE,
+    HydrodynamicModel,
+    SaderBlade,
+    SaderCylinder,
+    VanEysdenSader,
+)
 
 
 def _gamma_c_mpmath(re):
@@ -111,3 +120,64 @@ def test_bad_frequency_for_fluid():
         AIR.reynolds(-1.0, 1e-6)
     with pytest.raises(ValueError, match="width"):
         AIR.reynolds(1.0, 0.0)
+
+
+# ------------------------------------------------------------------ van Eysden & Sader (2007)
+def test_van_eysden_sader_zero_kappa_is_sader_blade():
+    from hydrofem.hydrodynamics.ves import load_table
+
+    # the table's kappa = 0 column (Re_ves = 4 Re) against Sader's blade fit: measured <= 1.0e-4
+    # in |Gamma| over log10 Re_ves = -4 ... 4 (the fit itself is good to ~1e-3); 2e-4
+    lre, kappa, gamma = load_table()
+    assert kappa[0] == 0.0 and gamma.shape == (17, 12)
+    blade = SaderBlade().gamma(10**lre / 4)
+    np.testing.assert_allclose(gamma[:, 0], blade, rtol=2e-4)
+    # the model reproduces its nodes (an interpolant) and is Sader's blade at kappa = 0
+    model = VanEysdenSader()
+    np.testing.assert_allclose(model.gamma(10**lre[:, None] / 4, kappa), gamma, rtol=1e-12)
+    assert model.gamma(1.0) == pytest.approx(complex(SaderBlade().gamma(1.0)), rel=2e-4)
+
+
+def test_van_eysden_sader_suspicious_entry():
+    from hydrofem.hydrodynamics.ves import load_table
+
+    # Gamma''(log10 Re_ves = 2.5, kappa = 0.25): the kappa-ratio Gamma''(0.25)/Gamma''(0.125) of
+    # the rows above and below (0.9787, 0.9815) predicts 0.3227; the corrected 0.32283 lies within
+    # 0.1 % of it, the source's 1.32283 is 4x off (and breaks the monotone decrease in kappa)
+    lre, _, raw = load_table(corrected=False)
+    _, _, fixed = load_table()
+    i = int(np.flatnonzero(lre == 2.5)[0])
+    ratio = np.sqrt(raw[i - 1, 2].imag / raw[i - 1, 1].imag * raw[i + 1, 2].imag
+                    / raw[i + 1, 1].imag)
+    predicted = raw[i, 1].imag * ratio
+    assert raw[i, 2].imag == 1.32283 and abs(raw[i, 2].imag / predicted - 1) > 1
+    assert fixed[i, 2].imag == pytest.approx(predicted, rel=1e-3)
+    assert np.all(np.diff(fixed[i, :6].imag) < 0)
+    assert np.count_nonzero(fixed != raw) == 1  # the only change
+
+
+def test_van_eysden_sader_contract():
+    model = VanEysdenSader()
+    assert isinstance(model, HydrodynamicModel) and model.width is None and model.axial_flow
+    g = model.gamma(np.array([[1.0], [10.0]]), np.array([0.0, 0.5, 1.0]))
+    assert g.shape == (2, 3) and np.all(np.diff(g.real, axis=1) < 0)  # axial relief
+    assert np.all(np.diff(g.imag, axis=1) < 0)
+    for kw, name in ((dict(reynolds=1e-6), "reynolds"), (dict(reynolds=1e4), "reynolds"),
+                     (dict(reynolds=1.0, axial_wavenumber=25.0), "axial_wavenumber"),
+                     (dict(reynolds=1.0, axial_wavenumber=-1.0), "axial_wavenumber")):
+        with pytest.raises(ValueError, match=name):
+            model.gamma(**kw)
+
+
+@pytest.mark.slow
+def test_thin_plate_fem_matches_van_eysden_sader():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+    from van_eysden_sader import compare_issue_points, plate_model
+
+    # h/b = 0.005 plate, walls 20 b, default P4: the thickness effect is ~0.2 % (linear in h/b,
+    # 0.4 % at h/b = 0.01, kappa = 0), plus the table's interpolation (hydrofem.hydrodynamics.ves);
+    # measured 1.2e-3 ... 1.65e-3 (validation/van_eysden_sader.py) -> 3e-3; the FEM is above
+    # the blade (thickness adds mass and damping)
+    _, _, fem, table = compare_issue_points(plate_model())
+    np.testing.assert_allclose(fem, table, rtol=3e-3)
+    assert np.all(fem.real > table.real) and np.all(fem.imag > table.imag)

@@ -9,6 +9,9 @@
 3. Floor proximity: Gamma'' vs the squeeze-film limit 8/(pi Re H^3), H = 2 l_f/b.
 4. Finite thickness: Gamma(h/b)/Gamma_blade - 1 for h/b -> 0 and for the paper's h/b = 0.103.
 5. Box sensitivity of the paper's case (b = 0.9 um, wall/floor gap 10 um) when doubled.
+6. Axial flow (2.5D): the annulus with the cylinder moving as e_y e^{ikx} vs the exact
+   solution (eqs. S6-S7 of hydrofem.fem.exact), Re = 1e-2 ... 1e3, kappa = k b = 0 ... 3:
+   p- and h-convergence, and the default discretisation (P4) per (Re, kappa).
 
 The models and error measures defined first (:func:`annulus_model`, :func:`circle_model`,
 :func:`rectangle_model`, :func:`squeeze_film_ratio`; lengths in units of b = B) are also the
@@ -16,7 +19,8 @@ examples that nb_fem_convergence.py, nb_floor_effect.py and tests/test_fem.py im
 
 Run:  python validation/fem_convergence.py [--quick]   (or HYDROFEM_QUICK=1)
 Plots and the printed tables (fem_convergence.md, fem_convergence_quick.md) are written to
-validation/output/. The full mode takes 3-6 min (one core, ~3 CPU-min), the quick mode ~1 min.
+validation/output/. The full mode takes 3-6 min (one core, ~3 CPU-min), the quick mode ~1 min;
+section 6 alone: ``--only axial``.
 """
 
 from __future__ import annotations
@@ -313,18 +317,74 @@ def study_box_paper(quick):
     row("rel. change", sens.relative_change)
 
 
+AXIAL_RE = np.array([1e-2, 1.0, 1e2, 1e3])
+
+
+def annulus_axial_errors(kappa, order, maxh, **mesh):
+    """max over kappa of |Gamma_FEM(Re, kappa) / Gamma_exact - 1| per Re (:data:`AXIAL_RE`),
+    and the full (Re, kappa) error array, for :func:`annulus_model`."""
+    model = annulus_model(order, maxh, **mesh)
+    re = AXIAL_RE[:, None]
+    exact_g = exact.concentric_cylinder_axial_gamma(re, RATIO, kappa)
+    err = rel(model.gamma(re, axial_wavenumber=kappa), exact_g)
+    return err.max(axis=1), err, model
+
+
+def study_axial(quick):
+    kappa = np.array([0.0, 1.0, 3.0]) if quick else np.array([0.0, 0.5, 1.0, 2.0, 3.0])
+    emit(f"\n== 6. axial flow, annulus R/a = {RATIO:g}: max over kappa = "
+         f"{', '.join(f'{k:g}' for k in kappa)} of |Gamma_FEM/Gamma_exact - 1| ==")
+    row("Re", AXIAL_RE, "{:10.0e}")
+    hp = 0.12  # 20 (Re, kappa) solves per mesh: coarser than section 1 (Stokes layer at 1e3:
+    orders = (3, 4) if quick else (2, 3, 4, 5)  # 0.016 b, so Re = 1e3 is pre-asymptotic)
+    emit(f"-- p-convergence, cells h = {hp} b, curve order = k --")
+    for k in orders:
+        worst, err, model = annulus_axial_errors(kappa, k, hp)
+        ndof, nfree = model.solver.ndof_axial()
+        row(f"P{k} ndof={ndof}", worst)
+        if k == 4:
+            p4 = err
+    hs = (0.24, 0.12) if quick else (0.24, 0.12, 0.06)
+    emit("-- h-convergence, P3, curve order 5 (cells h on both circles) --")
+    errs = []
+    with warnings.catch_warnings():  # coarse rows are pre-asymptotic at Re = 1e3
+        warnings.filterwarnings("ignore", message=".*coarser than the Stokes layer")
+        for h in hs:
+            errs.append(annulus_axial_errors(kappa, 3, h, curve_order=5)[0])
+            row(f"h = {h} b", errs[-1])
+    errs = np.array(errs)
+    rates = np.log(errs[:-1] / errs[1:]) / np.log(np.array(hs[:-1]) / np.array(hs[1:]))[:, None]
+    for i in range(len(rates)):
+        row(f"rate {hs[i]}->{hs[i + 1]}", rates[i], "{:10.2f}")
+    emit(f"-- default order P4, h = {hp} b: error per (Re, kappa) --")
+    emit(f"{'kappa':>22s} " + " ".join(f"{k:10g}" for k in kappa))
+    for j, r in enumerate(AXIAL_RE):
+        row(f"Re = {r:g}", p4[j])
+    emit("-- the exact Gamma(Re, kappa) / Gamma(Re, 0) (axial flow relief) --")
+    g = exact.concentric_cylinder_axial_gamma(AXIAL_RE[:, None], RATIO, kappa)
+    for j, r in enumerate(AXIAL_RE):
+        row(f"Re = {r:g}: Re part", g[j].real / g[j, 0].real, "{:10.4f}")
+        row("Im part", g[j].imag / g[j, 0].imag, "{:10.4f}")
+
+
 def main(argv=None):
-    quick = is_quick(script_parser(__doc__).parse_args(argv))
+    parser = script_parser(__doc__)
+    parser.add_argument("--only", choices=["axial"], default=None,
+                        help="run one study only (axial: section 6)")
+    args = parser.parse_args(argv)
+    quick = is_quick(args)
     output_dir()
     _LINES.clear()
     t0 = time.perf_counter()
-    for study in (study_annulus, study_unbounded, study_thin_blade, study_floor,
-                  study_thickness, study_box_paper):
+    studies = (study_annulus, study_unbounded, study_thin_blade, study_floor,
+               study_thickness, study_box_paper, study_axial)
+    for study in (study_axial,) if args.only == "axial" else studies:
         t = time.perf_counter()
         study(quick)
         emit(f"   [{study.__name__}: {time.perf_counter() - t:.0f} s]")
     seconds = time.perf_counter() - t0
-    report = OUT / ("fem_convergence_quick.md" if quick else "fem_convergence.md")
+    name = "fem_convergence" + ("_axial" if args.only else "") + ("_quick" if quick else "")
+    report = OUT / f"{name}.md"
     write_report(report, quick, seconds)
     print(f"\n{seconds:.0f} s; plots and {report.name} in {OUT}")
 

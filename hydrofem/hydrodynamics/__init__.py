@@ -4,7 +4,10 @@ The contract is :class:`HydrodynamicModel` (module :mod:`.base`). Implementation
 
 * :class:`SaderCylinder`, :class:`SaderBlade` — analytic, unbounded fluid (Sader 1998);
   scale-free (``width`` None).
-* ``hydrofem.fem.FEMModel`` — the cross-section in a bounded box, by FEM (``width`` = b in m).
+* :class:`VanEysdenSader` — the blade with axial flow, Gamma(Re, kappa), from van Eysden &
+  Sader's (2007) table (``axial_flow``; scale-free).
+* ``hydrofem.fem.FEMModel`` — the cross-section in a bounded box, by FEM (``width`` = b in m;
+  ``axial_flow``: 2.5D for kappa > 0).
 * ``hydrofem.tables.GammaTable.at_floor_gap`` — interpolated FEM tables (``width`` = b in m,
   plus ``reynolds_range``).
 """
@@ -29,6 +32,7 @@ from .sader import (
     gamma_cylinder_exact,
     omega_blade,
 )
+from .ves import VanEysdenSader
 
 __all__ = [
     "HydrodynamicModel",
@@ -41,6 +45,7 @@ __all__ = [
     "check_width",
     "shaped_like",
     "SaderBlade",
+    "VanEysdenSader",
     "SaderCylinder",
     "gamma_blade",
     "gamma_cylinder",
