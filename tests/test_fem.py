@@ -433,16 +433,16 @@ def test_fem_axial_matches_exact_coarse():
 
 def test_fem_axial_zero_is_the_2d_solve():
     # one operator: kappa = 0 through the three-component space (pressure pinned) equals the 2D
-    # solve, and the default solve (2 refinement steps) equals today's single correction
-    # (refinement=0) to round-off; the energy identity (uncondensed) equals the residual force
+    # solve; the default 2D solve is today's (refinement 0) and 2 refinement steps change it by
+    # round-off only on this well-conditioned mesh; the energy identity equals the residual force
     model = annulus_model(3, 0.3)
     re = np.array([1e-2, 1.0, 100.0])
     solver = model.solver
     g2d = solver.gamma(re)
     g3 = np.array([solver.force(r, 0.0, axial=True) / (1j * np.pi * r) for r in re])
     np.testing.assert_allclose(g3, g2d, rtol=1e-12)
-    old = StokesSolver(model.mesh, model.half_width, order=3, refinement=0).gamma(re)
-    np.testing.assert_allclose(g2d, old, rtol=1e-12)
+    refined = StokesSolver(model.mesh, model.half_width, order=3, refinement=2).gamma(re)
+    np.testing.assert_allclose(refined, g2d, rtol=1e-12)
     np.testing.assert_allclose(model.gamma(re, axial_wavenumber=1e-6), g2d, rtol=1e-10)
     # straight cells (curve order 1): the assembled forms integrate exactly, so eq. N4 equals
     # eq. N3 to round-off (measured 1.6e-14; curved P3 cells leave a 3e-8 quadrature gap)

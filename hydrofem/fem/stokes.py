@@ -52,7 +52,7 @@ would be an O(1e-5) error); at k = 0, w decouples and vanishes identically, so t
 (u, p) is eq. N5 restricted to w = 0: one form, two spaces, and the 2D solve is unchanged.
 Uncondensed, K0, K1 and M are assembled once and combined per (Re, kappa); condensed, the form
 is re-assembled per (Re, kappa). Each solve is followed by :data:`DEFAULT_REFINEMENT` steps of
-iterative refinement.
+iterative refinement (kappa > 0; the 2D solve keeps its single correction unless asked).
 """
 
 from __future__ import annotations
@@ -68,7 +68,9 @@ _DIRECT_SOLVERS = ("sparsecholesky", "umfpack")
 DEFAULT_ORDER = 4
 #: Default static condensation: keeps the pivot-free LDL^T (``sparsecholesky``) stable.
 DEFAULT_CONDENSE = True
-#: Default steps of iterative refinement after each direct solve.
+#: Default steps of iterative refinement after each 2.5D direct solve (kappa > 0). The 2D solve
+#: (kappa = 0) keeps today's single correction by default: bit-for-bit the earlier Gamma and
+#: speed; refinement=2 moves it by ~1.5e-7 on the paper's graded corner mesh (LDL^T round-off).
 DEFAULT_REFINEMENT = 2
 
 
@@ -170,10 +172,10 @@ class StokesSolver:
     threads : int
         NGSolve worker threads for assembly and factorisation (1 = serial; use 1 when many
         processes solve in parallel).
-    refinement : int, optional
-        Steps of iterative refinement after the direct solve (default
-        :data:`DEFAULT_REFINEMENT` = 2; each costs a matrix-vector product and a
-        back-substitution).
+    refinement : int or None, optional
+        Steps of iterative refinement after the direct solve; each costs a matrix-vector
+        product and a back-substitution. Default None: :data:`DEFAULT_REFINEMENT` = 2 for
+        kappa > 0, 0 for kappa = 0 (the 2D solve as before).
 
     Notes
     -----
@@ -183,19 +185,25 @@ class StokesSolver:
 
     def __init__(self, mesh, length_unit: float = 1.0, order: int = DEFAULT_ORDER,
                  inverse: str = "sparsecholesky", condense: bool = DEFAULT_CONDENSE,
-                 threads: int = 1, refinement: int = DEFAULT_REFINEMENT):
+                 threads: int = 1, refinement: int | None = None):
         if inverse not in _DIRECT_SOLVERS:
             raise ValueError(f"inverse must be one of {_DIRECT_SOLVERS}, got {inverse!r}")
-        if isinstance(refinement, bool) or int(refinement) != refinement or refinement < 0:
-            raise ValueError(f"refinement must be an integer >= 0, got {refinement!r}")
+        if refinement is not None and (isinstance(refinement, bool)
+                                       or int(refinement) != refinement or refinement < 0):
+            raise ValueError(f"refinement must be None or an integer >= 0, got {refinement!r}")
         self.mesh = mesh
         self.length_unit = float(length_unit)
         self.order = int(order)
         self.inverse = inverse
         self.condense = bool(condense)
         self.threads = int(threads)
-        self.refinement = int(refinement)
+        self.refinement = None if refinement is None else int(refinement)
         self._ops = {False: _Operator(self, axial=False)}
+
+    def _steps(self, kappa: float) -> int:
+        if self.refinement is not None:
+            return self.refinement
+        return DEFAULT_REFINEMENT if kappa > 0.0 else 0
 
     def _operator(self, axial: bool) -> _Operator:
         if axial not in self._ops:
@@ -242,7 +250,7 @@ class StokesSolver:
         pin = kappa == 0.0  # the pressure constant is free only at k = 0
         with _threads(self.threads):
             op.set(re, 0.5 * kappa)
-            value = self._solve_force(op, pin)
+            value = self._solve_force(op, pin, self._steps(kappa))
         if not math.isfinite(value.real) or not math.isfinite(value.imag):
             if self.inverse == "sparsecholesky":
                 warnings.warn(
@@ -252,20 +260,20 @@ class StokesSolver:
                 for o in self._ops.values():
                     o.factors.clear()
                 with _threads(self.threads):
-                    value = self._solve_force(op, pin)
+                    value = self._solve_force(op, pin, self._steps(kappa))
             if not math.isfinite(value.real) or not math.isfinite(value.imag):
                 raise FloatingPointError(
                     f"the unsteady Stokes factorisation failed at Re = {re!r}, kappa = "
                     f"{kappa!r} (non-finite force)")
         return value
 
-    def _solve_force(self, op: _Operator, pin: bool) -> complex:
+    def _solve_force(self, op: _Operator, pin: bool, steps: int = 0) -> complex:
         mat = op.a.mat
         inv = op.factor(pin, self.inverse)
         x = op.lift.CreateVector()
         x.data = op.lift
         r = x.CreateVector()
-        for _ in range(1 + self.refinement):  # solve, then iterative refinement
+        for _ in range(1 + steps):  # solve (one correction of the lifting), then refinement
             r.data = -mat * x
             x.data += inv * r
         r.data = mat * x
@@ -295,7 +303,7 @@ class StokesSolver:
             gf = ngs.GridFunction(op.space)
             gf.vec.data = op.lift
             r = gf.vec.CreateVector()
-            for _ in range(1 + self.refinement):
+            for _ in range(1 + self._steps(kappa)):
                 r.data = -op.a.mat * gf.vec
                 gf.vec.data += inv * r
         comps = gf.components[:-1]
