@@ -49,18 +49,24 @@ def require_positive_array(name: str, values, unit: str = "") -> np.ndarray:
     return a
 
 
-def require_position(name: str, value) -> float:
-    """Return a normalised axial position as float, requiring 0 < value < 1 (x = 0, 1: clamps)."""
+def require_position(name: str, value, allow_tip: bool = False) -> float:
+    """Return a normalised axial position as float, requiring 0 < value < 1 (x = 0, 1: clamps).
+
+    With ``allow_tip=True`` (a clamped-free beam, whose x = 1 is the free tip) 0 < value <= 1.
+    """
+    upper = "1]" if allow_tip else "1)"
     try:
         v = float(value)
     except (TypeError, ValueError):
         raise ValueError(
-            f"{name} must be a number in the open interval (0, 1), got {value!r}"
+            f"{name} must be a number in the interval (0, {upper}, got {value!r}"
         ) from None
-    if not (0.0 < v < 1.0):
+    if not (0.0 < v < 1.0 or (allow_tip and v == 1.0)):
+        ends = "0 is the clamp, 1 the free tip" if allow_tip else "0 and 1 are the clamps"
+        kind = "half-open" if allow_tip else "open"
         raise ValueError(
-            f"{name} must lie in the open interval (0, 1) (normalised by the beam length; "
-            f"0 and 1 are the clamps), got {value!r}"
+            f"{name} must lie in the {kind} interval (0, {upper} (normalised by the beam "
+            f"length; {ends}), got {value!r}"
         )
     return v
 

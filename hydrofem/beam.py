@@ -1,5 +1,9 @@
-"""Doubly-clamped Euler-Bernoulli beam under axial tension: natural frequencies, mode shapes,
-modal spring constants.
+"""Doubly-clamped Euler-Bernoulli beam under axial tension, or an untensioned cantilever:
+natural frequencies, mode shapes, modal spring constants.
+
+``Beam(..., ends="clamped-clamped")`` (the default) is the paper's tensioned beam below;
+``ends="clamped-free"`` is a cantilever (tension must be 0), whose modes are in
+:mod:`hydrofem._cantilever`, and whose free tip x0 = 1 is a legal position.
 
 Theory (Bokaian 1990; paper Sec. III, refs. ari:2021 and barbish:2022). With x in [0, 1] the
 axial coordinate normalised by the length L, the free vibrations W(x) e^{-i omega t} obey
@@ -34,6 +38,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
+from ._cantilever import cantilever_mode_shapes, cantilever_roots
 from ._validation import (
     require_count,
     require_nonnegative,
@@ -45,6 +50,9 @@ from ._validation import (
 # its spring constant is infinite and it contributes nothing. 1e-9 corresponds to
 # k_n > 1e18 m omega_n^2, far beyond any physical stiffness.
 NODE_TOLERANCE = 1e-9
+
+#: The end conditions :class:`Beam` knows: both ends clamped (the paper), or a cantilever.
+END_CONDITIONS = ("clamped-clamped", "clamped-free")
 
 
 @dataclass(frozen=True)
@@ -64,7 +72,9 @@ class Beam:
     youngs_modulus : float
         Young's modulus E in Pa.
     tension : float, optional
-        Axial tension force F_T in N (>= 0). Default 0.
+        Axial tension force F_T in N (>= 0). Default 0. Must be 0 for a cantilever.
+    ends : {"clamped-clamped", "clamped-free"}, optional
+        End conditions: both ends clamped (default), or clamped at x = 0 and free at x = 1.
     """
 
     length: float
@@ -73,12 +83,24 @@ class Beam:
     density: float
     youngs_modulus: float
     tension: float = 0.0
+    ends: str = "clamped-clamped"
 
     def __post_init__(self):
         for name, unit in (("length", "m"), ("width", "m"), ("thickness", "m"),
                            ("density", "kg/m^3"), ("youngs_modulus", "Pa")):
             object.__setattr__(self, name, require_positive(name, getattr(self, name), unit))
         object.__setattr__(self, "tension", require_nonnegative("tension", self.tension, "N"))
+        if self.ends not in END_CONDITIONS:
+            raise ValueError(f"ends must be one of {', '.join(END_CONDITIONS)}, "
+                             f"got {self.ends!r}")
+        if self.is_cantilever and self.tension != 0.0:
+            raise ValueError(f"tension must be 0 for a clamped-free beam (a cantilever has no "
+                             f"axial tension), got {self.tension!r} N")
+
+    @property
+    def is_cantilever(self) -> bool:
+        """True for ``ends="clamped-free"``: x0 = 1 (the free tip) is then a legal position."""
+        return self.ends == "clamped-free"
 
     # ----------------------------------------------------------------- derived properties
     @property
@@ -109,8 +131,14 @@ class Beam:
 
     # ----------------------------------------------------------------- modes
     def wavenumbers(self, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
-        """Nondimensional characteristic roots (alpha_n, beta_n) of the first ``n_modes`` modes."""
+        """Nondimensional characteristic roots (alpha_n, beta_n) of the first ``n_modes`` modes.
+
+        For a cantilever alpha_n = beta_n = lambda_n, the roots of 1 + cos(l) cosh(l) = 0.
+        """
         n_modes = require_count("n_modes", n_modes)
+        if self.is_cantilever:
+            lam = cantilever_roots(n_modes)
+            return lam, lam.copy()
         betas = _trigonometric_roots(self.tension_parameter, n_modes)
         return np.sqrt(betas**2 + 2.0 * self.tension_parameter), betas
 
@@ -141,6 +169,8 @@ class Beam:
         x = np.atleast_1d(np.asarray(x, dtype=float))
         if np.any((x < 0.0) | (x > 1.0)) or not np.all(np.isfinite(x)):
             raise ValueError("x must lie in [0, 1] (axial position normalised by the length)")
+        if self.is_cantilever:
+            return cantilever_mode_shapes(x, require_count("n_modes", n_modes))
         alpha, beta = self.wavenumbers(n_modes)
         norms = np.array([_mode_norm(a, b) for a, b in zip(alpha, beta, strict=False)])
         phi = _mode_shape_unnormalised(x[None, :], alpha[:, None], beta[:, None])
@@ -152,18 +182,19 @@ class Beam:
         Parameters
         ----------
         x0 : float
-            Position of force and measurement, normalised by the length, in (0, 1).
+            Position of force and measurement, normalised by the length, in (0, 1); for a
+            cantilever in (0, 1], x0 = 1 being the free tip.
         n_modes : int
             Number of modes.
 
         Returns ``inf`` for a mode that has a node at x0 (|phi_n(x0)| < ``NODE_TOLERANCE``, and
         exactly for even n at x0 = 1/2 by symmetry): that mode is not excited and not seen there.
         """
-        x0 = require_position("x0", x0)
+        x0 = require_position("x0", x0, allow_tip=self.is_cantilever)
         phi = self.mode_shapes([x0], n_modes)[:, 0]
         n = np.arange(1, phi.size + 1)
         node = np.abs(phi) < NODE_TOLERANCE
-        if x0 == 0.5:
+        if x0 == 0.5 and not self.is_cantilever:
             node |= n % 2 == 0  # antisymmetric modes vanish exactly at the midpoint
         with np.errstate(divide="ignore"):
             k = self.mass * self.angular_frequencies(n_modes) ** 2 / phi**2

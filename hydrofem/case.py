@@ -44,7 +44,7 @@ from ._case_file import (
     distinct_positives,
     read_section,
 )
-from ._validation import require_positive, require_positive_array
+from ._validation import require_position, require_positive, require_positive_array
 from .beam import Beam
 from .fluid import Fluid
 
@@ -159,6 +159,9 @@ class Case:
             put("f_max", float(grid.max()))
             put("n_frequencies", grid.size)
         for row in ROWS["spectrum"].values():
+            if row.key == "x0" and self.beam.is_cantilever:  # the free tip x0 = 1 is legal
+                put("x0", _cantilever_positions(self.x0))
+                continue
             put(row.key, row.validate(getattr(self, row.key)))
         if not self.f_min < self.f_max:
             raise ValueError(f"f_min must be < f_max, got f_min={self.f_min!r} Hz, "
@@ -299,6 +302,15 @@ class Case:
                 "temperature": self.temperature,
                 "frequencies": {"f_min": self.f_min, "f_max": self.f_max,
                                 "n": self.n_frequencies}}
+
+
+def _cantilever_positions(x0) -> tuple[float, ...]:
+    """x0 of a cantilever case: one or more distinct positions in (0, 1]."""
+    values = [x0] if np.ndim(x0) == 0 else list(x0)
+    out = tuple(require_position("x0", v, allow_tip=True) for v in values)
+    if not out or len(set(out)) != len(out):
+        raise ValueError(f"x0 must hold one or more distinct positions in (0, 1], got {x0!r}")
+    return out
 
 
 def _check_parameters(values: Mapping) -> None:

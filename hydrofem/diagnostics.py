@@ -147,7 +147,7 @@ class DiagnosticsTable:
         object.__setattr__(self, "rows", tuple(self.rows))
         if not all(isinstance(r, ModeDiagnostics) for r in self.rows):
             raise ValueError("rows must be ModeDiagnostics records")
-        object.__setattr__(self, "x0", require_position("x0", self.x0))
+        object.__setattr__(self, "x0", require_position("x0", self.x0, allow_tip=True))
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -266,7 +266,7 @@ def mode_diagnostics(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: flo
         One :class:`ModeDiagnostics` per mode (``.rows``; also iterable and indexable).
     """
     n_modes = require_count("n_modes", n_modes)
-    x0 = require_position("x0", x0)
+    x0 = require_position("x0", x0, allow_tip=beam.is_cantilever)
     check_width(model, beam.width)
     # Spectrum.peaks() searches the continuous spectrum; the sampling grid is irrelevant.
     probe = beam.natural_frequencies(n_modes)

@@ -9,6 +9,20 @@ hydrodynamic function of any model (Sader's convention). Each term is the fluctu
 spectrum of one mode, a harmonic oscillator with frequency-dependent added mass T0 Gamma' and
 damping T0 Gamma''; it is the one-sided PSD per Hz: the integral over f from 0 to infinity of
 each term is k_B T / k_n(x0) (equipartition).
+
+Intrinsic (structural) loss, optional (:func:`modal_psd` ``intrinsic_quality_factor``): a
+viscous modal damper c_n = m_n omega_n / Q_int on every mode, the loss of the structure itself
+(clamping, thermoelastic, surface losses), which dominates in vacuum and rarefied gas. Q_int is
+the quality factor each mode would have in vacuum. In the nondimensional form above it adds
+1 / (Q_int w_n) to the damping T0 Gamma'', i.e. T0 Gamma'' -> T0 Gamma'' + omega_n / (Q_int omega),
+and the fluctuation-dissipation theorem (the same Im chi / omega form) keeps each term's
+integral at k_B T / k_n. At a peak 1/Q ~ 1/Q_fluid + 1/(Q_int sqrt(1 + T0 Gamma')): the added
+mass raises the Q of the structural damper. In vacuum (T0 -> 0) each term is exactly the simple
+harmonic oscillator
+4 k_B T omega_n^3 / (k_n Q_int) / ((omega_n^2 - omega^2)^2 + omega^2 omega_n^2 / Q_int^2), the model of the usual single-peak thermal tune (Hutter & Bechhoefer 1993; Sader et al. 1999).
+A viscous (not hysteretic) damper is chosen because it gives white force noise off resonance;
+the two differ only far from a peak with Q_int >> 1. Default: no intrinsic loss, the paper's
+eq. ``eq:gx`` exactly.
 """
 
 from __future__ import annotations
@@ -30,7 +44,8 @@ def mass_loading(beam: Beam, fluid: Fluid) -> float:
     return np.pi * fluid.density * beam.width / (4.0 * beam.density * beam.thickness)
 
 
-def modal_psd(omega, gamma, natural_omegas, spring_constants, mass_loading, temperature):
+def modal_psd(omega, gamma, natural_omegas, spring_constants, mass_loading, temperature,
+              intrinsic_quality_factor=None):
     """Modal terms of eq. ``eq:gx``, one-sided PSD per Hz in m^2/Hz, shape (n_modes, len(omega)).
 
     Parameters
@@ -47,7 +62,15 @@ def modal_psd(omega, gamma, natural_omegas, spring_constants, mass_loading, temp
         T0.
     temperature : float
         T in K.
+    intrinsic_quality_factor : float, optional
+        Q_int > 0 of a viscous structural damper on every mode (module docstring); ``None``
+        (default): the fluid's damping only.
     """
+    if intrinsic_quality_factor is not None:
+        return _modal_psd_with_intrinsic_loss(omega, gamma, natural_omegas, spring_constants,
+                                              mass_loading, temperature,
+                                              require_positive("intrinsic_quality_factor",
+                                                               intrinsic_quality_factor))
     loading = 1.0 + mass_loading * gamma.real  # 1 + T0 Gamma'
     damping = mass_loading * gamma.imag  # T0 Gamma''
     amplitude = 4.0 * BOLTZMANN * temperature / (spring_constants * natural_omegas)
@@ -63,6 +86,17 @@ def modal_psd(omega, gamma, natural_omegas, spring_constants, mass_loading, temp
     w *= amplitude[:, None]
     w /= real
     return w
+
+
+def _modal_psd_with_intrinsic_loss(omega, gamma, natural_omegas, spring_constants,
+                                   mass_loading, temperature, quality):
+    """:func:`modal_psd` with damping T0 Gamma'' + 1 / (Q_int w_n) (module docstring)."""
+    loading = 1.0 + mass_loading * gamma.real
+    amplitude = 4.0 * BOLTZMANN * temperature / (spring_constants * natural_omegas)
+    w = omega[None, :] / natural_omegas[:, None]
+    damping = mass_loading * gamma.imag + 1.0 / (quality * w)
+    return amplitude[:, None] * w * damping / ((1.0 - w * w * loading) ** 2
+                                               + (w * w * damping) ** 2)
 
 
 @dataclass(frozen=True)
@@ -257,7 +291,7 @@ def noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float
 def _noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float, frequencies,
                     n_modes: int = 11, temperature: float = 298.0) -> Spectrum:
     """:func:`noise_spectrum` without the width check (for callers that made it once)."""
-    x0 = require_position("x0", x0)
+    x0 = require_position("x0", x0, allow_tip=beam.is_cantilever)
     n_modes = require_count("n_modes", n_modes)
     temperature = require_positive("temperature", temperature, "K")
     f = require_positive_array("frequencies", frequencies, "Hz")
