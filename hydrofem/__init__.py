@@ -7,6 +7,7 @@ The public API, in one place (SI units throughout; Sader's e^{-i omega t} conven
 * :mod:`hydrofem.hydrodynamics` — the model contract, ``SaderCylinder``, ``SaderBlade``.
 * :mod:`hydrofem.fem` — cross-section FEM Gamma in a bounded box (NGSolve, imported lazily);
   :mod:`hydrofem.tables` — cached, interpolated Gamma tables (``GammaTable``).
+* :func:`fit_spectrum` — fit a measured spectrum (:mod:`hydrofem.fit`); :func:`read_spectrum`.
 * :func:`noise_spectrum` — eq. ``eq:gx``; :func:`autocorrelation`, :func:`ringdown` — eqs.
   ``eq:noise``, ``eq:auto``.
 * :class:`Case`, :func:`load_case` — the problem (a TOML case file, or
@@ -27,6 +28,7 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 from .beam import Beam  # noqa: E402
 from .case import Case, load_case  # noqa: E402
 from .constants import BOLTZMANN  # noqa: E402
+from .fit import FitResult, fit_spectrum, read_spectrum  # noqa: E402
 from .fluid import AIR, WATER, Fluid  # noqa: E402
 from .report.reproduce import reproduce  # noqa: E402
 from .results import Results, run_case, sweep_floor_gaps  # noqa: E402
@@ -39,16 +41,19 @@ __all__ = [
     "BOLTZMANN",
     "Beam",
     "Case",
+    "FitResult",
     "Fluid",
     "Peak",
     "Results",
     "Spectrum",
     "WATER",
     "autocorrelation",
+    "fit_spectrum",
     "load_case",
     "mass_loading",
     "noise_spectrum",
     "reproduce",
+    "read_spectrum",
     "ringdown",
     "run_case",
     "solve",

@@ -371,3 +371,39 @@ def plot_sweep(ds, path=None) -> Figure:
     fig = sweep_figure(ds)
     _save(fig, path)
     return fig
+
+
+def plot_fit(result, path=None, title: str | None = None) -> Figure:
+    """A fitted spectrum (:class:`hydrofem.fit.FitResult`): data, model, per-mode terms
+    (scaled, plus the background) and the normalised residuals sqrt(K) (P/S - 1), log f axis.
+
+    Excluded bins (spikes, outside the mask) are drawn in red.
+    """
+    f = np.asarray(result.frequencies)
+    data, model = np.asarray(result.psd), np.asarray(result.model_psd())
+    terms = np.asarray(result.modal_psd())
+    background = model - terms.sum(axis=0)
+    fig = _new_figure(7.0, 6.0)
+    ax, rax = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
+    mask = np.asarray(result.mask)
+    ax.loglog(f[mask], data[mask], ".", ms=1.5, color="0.55", label="data")
+    if (~mask).any():
+        ax.loglog(f[~mask], data[~mask], "x", ms=4, color="#d62728", label="excluded")
+    floor = model.max() * PSD_DYNAMIC_RANGE
+    for i, term in enumerate(terms):
+        if np.any(term > floor):
+            ax.loglog(f, term + background, lw=0.7, color=COMPARISON_COLOURS[i % 6], alpha=0.8)
+    ax.loglog(f, model, lw=1.3, color=TOTAL_COLOUR, label="fit")
+    ax.set_ylim(max(floor, data[mask].min() / 2), data.max() * 3)
+    ax.set_ylabel("PSD (data units / Hz)")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(title if title is not None else
+                 f"fit: deviance {result.deviance:.0f} / {result.degrees_of_freedom} dof")
+    res = np.asarray(result.normalised_residuals())
+    rax.semilogx(f[mask], res[mask], ".", ms=1.5, color="0.3")
+    rax.axhline(0.0, color=TOTAL_COLOUR, lw=0.8)
+    rax.set_ylabel("sqrt(K)(P/S-1)")
+    rax.set_xlabel("f (Hz)")
+    fig.tight_layout()
+    _save(fig, path)
+    return fig

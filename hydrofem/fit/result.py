@@ -1,0 +1,161 @@
+""":class:`FitResult`: what :func:`hydrofem.fit_spectrum` returns."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.stats import chi2
+
+from .model import PARAMETERS
+
+#: |correlation| above which a pair of parameters is reported as (nearly) degenerate.
+CORRELATION_WARNING = 0.95
+
+
+@dataclass(frozen=True, eq=False)
+class FitResult:
+    """A fitted multimode spectrum (SI units; data units for scale, background, flicker).
+
+    Attributes
+    ----------
+    values : dict
+        Every parameter (free and fixed) at the optimum.
+    free : tuple of str
+        The fitted names.
+    errors : dict
+        1-sigma errors of the free parameters from the observed information (NaN for a
+        parameter reported as a one-sided bound, see ``bounds``).
+    covariance, correlation : ndarray
+        In the order of ``free``.
+    log_likelihood : float
+        ln L at the optimum (Gamma(K) likelihood, all constants included).
+    deviance, degrees_of_freedom, p_value : float
+        Goodness of fit: the Gamma deviance 2 sum K (P/S - 1 - ln(P/S)) is ~chi^2 with
+        (bins - free) degrees of freedom for K >> 1; ``p_value`` its upper tail.
+    bounds : dict
+        One-sided results from the profile likelihood: name -> ("lower" | "upper", value)
+        (68 % one-sided: Delta(-2 ln L) = 1).
+    profiles : dict
+        name -> (grid, Delta(-2 ln L)).
+    spikes : ndarray
+        Frequencies (Hz) of bins excluded as implausible under the model.
+    bootstrap : dict or None
+        name -> array of bootstrap estimates (parametric bootstrap), if requested.
+    """
+
+    values: dict
+    free: tuple
+    errors: dict
+    covariance: np.ndarray
+    correlation: np.ndarray
+    log_likelihood: float
+    deviance: float
+    degrees_of_freedom: int
+    n_averages: float
+    frequencies: np.ndarray = field(repr=False)
+    psd: np.ndarray = field(repr=False)
+    mask: np.ndarray = field(repr=False)
+    model: object = field(repr=False)
+    information: str = "observed"
+    bounds: dict = field(default_factory=dict)
+    profiles: dict = field(default_factory=dict, repr=False)
+    spikes: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    bootstrap: dict | None = None
+    method: str = "mle"
+    message: str = ""
+
+    @property
+    def p_value(self) -> float:
+        return float(chi2.sf(self.deviance, self.degrees_of_freedom))
+
+    @property
+    def beam(self):
+        """The fitted :class:`hydrofem.Beam` (fitted tension and Young's modulus)."""
+        return self.model.beam_with(self.values["tension"], self.values["youngs_modulus"])
+
+    def correlated_pairs(self, threshold: float = CORRELATION_WARNING):
+        """[(name_i, name_j, rho)] with |rho| > threshold."""
+        out = []
+        for i in range(len(self.free)):
+            for j in range(i):
+                if abs(self.correlation[i, j]) > threshold:
+                    out.append((self.free[j], self.free[i], float(self.correlation[i, j])))
+        return out
+
+    def model_psd(self, frequencies=None) -> np.ndarray:
+        """The fitted S(f) (data units) at ``frequencies`` in Hz (default: the data's)."""
+        if frequencies is None:
+            return self.model(self.values)
+        return self._model_at(frequencies)(self.values)
+
+    def modal_psd(self, frequencies=None) -> np.ndarray:
+        """scale * G_W,n(f), shape (n_modes, len(f))."""
+        m = self.model if frequencies is None else self._model_at(frequencies)
+        return m.modal_terms(self.values)
+
+    def _model_at(self, frequencies):
+        from .model import SpectrumModel
+
+        m = self.model
+        return SpectrumModel(m.beam, m.fluid, m.model, np.asarray(frequencies, dtype=float),
+                             m.n_modes, m.temperature)
+
+    def normalised_residuals(self) -> np.ndarray:
+        """sqrt(K) (P/S - 1): ~N(0, 1) for K >> 1 where the model is right."""
+        return np.sqrt(self.n_averages) * (self.psd / self.model_psd() - 1.0)
+
+    def as_dict(self) -> dict:
+        """JSON-able summary (SI units)."""
+        return {
+            "free": list(self.free), "values": dict(self.values),
+            "errors": dict(self.errors), "units": {n: PARAMETERS[n][0] for n in self.values},
+            "covariance": self.covariance.tolist(), "correlation": self.correlation.tolist(),
+            "log_likelihood": self.log_likelihood, "deviance": self.deviance,
+            "degrees_of_freedom": self.degrees_of_freedom, "p_value": self.p_value,
+            "n_averages": self.n_averages, "information": self.information,
+            "bounds": {k: list(v) for k, v in self.bounds.items()},
+            "spikes_hz": self.spikes.tolist(), "method": self.method,
+            "correlated_pairs": self.correlated_pairs(), "optimizer": self.message,
+            "bootstrap_errors": (None if self.bootstrap is None else
+                                 {k: float(np.std(v, ddof=1)) for k, v in
+                                  self.bootstrap.items()}),
+        }
+
+    def report(self) -> str:
+        """Text: values +- 1 sigma, one-sided bounds, correlations, goodness of fit."""
+        lines = [f"fit of {int(self.mask.sum())} bins, K = {self.n_averages:g} "
+                 f"({self.method}, errors from the {self.information} information)",
+                 f"{'parameter':<26} {'value':>13} {'1-sigma':>11}  unit"]
+        for n in self.free:
+            if n in self.bounds:
+                side, v = self.bounds[n]
+                err = f"{'>' if side == 'lower' else '<'} {v:.4g}"
+            else:
+                err = f"{self.errors[n]:.3g}"
+            boot = ""
+            if self.bootstrap is not None:
+                boot = f"  (bootstrap {np.std(self.bootstrap[n], ddof=1):.3g})"
+            lines.append(f"{n:<26} {self.values[n]:>13.6g} {err:>11}  {PARAMETERS[n][0]}{boot}")
+        if len(self.free) > 1:
+            lines.append("correlation:")
+            width = max(len(n) for n in self.free)
+            for i, n in enumerate(self.free):
+                row = " ".join(f"{self.correlation[i, j]:+.3f}" for j in range(i + 1))
+                lines.append(f"  {n:<{width}} {row}")
+        for a, b, rho in self.correlated_pairs():
+            lines.append(f"warning: {a} and {b} are correlated (rho = {rho:+.3f}): "
+                         f"not separately identifiable from these data")
+        lines.append(f"goodness of fit: deviance {self.deviance:.1f} for "
+                     f"{self.degrees_of_freedom} dof, p = {self.p_value:.3g}")
+        if self.spikes.size:
+            lines.append(f"excluded {self.spikes.size} spike bin(s) at "
+                         + ", ".join(f"{f:.6g}" for f in self.spikes[:8]) + " Hz"
+                         + (" ..." if self.spikes.size > 8 else ""))
+        return "\n".join(lines)
+
+    def plot(self, path=None, title: str | None = None):
+        """Data, model, per-mode terms and normalised residuals (PNG at ``path``)."""
+        from ..plotting import plot_fit
+
+        return plot_fit(self, path, title=title)
