@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SyntheticSqueezeFilmFactory", "SyntheticSqueezeFilmModel"]
+__all__ = ["SyntheticSqueezeFilmFactory", "SyntheticSqueezeFilmModel", "synthetic_gamma_table"]
 
 
 @dataclass(frozen=True)
@@ -87,3 +87,20 @@ def _busy(seconds: float) -> None:
     while time.process_time() < end:
         x += math.sqrt(x + 1.0)
 
+
+
+def synthetic_gamma_table(width: float, thickness: float, wall_gap: float, floor_gaps,
+                          reynolds=None):
+    """A :class:`hydrofem.tables.GammaTable` of :class:`SyntheticSqueezeFilmModel` values
+    (no FEM): for tests and benchmarks that need ``floor_gap`` as a fit parameter.
+
+    Lengths in m; ``reynolds`` default: 41 points log-spaced over 1e-3..1e2.
+    """
+    from .fem.geometry import Rectangle
+    from .tables import GammaTable
+
+    re = np.geomspace(1e-3, 1e2, 41) if reynolds is None else np.asarray(reynolds, dtype=float)
+    gaps = np.sort(np.asarray(floor_gaps, dtype=float))
+    values = np.array([SyntheticSqueezeFilmModel(width, g, wall_gap).gamma(re) for g in gaps])
+    return GammaTable(reynolds=re, floor_gaps=gaps, values=values, wall_gap=wall_gap,
+                      section=Rectangle(width, thickness), model="hydrofem.testing.synthetic")

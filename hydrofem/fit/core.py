@@ -111,7 +111,10 @@ class Fitter:
         """
         u0 = self.to_u(self.values)
         n = u0.size
-        h = np.full(n, 1e-4)
+        lo, hi = self.u_bounds()
+        # steps 1e-4 in u, shrunk next to a bound (a parameter on its bound gets a tiny step:
+        # its Gaussian error is then meaningless, see the profile likelihood)
+        h = np.maximum(np.minimum(1e-4, 0.5 * np.minimum(hi - u0, u0 - lo)), 1e-9)
         s0 = self.expected(self.values)
         mask = self.mask
         p, s0m = self.psd[mask], s0[mask]
@@ -147,8 +150,8 @@ class Fitter:
         rows = []
         for j in range(u0.size):
             e = np.zeros(u0.size)
-            e[j] = 1e-5
-            rows.append((self.expected(self.from_u(u0 + e))[self.mask] - s0) / 1e-5)
+            e[j] = 1e-5 if u0[j] + 1e-5 <= self.u_bounds()[1][j] else -1e-5
+            rows.append((self.expected(self.from_u(u0 + e))[self.mask] - s0) / e[j])
         ds = np.array(rows)
         return (ds * (self.k / s0**2)) @ ds.T
 
