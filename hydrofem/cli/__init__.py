@@ -38,7 +38,7 @@ PROG = "hydrofem"
 #: Default output directory of every command.
 DEFAULT_OUT = "hydrofem-out"
 #: The command modules, in the order shown by ``--help``.
-COMMANDS = ("run", "reproduce", "spectrum", "gamma", "sweep")
+COMMANDS = ("run", "reproduce", "spectrum", "gamma", "sweep", "fit")
 
 
 class CommandError(ValueError):
