@@ -19,7 +19,8 @@ and the fluctuation-dissipation theorem (the same Im chi / omega form) keeps eac
 integral at k_B T / k_n. At a peak 1/Q ~ 1/Q_fluid + 1/(Q_int sqrt(1 + T0 Gamma')): the added
 mass raises the Q of the structural damper. In vacuum (T0 -> 0) each term is exactly the simple
 harmonic oscillator
-4 k_B T omega_n^3 / (k_n Q_int) / ((omega_n^2 - omega^2)^2 + omega^2 omega_n^2 / Q_int^2), the model of the usual single-peak thermal tune (Hutter & Bechhoefer 1993; Sader et al. 1999).
+4 k_B T omega_n^3 / (k_n Q_int) / ((omega_n^2 - omega^2)^2 + omega^2 omega_n^2 / Q_int^2),
+the model of the usual single-peak thermal tune (Hutter & Bechhoefer 1993; Sader et al. 1999).
 A viscous (not hysteretic) damper is chosen because it gives white force noise off resonance;
 the two differ only far from a peak with Q_int >> 1. Default: no intrinsic loss, the paper's
 eq. ``eq:gx`` exactly.

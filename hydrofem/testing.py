@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SyntheticSqueezeFilmFactory", "SyntheticSqueezeFilmModel", "synthetic_gamma_table"]
+__all__ = ["SyntheticSqueezeFilmFactory", "SyntheticSqueezeFilmModel", "fit_pulls",
+           "synthetic_gamma_table"]
 
 
 @dataclass(frozen=True)
@@ -104,3 +105,34 @@ def synthetic_gamma_table(width: float, thickness: float, wall_gap: float, floor
     values = np.array([SyntheticSqueezeFilmModel(width, g, wall_gap).gamma(re) for g in gaps])
     return GammaTable(reynolds=re, floor_gaps=gaps, values=values, wall_gap=wall_gap,
                       section=Rectangle(width, thickness), model="hydrofem.testing.synthetic")
+
+
+def fit_pulls(beam, fluid, model, x0, frequencies, truth, free, n_draws: int, n_averages=32,
+              seed=7, n_modes: int = 11, temperature: float = 298.0) -> dict:
+    """Pulls (estimate - truth) / sigma of :func:`hydrofem.fit_spectrum` over ``n_draws``
+    spectra drawn from the model as S Gamma(K, 1/K) (coverage and bias studies).
+
+    ``truth`` maps parameter names to values (the others take the beam's, x0, scale 1, no
+    backgrounds, no intrinsic loss); each fit starts at the truth, without spike flagging or
+    profiles. Returns name -> ndarray of pulls.
+    """
+    from .fit import fit_spectrum
+    from .fit.model import SpectrumModel
+
+    f = np.asarray(frequencies, dtype=float)
+    values = {"tension": beam.tension, "youngs_modulus": beam.youngs_modulus, "x0": x0,
+              "scale": 1.0, "background": 0.0, "flicker": 0.0,
+              "intrinsic_quality_factor": math.inf, "floor_gap": None}
+    values.update(truth)
+    s = SpectrumModel(beam, fluid, model, f, n_modes, temperature)(values)
+    rng = np.random.default_rng(seed)
+    pulls = {n: [] for n in free}
+    for _ in range(int(n_draws)):
+        p = s * rng.gamma(n_averages, 1.0 / n_averages, size=s.size)
+        r = fit_spectrum(f, p, beam, fluid, model, x0, n_averages=n_averages, free=free,
+                         start={n: values[n] for n in free}, seed_from_peaks=False,
+                         flag_spikes=False, profile=(), n_modes=n_modes,
+                         temperature=temperature)
+        for n in free:
+            pulls[n].append((r.values[n] - values[n]) / r.errors[n])
+    return {n: np.array(v) for n, v in pulls.items()}

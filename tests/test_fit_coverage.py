@@ -19,9 +19,8 @@ import numpy as np
 import pytest
 
 import hydrofem
-from hydrofem.fit import fit_spectrum
 from hydrofem.hydrodynamics import SaderBlade
-from hydrofem.testing import synthetic_gamma_table
+from hydrofem.testing import fit_pulls, synthetic_gamma_table
 
 N_DRAWS = 200
 K = 32
@@ -34,24 +33,7 @@ def _beam(tension=TRUTH["tension"]):
 
 
 def _coverage(model, free, truth, f, n_draws, x0=0.25, seed=7):
-    sm_values = dict(truth)
-    beam = _beam(truth.get("tension", TRUTH["tension"]))
-    rng = np.random.default_rng(seed)
-    spectrum = hydrofem.fit.model.SpectrumModel(beam, hydrofem.AIR, model, f, 11, 298.0)
-    values = {"tension": beam.tension, "youngs_modulus": beam.youngs_modulus, "x0": x0,
-              "scale": 1.0, "background": 0.0, "flicker": 0.0,
-              "intrinsic_quality_factor": np.inf, "floor_gap": None}
-    values.update(sm_values)
-    s = spectrum(values)
-    pulls = {n: [] for n in free}
-    for _ in range(n_draws):
-        p = s * rng.gamma(K, 1.0 / K, size=s.size)
-        r = fit_spectrum(f, p, beam, hydrofem.AIR, model, x0, n_averages=K, free=free,
-                         start={n: values[n] for n in free}, seed_from_peaks=False,
-                         flag_spikes=False, profile=())
-        for n in free:
-            pulls[n].append((r.values[n] - values[n]) / r.errors[n])
-    return {n: np.array(v) for n, v in pulls.items()}
+    return fit_pulls(_beam(), hydrofem.AIR, model, x0, f, truth, free, n_draws, K, seed)
 
 
 @pytest.fixture(scope="module")

@@ -127,6 +127,8 @@ def fit_spectrum(frequencies, psd, beam, fluid, model, x0, *, n_averages,
     if seed_from_peaks:
         _seed(sm, values, free, start, f, p)
     fitter = Fitter(sm, p, k, values, free, bounds, method=method, block=block)
+    if "floor_gap" in free and "floor_gap" not in start:
+        _scan_floor_gap(fitter)  # the likelihood can have several maxima in the gap
     fitter.fit()
     spikes = np.zeros(0)
     if flag_spikes:
@@ -194,7 +196,8 @@ def _seed(sm, values, free, start, f, p) -> None:
                                     / sm.beam.length**2)
 
 
-def _result(fitter, sm, f, p, k, free, profile, bootstrap, rng, spikes) -> FitResult:
+def _result(fitter, sm, f, p, k, free, profile, bootstrap, rng, spikes,
+            restarts: int = 2) -> FitResult:
     cov, kind = fitter.covariance()
     err = np.sqrt(np.maximum(np.diag(cov), 0.0))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -210,6 +213,12 @@ def _result(fitter, sm, f, p, k, free, profile, bootstrap, rng, spikes) -> FitRe
                                                        else [])
     for name in names:
         grid, delta = profile_likelihood(fitter, name, loglik)
+        if delta.min() < -0.1 and restarts:  # the profile found a better optimum: restart
+            fitter.values = dict(values, **{name: float(grid[np.argmin(delta)])})
+            fitter.fit()
+            return _result(fitter, sm, f, p, k, free, profile, bootstrap, rng, spikes,
+                           restarts - 1)
+        delta = np.maximum(delta, 0.0)
         profiles[name] = (grid, delta)
         side = _one_sided(grid, delta, values[name])
         if side is not None:
@@ -252,7 +261,23 @@ def profile_likelihood(fitter, name: str, loglik_max: float, n: int = 13):
             sub.fit()
         delta.append(2.0 * (loglik_max - sub.log_likelihood(sub.values)))
     fitter.values = best
-    return grid, np.maximum(np.array(delta), 0.0)
+    return grid, np.array(delta)
+
+
+def _scan_floor_gap(fitter, n: int = 9) -> None:
+    """Start the floor gap at the best of ``n`` log-spaced gaps (others refitted at each)."""
+    lo, hi = fitter.bounds["floor_gap"]
+    others = tuple(x for x in fitter.free if x != "floor_gap")
+    best, best_ll = None, -np.inf
+    for g in np.geomspace(lo, hi, n):
+        sub = Fitter(fitter.model, fitter.psd, fitter.k, dict(fitter.values, floor_gap=float(g)),
+                     others, {x: fitter.bounds[x] for x in others}, fitter.method, fitter.block)
+        if others:
+            sub.fit()
+        ll = sub.log_likelihood(sub.values)
+        if ll > best_ll:
+            best, best_ll = sub.values, ll
+    fitter.values = dict(best)
 
 
 def _one_sided(grid, delta, value):

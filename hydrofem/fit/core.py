@@ -42,7 +42,9 @@ class Fitter:
     def from_u(self, u) -> dict:
         v = dict(self.values)
         for n, x in zip(self.free, u, strict=True):
-            v[n] = float(math.exp(x)) if n in LOG_PARAMETERS else float(x * self.refs[n])
+            value = float(math.exp(x)) if n in LOG_PARAMETERS else float(x * self.refs[n])
+            lo, hi = self.bounds[n]
+            v[n] = min(max(value, lo), hi)  # exp(ln(hi)) may round just above hi
         return v
 
     def dtheta_du(self, values: dict) -> np.ndarray:
@@ -123,7 +125,8 @@ class Fitter:
         for j in range(n):
             e = np.zeros(n)
             e[j] = h[j]
-            sp, sm = self.expected(self.from_u(u0 + e))[mask], self.expected(self.from_u(u0 - e))[mask]
+            sp = self.expected(self.from_u(u0 + e))[mask]
+            sm = self.expected(self.from_u(u0 - e))[mask]
             plus.append(sp)
             minus.append(sm)
             ds[j] = (sp - sm) / (2 * h[j])
