@@ -38,7 +38,7 @@ def _coverage(model, free, truth, f, n_draws, x0=0.25, seed=7):
 
 @pytest.fixture(scope="module")
 def air_pulls():
-    f = np.linspace(2e5, 2.5e7, 1000)  # modes 1-6 of the paper's beam, Q ~ 26-60
+    f = np.linspace(2e5, 2.5e7, 600)  # modes 1-6 of the paper's beam, Q ~ 26-60
     truth = dict(TRUTH, background=2e-28)
     return _coverage(SaderBlade(), ("tension", "scale", "background"), truth, f, N_DRAWS)
 
@@ -66,7 +66,7 @@ def test_coverage_with_the_floor_gap_free_through_a_table():
     """
     table = synthetic_gamma_table(width=0.9e-6, thickness=93e-9, wall_gap=10e-6,
                                   floor_gaps=np.geomspace(1e-6, 8e-6, 5))
-    f = np.linspace(2e5, 2.5e7, 800)
+    f = np.linspace(2e5, 2.5e7, 500)
     truth = dict(TRUTH, background=2e-28, floor_gap=1.2e-6)
     pulls = _coverage(table, ("tension", "floor_gap", "scale", "background"), truth, f, 80)
     pooled = float(np.mean([np.abs(v) <= 1.0 for v in pulls.values()]))
