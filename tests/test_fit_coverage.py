@@ -38,7 +38,7 @@ def _coverage(model, free, truth, f, n_draws, x0=0.25, seed=7):
 
 @pytest.fixture(scope="module")
 def air_pulls():
-    # modes 1-6, Q ~ 26-60 (with 600 bins, 1.7 per mode-1 half width, the tension bias was 0.19)
+    # modes 1-6, Q ~ 26-60 (600 bins, 1.7 per mode-1 linewidth: tension bias 0.19)
     f = np.linspace(2e5, 2.5e7, 1000)
     truth = dict(TRUTH, background=2e-28)
     return _coverage(SaderBlade(), ("tension", "scale", "background"), truth, f, N_DRAWS)
