@@ -1,0 +1,464 @@
+"""Axial flow in modal form: the modal hydrodynamic matrix and the coupled-mode noise spectrum.
+
+A mode-dependent Gamma(Re, kappa) (a model with the ``axial_flow`` capability,
+:mod:`hydrofem.hydrodynamics.base`) describes a deflection W e^{ikx}. The beam's modes are not
+single harmonics, so we expand them in the axial harmonics of the closed fluid domain
+0 <= x <= 1 (x normalised by the length L; the beam is clamped to the end walls):
+
+    phi_n(x) = sum_j c_nj sin(j pi x),   c_nj = 2 int_0^1 phi_n(x) sin(j pi x) dx,     (M1)
+
+    kappa_j = k_j b = j pi b / L,   j = 1 ... J.                                       (M2)
+
+With int_0^1 phi_n phi_m dx = delta_nm (``Beam.mode_shapes``) and int_0^1 sin(j pi x)
+sin(l pi x) dx = delta_jl / 2, Parseval gives sum_j c_nj c_mj / 2 -> delta_nm as J -> inf
+(for J finite the deficit 1 - sum_j c_nj^2 / 2 decays like J^-5: the odd extension of phi_n
+has a jump in phi'' at the clamps, so c_nj ~ j^-3).
+
+End walls. Each harmonic solves the 2.5D problem exactly, so the sum is the exact flow of an
+infinitely long beam whose deflection is the odd, 2L-periodic extension of W(x). By that
+symmetry (x -> -x with W -> -W) the transverse velocity components and the pressure are odd
+about each end wall and the axial velocity u_x is even. On the end walls the expansion
+therefore imposes u_y = u_z = 0 (the tangential no-slip conditions hold), p = 0 and
+d u_x / dx = 0 (zero normal stress, -p + 2 mu du_x/dx = 0), but leaves u_x itself free: fluid
+may cross the end-wall planes (u_x ~ cos(j pi x) != 0 there). It is not the no-penetration
+(and not a free-slip) wall: the true no-slip wall adds u_x = 0, whose end-wall boundary layers
+couple the harmonics. The expansion is thus an approximation to no slip, whose error is
+confined to within ~ b (or the box size, if smaller) of the clamps, where the deflection itself
+vanishes like x^2.
+
+Modal equations. With W(x, t) = sum_n q_n(t) phi_n(x) and, per unit length, the fluid force
+F = (pi/4) rho_f omega^2 b^2 Gamma W for each harmonic (README conventions, e^{-i omega t}),
+Galerkin projection on phi_m gives the modal hydrodynamic matrix
+
+    Gamma_nm(omega) = sum_j c_nj c_mj Gamma(omega, kappa_j) / 2,                        (M3)
+
+symmetric (not Hermitian), equal to Gamma(omega) delta_nm if Gamma does not depend on kappa,
+and the response matrix (modal stiffness and mass of unit-normalised modes)
+
+    H(omega) = [K - omega^2 (M + M_f Gamma(omega))]^{-1},
+    K = diag(m omega_n^2),  M = m I,  M_f = (pi/4) rho_f b^2 L = T0 m.                  (M4)
+
+A point force F at x0 gives W(x0) = phi(x0)^T H phi(x0) F, and the fluctuation-dissipation
+theorem the one-sided PSD per Hz
+
+    G_W(x0, f) = (4 k_B T / omega) Im[phi(x0)^T H(omega) phi(x0)],                      (M5)
+
+which for a diagonal Gamma_nm = Gamma(omega) delta_nm is term by term paper eq. ``eq:gx``
+(with k_n = m omega_n^2 / phi_n(x0)^2, T0 = M_f / m; tests/test_modal.py). Passivity: H^{-1} =
+A - i B with B = omega^2 M_f Im Gamma_nm >= 0 (each Gamma''(kappa_j) > 0), so Im H = H B H^* is
+positive semi-definite and G_W >= 0 at every x0.
+
+Diagonal approximation. Gamma_nm ~ Gamma(omega, kappa_n) delta_nm with the mode's own wavenumber
+
+    kappa_n = beta_n b / L                                                              (M6)
+
+(beta_n the trigonometric root of ``Beam.wavenumbers``: phi_n ~ sin(beta_n x + ...) away from
+the clamps; ``own_wavenumber="harmonic"`` uses instead n pi b / L, the dominant harmonic
+j = n). ``hydrodynamics="uncoupled"`` keeps the diagonal of (M3) (drops only the couplings).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from ._validation import require_count, require_position, require_positive, require_positive_array
+from .beam import Beam
+from .constants import BOLTZMANN
+from .fluid import Fluid
+from .hydrodynamics.base import check_width, gamma_at, supports_axial_flow
+from .spectrum import Peak, _refine_maximum, mass_loading
+
+HYDRODYNAMICS = ("full", "uncoupled", "diagonal")
+OWN_WAVENUMBERS = ("beta", "harmonic")
+#: Default number of axial harmonics J: the smallest J at which the full-matrix G_W at the
+#: peaks of the paper's beam (VanEysdenSader; air and water, x0 = 1/4 and 1/2) is within 1e-6
+#: of J = 282 (the table's kappa_J <= 20), by :func:`harmonics_convergence` (air 5.7e-7, water
+#: <= 1.4e-7; validation/modal_matrix.py). The change decays like J^-4.5, as the Parseval
+#: deficit (c_nj ~ j^-3).
+DEFAULT_HARMONICS = 128
+
+
+# --------------------------------------------------------------------------- expansion
+def harmonic_wavenumbers(beam: Beam, n_harmonics: int) -> np.ndarray:
+    """kappa_j = j pi b / L, j = 1 ... J (eq. M2), dimensionless."""
+    j = np.arange(1, require_count("n_harmonics", n_harmonics) + 1)
+    return j * np.pi * beam.width / beam.length
+
+
+def mode_wavenumbers(beam: Beam, n_modes: int, own_wavenumber: str = "beta") -> np.ndarray:
+    """The modes' own dimensionless wavenumbers kappa_n (eq. M6).
+
+    Parameters
+    ----------
+    beam : Beam
+    n_modes : int
+    own_wavenumber : {"beta", "harmonic"}
+        ``"beta"``: kappa_n = beta_n b / L (``Beam.wavenumbers``); ``"harmonic"``: n pi b / L.
+    """
+    if own_wavenumber not in OWN_WAVENUMBERS:
+        raise ValueError(f"own_wavenumber must be one of {OWN_WAVENUMBERS}, got {own_wavenumber!r}")
+    if own_wavenumber == "harmonic":
+        return harmonic_wavenumbers(beam, n_modes)
+    return beam.wavenumbers(n_modes)[1] * beam.width / beam.length
+
+
+def _quadrature(beam: Beam, n_modes: int, n_harmonics: int):
+    """Composite 16-point Gauss-Legendre nodes and weights on [0, 1] for eq. (M1).
+
+    Uniform panels of at most half a period of the fastest oscillation (sin(J pi x) times
+    phi_N), plus geometrically graded panels of size ~1/alpha_n at both clamps for the boundary
+    layers e^{-alpha x}, e^{-alpha (1 - x)} of the tensioned beam.
+    """
+    alpha, beta = beam.wavenumbers(n_modes)
+    nodes, weights = np.polynomial.legendre.leggauss(16)
+    n_uniform = int(np.ceil((n_harmonics * np.pi + beta[-1]) / np.pi)) + 4
+    layer = np.minimum(np.geomspace(1e-3, 40.0, 24) / alpha.min(), 0.5)
+    edges = np.unique(np.concatenate([np.linspace(0.0, 1.0, n_uniform + 1), layer, 1.0 - layer]))
+    a, b = edges[:-1, None], edges[1:, None]
+    return (0.5 * (b - a) * nodes + 0.5 * (a + b)).ravel(), (0.5 * (b - a) * weights).ravel()
+
+
+def sine_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
+    """c_nj = 2 int_0^1 phi_n(x) sin(j pi x) dx (eq. M1), shape (n_modes, n_harmonics).
+
+    phi_n are ``Beam.mode_shapes`` (int_0^1 phi_n^2 = 1), so sum_j c_nj c_mj / 2 -> delta_nm.
+
+    Raises
+    ------
+    ValueError
+        ``n_harmonics`` < ``n_modes`` (the modes cannot be resolved) or not an integer.
+    """
+    n_modes = require_count("n_modes", n_modes)
+    n_harmonics = require_count("n_harmonics", n_harmonics)
+    if n_harmonics < n_modes:
+        raise ValueError(f"n_harmonics (J) must be >= n_modes = {n_modes}, got {n_harmonics}")
+    return _sine_coefficients(beam, n_modes, n_harmonics).copy()
+
+
+@lru_cache(maxsize=64)
+def _sine_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
+    """Eq. (M1) for validated arguments, cached (read-only: callers copy or only read)."""
+    x, w = _quadrature(beam, n_modes, n_harmonics)
+    phi = beam.mode_shapes(x, n_modes)
+    sines = np.sin(np.pi * np.arange(1, n_harmonics + 1)[:, None] * x[None, :])
+    c = 2.0 * (phi * w) @ sines.T
+    c.flags.writeable = False
+    return c
+
+
+# --------------------------------------------------------------------------- Gamma_nm
+def _reynolds(beam: Beam, fluid: Fluid, frequencies) -> np.ndarray:
+    f = require_positive_array("frequencies", frequencies, "Hz")
+    return fluid.reynolds(2.0 * np.pi * f, beam.width)
+
+
+def _axial_gamma(model, reynolds: np.ndarray, kappa: np.ndarray) -> np.ndarray:
+    """Gamma(Re_i, kappa_j), shape (len(Re), len(kappa)); ValueError for a 2D model."""
+    if not supports_axial_flow(model):
+        gamma_at(model, reynolds, kappa)  # raises, naming axial_wavenumber
+    g = np.asarray(gamma_at(model, reynolds[:, None], kappa[None, :]), dtype=complex)
+    if not np.all(np.isfinite(g)):
+        raise ValueError(f"hydrodynamic model {model!r} returned non-finite Gamma")
+    return g
+
+
+def modal_gamma(beam: Beam, fluid: Fluid, model, frequencies, n_modes: int = 11,
+                n_harmonics: int = DEFAULT_HARMONICS) -> np.ndarray:
+    """The modal hydrodynamic matrix Gamma_nm(omega) of eq. (M3), shape (len(f), N, N).
+
+    Parameters
+    ----------
+    beam, fluid : Beam, Fluid
+    model
+        A hydrodynamic model with ``axial_flow`` (``VanEysdenSader``, ``FEMModel``); Re is
+        evaluated with the beam's width (``check_width`` warns on a mismatch).
+    frequencies : array_like
+        f in Hz (> 0).
+    n_modes : int
+        N, the number of modes.
+    n_harmonics : int
+        J >= N, the number of axial harmonics (see :func:`harmonics_convergence`).
+
+    Raises
+    ------
+    ValueError
+        ``axial_wavenumber`` for a model without axial flow; ``n_harmonics`` < ``n_modes``;
+        Re or kappa_J outside the model's range (from the model, naming the parameter).
+    """
+    check_width(model, beam.width)
+    c = sine_coefficients(beam, n_modes, n_harmonics)
+    g = _axial_gamma(model, _reynolds(beam, fluid, frequencies), harmonic_wavenumbers(beam,
+                                                                                      n_harmonics))
+    return 0.5 * np.einsum("nj,fj,mj->fnm", c, g, c, optimize=True)
+
+
+def diagonal_gamma(beam: Beam, fluid: Fluid, model, frequencies, n_modes: int = 11,
+                   own_wavenumber: str = "beta") -> np.ndarray:
+    """Diagonal approximation Gamma_nn ~ Gamma(omega, kappa_n) (eq. M6), shape (len(f), N)."""
+    check_width(model, beam.width)
+    kappa = mode_wavenumbers(beam, require_count("n_modes", n_modes), own_wavenumber)
+    return _axial_gamma(model, _reynolds(beam, fluid, frequencies), kappa)
+
+
+def coupling_strengths(gamma_matrix) -> np.ndarray:
+    """|Gamma_nm| / sqrt(|Gamma_nn Gamma_mm|), same shape as ``gamma_matrix`` (..., N, N).
+
+    1 on the diagonal; 0 for modes that do not couple (opposite symmetry about x = 1/2).
+    """
+    g = np.asarray(gamma_matrix)
+    d = np.abs(np.diagonal(g, axis1=-2, axis2=-1))
+    return np.abs(g) / np.sqrt(d[..., :, None] * d[..., None, :])
+
+
+def response_matrix(beam: Beam, fluid: Fluid, frequencies, gamma_matrix) -> np.ndarray:
+    """H(omega) of eq. (M4) in m/N, shape (len(f), N, N), from Gamma_nm (len(f), N, N)."""
+    f = require_positive_array("frequencies", frequencies, "Hz")
+    g = np.asarray(gamma_matrix, dtype=complex)
+    n = g.shape[-1]
+    if g.shape != (f.size, n, n):
+        raise ValueError(f"gamma_matrix must have shape (len(frequencies), N, N) = "
+                         f"({f.size}, N, N), got {g.shape}")
+    omega2 = (2.0 * np.pi * f) ** 2
+    wn2 = beam.angular_frequencies(n) ** 2
+    a = -omega2[:, None, None] * (np.eye(n) + mass_loading(beam, fluid) * g)
+    a[:, np.arange(n), np.arange(n)] += wn2
+    return np.linalg.inv(a) / beam.mass
+
+
+# --------------------------------------------------------------------------- the spectrum
+@dataclass(frozen=True)
+class CoupledSpectrum:
+    """Noise spectrum with the full modal response matrix (eq. M5), sampled, re-evaluable.
+
+    Attributes
+    ----------
+    frequencies : ndarray
+        f in Hz.
+    psd : ndarray
+        Total one-sided G_W(x0, f) in m^2/Hz (eq. M5).
+    modal_psd : ndarray
+        Diagonal contributions (4 k_B T / omega) phi_n(x0)^2 Im H_nn, shape (N, len(f)), m^2/Hz;
+        for a diagonal Gamma_nm they are the terms of eq. ``eq:gx`` and sum to ``psd``.
+    cross_psd : ndarray
+        psd - sum(modal_psd): the coupling terms (4 k_B T / omega) sum_{n != m} phi_n phi_m
+        Im H_nm (either sign).
+    """
+
+    frequencies: np.ndarray
+    psd: np.ndarray
+    modal_psd: np.ndarray
+    cross_psd: np.ndarray
+    beam: Beam = field(repr=False)
+    fluid: Fluid = field(repr=False)
+    model: object = field(repr=False)
+    x0: float = 0.5
+    n_modes: int = 11
+    n_harmonics: int = DEFAULT_HARMONICS
+    hydrodynamics: str = "full"
+    own_wavenumber: str = "beta"
+    temperature: float = 298.0
+
+    def gamma_matrix(self, frequencies) -> np.ndarray:
+        """Gamma_nm at f (Hz) as used by this spectrum, shape (len(f), N, N)."""
+        if self.hydrodynamics == "diagonal":
+            d = diagonal_gamma(self.beam, self.fluid, self.model, frequencies, self.n_modes,
+                               self.own_wavenumber)
+            return d[:, :, None] * np.eye(self.n_modes)
+        g = modal_gamma(self.beam, self.fluid, self.model, frequencies, self.n_modes,
+                        self.n_harmonics)
+        if self.hydrodynamics == "uncoupled":
+            g = g * np.eye(self.n_modes)
+        return g
+
+    def evaluate(self, frequencies) -> tuple[np.ndarray, np.ndarray]:
+        """(total psd (len(f),), diagonal contributions (N, len(f))) at f in Hz, m^2/Hz."""
+        f = require_positive_array("frequencies", frequencies, "Hz")
+        h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
+        phi = _phi_at(self.beam, self.x0, self.n_modes)
+        scale = 4.0 * BOLTZMANN * self.temperature / (2.0 * np.pi * f)
+        total = scale * np.einsum("n,fnm,m->f", phi, h, phi).imag
+        diag = scale[None, :] * (phi[:, None] ** 2 * np.diagonal(h, axis1=1, axis2=2).T.imag)
+        return total, diag
+
+    def peaks(self, grid_points: int = 20_000) -> list[Peak]:
+        """One :class:`hydrofem.spectrum.Peak` per mode, on the continuous total spectrum.
+
+        As ``Spectrum.peaks``: mode n's own peak is the maximum of its diagonal contribution
+        (in fn/50 ... 1.5 fn); its peak is the highest local maximum of the total between the
+        geometric midpoints to the neighbours' own peaks (is_maximum False if there is none:
+        then the own peak is reported), refined with a bounded Brent search in log f.
+        ``quality_factor`` is (1/T0 + Gamma'_nn) / Gamma''_nn at the peak. A global log grid of
+        ``grid_points`` samples brackets every maximum.
+        """
+        fn = self.beam.natural_frequencies(self.n_modes)
+        grid = np.geomspace(fn[0] / 50.0, fn[-1] * 4.0, require_count("grid_points", grid_points))
+        total, diag = self.evaluate(grid)
+        node = _phi_at(self.beam, self.x0, self.n_modes) == 0.0
+        own = []
+        for n in range(self.n_modes):
+            sel = np.flatnonzero((grid >= fn[n] / 50.0) & (grid <= fn[n] * 1.5))
+            if node[n]:  # where the mode would peak: its unit-stiffness term
+                j = int(sel[np.argmax(self._unit_term(n, grid[sel]))])
+                own.append((_refine_maximum(lambda f, n=n: self._unit_term(n, f), grid, j), 0.0))
+                continue
+            j = int(sel[np.argmax(diag[n, sel])])
+            f_own = _refine_maximum(lambda f, n=n: self.evaluate(f)[1][n], grid, j)
+            own.append((f_own, float(self.evaluate(f_own)[1][n, 0])))
+        finite = [n for n in range(self.n_modes) if not node[n]]
+        out = []
+        for n in range(self.n_modes):
+            f_own, g_own = own[n]
+            if node[n]:
+                out.append(Peak(n + 1, f_own, 0.0, False, self._quality(f_own, n), is_node=True))
+                continue
+            i = finite.index(n)
+            lo = np.sqrt(own[finite[i - 1]][0] * f_own) if i > 0 else f_own / 4.0
+            hi = np.sqrt(own[finite[i + 1]][0] * f_own) if i + 1 < len(finite) else f_own * 4.0
+            sel = np.flatnonzero((grid > lo) & (grid < hi))
+            v = total[sel]
+            interior = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
+            if interior.size == 0:
+                out.append(Peak(n + 1, f_own, g_own, False, self._quality(f_own, n)))
+                continue
+            j = int(sel[interior[np.argmax(v[interior])]])
+            f_p = _refine_maximum(lambda f: self.evaluate(f)[0], grid, j)
+            out.append(Peak(n + 1, f_p, float(self.evaluate(f_p)[0][0]), True,
+                            self._quality(f_p, n)))
+        return out
+
+    def _quality(self, f: float, n: int) -> float:
+        g = self.gamma_matrix([f])[0, n, n]
+        return float((1.0 / mass_loading(self.beam, self.fluid) + g.real) / g.imag)
+
+    def _unit_term(self, n: int, f: np.ndarray) -> np.ndarray:
+        """|Im H_nn| / f at f: where a mode with a node at x0 would peak."""
+        h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
+        return np.abs(h[:, n, n].imag) / f
+
+
+@lru_cache(maxsize=64)
+def _phi_at(beam: Beam, x0: float, n_modes: int) -> np.ndarray:
+    """phi_n(x0), exactly 0 where ``Beam.spring_constants`` finds a node (as eq. gx does)."""
+    phi = beam.mode_shapes([x0], n_modes)[:, 0]
+    return np.where(np.isfinite(beam.spring_constants(x0, n_modes)), phi, 0.0)
+
+
+def coupled_spectrum(beam: Beam, fluid: Fluid, model, x0: float, frequencies, n_modes: int = 11,
+                     n_harmonics: int = DEFAULT_HARMONICS, hydrodynamics: str = "full",
+                     own_wavenumber: str = "beta", temperature: float = 298.0) -> CoupledSpectrum:
+    """Thermal noise spectrum with axial flow and mode coupling, eq. (M5).
+
+    Parameters
+    ----------
+    beam, fluid : Beam, Fluid
+    model
+        Hydrodynamic model with ``axial_flow`` (``VanEysdenSader``, ``FEMModel``).
+    x0 : float
+        Normalised position of force and measurement, in (0, 1).
+    frequencies : array_like
+        f in Hz (> 0).
+    n_modes : int
+        N (default 11, as in the paper).
+    n_harmonics : int
+        J >= N axial harmonics (default :data:`DEFAULT_HARMONICS`; unused for "diagonal").
+    hydrodynamics : {"full", "uncoupled", "diagonal"}
+        ``"full"``: Gamma_nm of eq. (M3); ``"uncoupled"``: its diagonal; ``"diagonal"``:
+        Gamma(omega, kappa_n) delta_nm (eq. M6).
+    own_wavenumber : {"beta", "harmonic"}
+        kappa_n for ``"diagonal"`` (:func:`mode_wavenumbers`).
+    temperature : float
+        T in K (default 298).
+
+    Returns
+    -------
+    CoupledSpectrum
+        ``psd`` in m^2/Hz (one-sided per Hz, like ``noise_spectrum``).
+    """
+    if hydrodynamics not in HYDRODYNAMICS:
+        raise ValueError(f"hydrodynamics must be one of {HYDRODYNAMICS}, got {hydrodynamics!r}")
+    n_modes = require_count("n_modes", n_modes)
+    n_harmonics = require_count("n_harmonics", n_harmonics)
+    if n_harmonics < n_modes:
+        raise ValueError(f"n_harmonics (J) must be >= n_modes = {n_modes}, got {n_harmonics}")
+    mode_wavenumbers(beam, 1, own_wavenumber)  # validates the name
+    spec = CoupledSpectrum(np.empty(0), np.empty(0), np.empty((n_modes, 0)), np.empty(0), beam,
+                           fluid, model, require_position("x0", x0), n_modes, n_harmonics,
+                           hydrodynamics, own_wavenumber,
+                           require_positive("temperature", temperature, "K"))
+    f = require_positive_array("frequencies", frequencies, "Hz")
+    total, diag = spec.evaluate(f)
+    return CoupledSpectrum(f, total, diag, total - diag.sum(axis=0), beam, fluid, model,
+                           spec.x0, n_modes, n_harmonics, hydrodynamics, own_wavenumber,
+                           spec.temperature)
+
+
+# --------------------------------------------------------------------------- studies
+def harmonics_convergence(beam: Beam, fluid: Fluid, model, x0: float, candidates,
+                          n_modes: int = 11, rtol: float = 1e-6, temperature: float = 298.0):
+    """Choose J: the smallest candidate whose spectrum at the peaks is within ``rtol``.
+
+    The peaks (f_p,n) of the full-matrix spectrum with the largest candidate J_ref are the
+    reference; for each J the full-matrix G_W is evaluated at those f_p,n and compared with
+    G_W(J_ref). Modes with a node at x0 are skipped.
+
+    Returns
+    -------
+    chosen : int or None
+        Smallest J with max_n |G_J - G_ref| / G_ref < rtol (None if none qualifies).
+    rows : list of (J, max relative change, Parseval deficit max_n |1 - sum_j c_nj^2 / 2|)
+    """
+    candidates = sorted(require_count("candidates", j) for j in candidates)
+    ref = coupled_spectrum(beam, fluid, model, x0, [beam.natural_frequencies(1)[0]], n_modes,
+                           candidates[-1], "full", temperature=temperature)
+    fp = np.array([p.frequency for p in ref.peaks() if not p.is_node])
+    g_ref = ref.evaluate(fp)[0]
+    rows, chosen = [], None
+    for j in candidates:
+        spec = coupled_spectrum(beam, fluid, model, x0, fp, n_modes, j, "full",
+                                temperature=temperature)
+        change = float(np.max(np.abs(spec.psd - g_ref) / g_ref))
+        c = sine_coefficients(beam, n_modes, j)
+        deficit = float(np.max(np.abs(1.0 - 0.5 * np.sum(c * c, axis=1))))
+        rows.append((j, change, deficit))
+        if chosen is None and change < rtol and j < candidates[-1]:
+            chosen = j
+    return chosen, rows
+
+
+def compare_diagonal(beam: Beam, fluid: Fluid, model, x0: float, n_modes: int = 11,
+                     n_harmonics: int = DEFAULT_HARMONICS, temperature: float = 298.0) -> dict:
+    """How far the diagonal approximations are from the full matrix, mode by mode.
+
+    Approximations: ``"uncoupled"`` (the diagonal of eq. M3), ``"diagonal"`` (Gamma(omega,
+    kappa_n), kappa_n = beta_n b / L) and ``"diagonal-harmonic"`` (kappa_n = n pi b / L).
+
+    Returns
+    -------
+    dict
+        ``"peaks"``: {"full" or approximation: list of Peak};
+        ``"frequency_shift"``, ``"psd_ratio"``: {approximation: (N,) arrays of
+        f_p / f_p(full) - 1 and G_p / G_p(full) - 1 (nan at nodes)};
+        ``"coupling"``: (N, N) |Gamma_nm| / sqrt(|Gamma_nn Gamma_mm|) of eq. (M3), row n at
+        mode n's full-matrix peak frequency.
+    """
+    kinds = {"full": ("full", "beta"), "uncoupled": ("uncoupled", "beta"),
+             "diagonal": ("diagonal", "beta"), "diagonal-harmonic": ("diagonal", "harmonic")}
+    out = {"peaks": {}, "frequency_shift": {}, "psd_ratio": {}}
+    f1 = [beam.natural_frequencies(1)[0]]
+    for label, (kind, own) in kinds.items():
+        out["peaks"][label] = coupled_spectrum(beam, fluid, model, x0, f1, n_modes, n_harmonics,
+                                               kind, own, temperature).peaks()
+    full = out["peaks"]["full"]
+    for label in list(kinds)[1:]:
+        pairs = list(zip(out["peaks"][label], full, strict=True))
+        out["frequency_shift"][label] = np.array(
+            [np.nan if p.is_node else p.frequency / q.frequency - 1.0 for p, q in pairs])
+        out["psd_ratio"][label] = np.array(
+            [np.nan if p.is_node else p.psd / q.psd - 1.0 for p, q in pairs])
+    fp = np.array([p.frequency for p in full])
+    strengths = coupling_strengths(modal_gamma(beam, fluid, model, fp, n_modes, n_harmonics))
+    out["coupling"] = strengths[np.arange(n_modes), np.arange(n_modes), :]
+    return out
