@@ -233,27 +233,27 @@ def response_matrix(beam: Beam, fluid: Fluid, frequencies, gamma_matrix) -> np.n
 class CoupledSpectrum:
     """Noise spectrum with the full modal response matrix (eq. M5), sampled, re-evaluable.
 
+    The samples (``frequencies`` in Hz) and, at each of them, in m^2/Hz:
+
     Attributes
     ----------
-    frequencies : ndarray
-        f in Hz.
     psd : ndarray
-        Total one-sided G_W(x0, f) in m^2/Hz (eq. M5).
+        Total one-sided G_W(x0, f) (eq. M5).
     modal_psd : ndarray
-        Diagonal contributions (4 k_B T / omega) phi_n(x0)^2 Im H_nn, shape (N, len(f)), m^2/Hz;
+        Diagonal contributions (4 k_B T / omega) phi_n(x0)^2 Im H_nn, shape (N, len(f));
         for a diagonal Gamma_nm they are the terms of eq. ``eq:gx`` and sum to ``psd``.
     cross_psd : ndarray
         psd - sum(modal_psd): the coupling terms (4 k_B T / omega) sum_{n != m} phi_n phi_m
         Im H_nm (either sign).
     """
 
+    beam: Beam = field(repr=False)
+    fluid: Fluid = field(repr=False)
+    model: object = field(repr=False)
     frequencies: np.ndarray
     psd: np.ndarray
     modal_psd: np.ndarray
     cross_psd: np.ndarray
-    beam: Beam = field(repr=False)
-    fluid: Fluid = field(repr=False)
-    model: object = field(repr=False)
     x0: float = 0.5
     n_modes: int = 11
     n_harmonics: int = DEFAULT_HARMONICS
@@ -384,15 +384,16 @@ def coupled_spectrum(beam: Beam, fluid: Fluid, model, x0: float, frequencies, n_
     if n_harmonics < n_modes:
         raise ValueError(f"n_harmonics (J) must be >= n_modes = {n_modes}, got {n_harmonics}")
     mode_wavenumbers(beam, 1, own_wavenumber)  # validates the name
-    spec = CoupledSpectrum(np.empty(0), np.empty(0), np.empty((n_modes, 0)), np.empty(0), beam,
-                           fluid, model, require_position("x0", x0), n_modes, n_harmonics,
-                           hydrodynamics, own_wavenumber,
-                           require_positive("temperature", temperature, "K"))
+    settings = dict(x0=require_position("x0", x0), n_modes=n_modes, n_harmonics=n_harmonics,
+                    hydrodynamics=hydrodynamics, own_wavenumber=own_wavenumber,
+                    temperature=require_positive("temperature", temperature, "K"))
+    empty = np.empty(0)
+    spec = CoupledSpectrum(beam, fluid, model, empty, empty, np.empty((n_modes, 0)), empty,
+                           **settings)
     f = require_positive_array("frequencies", frequencies, "Hz")
     total, diag = spec.evaluate(f)
-    return CoupledSpectrum(f, total, diag, total - diag.sum(axis=0), beam, fluid, model,
-                           spec.x0, n_modes, n_harmonics, hydrodynamics, own_wavenumber,
-                           spec.temperature)
+    return CoupledSpectrum(beam, fluid, model, f, total, diag, total - diag.sum(axis=0),
+                           **settings)
 
 
 # --------------------------------------------------------------------------- studies
