@@ -18,6 +18,7 @@ import numpy as np
 
 from ._validation import require_count, require_nonnegative, require_position, require_positive
 from .fluid import AIR, WATER, Fluid
+from .units import to_si
 
 #: Fluids selectable with ``[fluid] preset = "..."``.
 FLUID_PRESETS: Mapping[str, Fluid] = MappingProxyType({"air": AIR, "water": WATER})
@@ -44,15 +45,19 @@ class Check:
     text: str
 
 
-def toml_type(kind: str, name: str, value):
-    """``value`` if it has the TOML type ``kind``, else ``ValueError`` naming ``name``."""
+def toml_type(kind: str, name: str, value, unit: str = ""):
+    """``value`` if it has the TOML type ``kind``, else ``ValueError`` naming ``name``.
+
+    A key with a ``unit`` also takes a string quantity (``"10 um"``), converted later."""
+    if kind in ("number", "numbers") and unit and isinstance(value, str):
+        return value
     if kind == "string" and not isinstance(value, str):
         raise ValueError(f"{name} must be a string, got {value!r}")
     if kind == "integer" and (isinstance(value, bool) or not isinstance(value, int)):
         raise ValueError(f"{name} must be an integer, got {value!r}")
     if kind in ("number", "numbers") and (isinstance(value, bool)
                                           or not isinstance(value, (int, float))):
-        hint = " (remove the quotes)" if isinstance(value, str) else ""
+        hint = " (remove the quotes: it has no unit)" if isinstance(value, str) else ""
         raise ValueError(f"{name} must be a number, got {value!r}{hint}")
     return value
 
@@ -111,15 +116,23 @@ class Key:
     doc: str
 
     def validate(self, value, name: str | None = None):
-        """``value`` range-checked (any Python type); errors start with ``name`` (the key)."""
-        return self.check.convert(name or self.key, value, self.unit)
+        """``value`` range-checked (any Python type); errors start with ``name`` (the key).
+
+        A key with a unit takes quantities: ``"10 um"`` (or a list of them) is converted to
+        the SI :attr:`unit` (:func:`hydrofem.units.to_si`); a plain number is SI."""
+        name = name or self.key
+        if self.check.kind in ("number", "numbers") and self.unit:
+            many = self.check.kind == "numbers" and isinstance(value, (list, tuple))
+            value = [to_si(name, v, self.unit) for v in value] if many else \
+                to_si(name, value, self.unit)
+        return self.check.convert(name, value, self.unit)
 
     def parse(self, value):
         """A TOML ``value`` type- and range-checked; errors start with ``[section] key``."""
         try:
             many = self.check.kind == "numbers" and isinstance(value, list)
             for v in value if many else [value]:
-                toml_type(self.check.kind, self.key, v)
+                toml_type(self.check.kind, self.key, v, self.unit)
             return self.validate(value)
         except ValueError as exc:
             raise ValueError(f"{'' if self.section is None else f'[{self.section}] '}{exc}") \
@@ -186,7 +199,9 @@ def schema_comment() -> str:
         return "required" if d is REQUIRED else "optional" if d is None else \
             json.dumps(d).removesuffix(".0")
 
-    lines = ["#", "# Schema (SI units; a key not listed here is an error):",
+    lines = ["#", "# Schema (SI units; a key not listed here is an error). A number is SI; a key "
+             "with a unit", '# also takes a quantity string: floor_gap = ["10 um", "2 um"], '
+             'f_max = "60 MHz".',
              f"#   {'key':<18}{'unit':<8}{'accepted':<24}{'default':<13}meaning"]
     for section, (required, doc) in SECTIONS.items():
         if section is not None:

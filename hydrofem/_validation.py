@@ -74,3 +74,56 @@ def require_count(name: str, value, minimum: int = 1) -> int:
 
 def _u(unit: str) -> str:
     return f" (in {unit})" if unit else ""
+
+
+# --------------------------------------------------------------------------------------------
+# plausibility of a beam's geometry (unit slips)
+# --------------------------------------------------------------------------------------------
+#: A gap (floor or walls) more than this many beam widths away is taken as a unit slip: the
+#: FEM box would be meshed across ~1e3 widths for an effect that has long decayed (the floor
+#: shifts Gamma by < 1e-3 beyond ~10 widths at the Re of a nanobeam in air, see the README).
+MAX_GAP_WIDTHS = 1e3
+#: Largest plausible cross-section dimension (width, thickness) of a micro/nanobeam, m.
+MAX_SECTION = 1e-3
+#: Largest plausible beam length, m.
+MAX_LENGTH = 1e-2
+
+_PREFIXES = ((1e-3, "mm"), (1e-6, "um"), (1e-9, "nm"))
+
+
+class GeometryError(ValueError):
+    """A geometry that could not be meshed or solved; the message names the geometry."""
+
+
+def _did_you_mean(value: float, scale: float) -> str:
+    """``"did you mean 10e-6 (10 um)?"``: ``value`` read in the SI prefix that brings it
+    closest (in log scale) to ``scale``."""
+    factor, prefix = min(_PREFIXES, key=lambda fp: abs(math.log10(value * fp[0] / scale)))
+    exponent = round(math.log10(factor))
+    meant = value * factor
+    shown = f"{meant * 1e9:.4g} nm" if meant < 1e-7 else f"{meant * 1e6:.4g} um"
+    return (f"did you mean {value:g}e{exponent} ({shown})? Plain numbers are metres; or write "
+            f"the unit: \"{shown}\"")
+
+
+def require_plausible_beam(length: float, width: float, thickness: float) -> None:
+    """Raise ``ValueError`` for a beam too large for this package's physics (a unit slip).
+
+    Limits: width and thickness <= :data:`MAX_SECTION`, length <= :data:`MAX_LENGTH`
+    (all in m); the message names the key, the value and the likely slip.
+    """
+    for name, value, limit, what in (("width", width, MAX_SECTION, "a millimetre"),
+                                     ("thickness", thickness, MAX_SECTION, "a millimetre"),
+                                     ("length", length, MAX_LENGTH, "a centimetre")):
+        if value > limit:
+            scale = 1e-6 if name != "thickness" else 1e-7
+            raise ValueError(f"{name} = {value:g} m is larger than {what}, implausible for a "
+                             f"micro/nanobeam; {_did_you_mean(value, scale * 10)}")
+
+
+def require_plausible_gap(name: str, value: float, width: float) -> None:
+    """Raise ``ValueError`` if a gap (m) is more than :data:`MAX_GAP_WIDTHS` beam widths (m)."""
+    if value > MAX_GAP_WIDTHS * width:
+        raise ValueError(f"{name} = {value:g} m is {value / width:.3g} beam widths "
+                         f"(width {width:g} m; at most {MAX_GAP_WIDTHS:g} are plausible); "
+                         f"{_did_you_mean(value, 10 * width)}")

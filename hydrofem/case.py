@@ -44,7 +44,12 @@ from ._case_file import (
     distinct_positives,
     read_section,
 )
-from ._validation import require_positive, require_positive_array
+from ._validation import (
+    require_plausible_beam,
+    require_plausible_gap,
+    require_positive,
+    require_positive_array,
+)
 from .beam import Beam
 from .fluid import Fluid
 
@@ -149,6 +154,7 @@ class Case:
                                  f"got {type(getattr(self, name)).__name__}")
         put("wall_gap", ROWS["box"]["wall_gap"].validate(self.wall_gap))
         put("floor_gaps", distinct_positives("floor_gap", self.floor_gaps, "m"))
+        check_plausible_geometry(self.beam, self.wall_gap, self.floor_gaps)
         if self.frequency_grid is not None:
             grid = require_positive_array("frequencies", self.frequency_grid, "Hz").ravel()
             if np.unique(grid).size < 2:
@@ -301,6 +307,18 @@ class Case:
                                 "n": self.n_frequencies}}
 
 
+def check_plausible_geometry(beam: Beam, wall_gap: float | None = None, floor_gaps=()) -> None:
+    """``ValueError`` for geometry implausible for the beam (a unit slip, e.g. micrometres
+    typed as metres): a beam larger than a millimetre (a centimetre long), or a wall or floor
+    gap (m) more than :data:`hydrofem._validation.MAX_GAP_WIDTHS` beam widths away. The
+    message names the key, the value and the likely slip ("did you mean 10e-6 (10 um)?")."""
+    require_plausible_beam(beam.length, beam.width, beam.thickness)
+    if wall_gap is not None:
+        require_plausible_gap("wall_gap", wall_gap, beam.width)
+    for gap in floor_gaps:
+        require_plausible_gap("floor_gap", gap, beam.width)
+
+
 def _check_parameters(values: Mapping) -> None:
     allowed = sorted((*SWEEPABLE, "floor_gaps"))
     for name in values:
@@ -415,7 +433,8 @@ def parse_case(data: Mapping, name: str | None = None, source: str = "") -> Case
             return Case(**fields)
         except ValueError as exc:
             key = str(exc).split(" ", 1)[0]
-            section = "spectrum" if key in ROWS["spectrum"] else "table"
+            section = next((s for s in ("spectrum", "box", "beam") if key in ROWS[s]),
+                           "table")
             raise ValueError(f"[{section}] {exc}") from None
     except ValueError as exc:
         raise CaseError(f"{source}: {exc}" if source else str(exc)) from None

@@ -315,3 +315,50 @@ def continuum_warning(rows: Iterable[ModeDiagnostics]) -> str | None:
             f"Wi_n + Kn >= {CONTINUUM_LIMIT:g} (largest {worst.continuum_measure:.3g} at mode "
             f"{worst.mode}; Kara et al. 2017); continuum results for "
             f"{'them' if plural else 'it'} are not reliable")
+
+
+#: Gap Knudsen number lambda_f / gap above which the no-slip continuum model of the fluid in a
+#: gap is questioned: Kn > 0.1 is the transition regime of rarefied gas flow (slip flow for
+#: 0.01 <= Kn < 0.1), where a no-slip squeeze film overestimates the damping.
+GAP_KNUDSEN_LIMIT = 0.1
+
+
+class ContinuumWarning(UserWarning):
+    """A length of the problem (a gap, the width) is not large against the mean free path."""
+
+
+def gap_knudsen_warning(fluid: Fluid, wall_gap: float | None = None, floor_gaps=(),
+                        limit: float = GAP_KNUDSEN_LIMIT) -> str | None:
+    """One message if a floor or wall gap is too narrow for the continuum (no-slip) model.
+
+    Parameters
+    ----------
+    fluid : Fluid
+        Its ``mean_free_path`` lambda_f in m (None: nothing can be said, returns None).
+    wall_gap : float, optional
+        Side and top walls from the beam, m.
+    floor_gaps : sequence of float
+        Floor gaps, m.
+    limit : float
+        Kn_gap = lambda_f / gap above which the message is issued
+        (default :data:`GAP_KNUDSEN_LIMIT`).
+
+    Returns
+    -------
+    str or None
+        Naming the gaps, their Kn and the mean free path; None if every gap is fine.
+    """
+    lam = fluid.mean_free_path
+    if lam is None:
+        return None
+    gaps = [("floor gap", float(g)) for g in floor_gaps]
+    if wall_gap is not None:
+        gaps.append(("wall gap", float(wall_gap)))
+    bad = [(what, g, lam / g) for what, g in gaps if lam / g > limit * (1 + 1e-9)]
+    if not bad:
+        return None
+    listing = ", ".join(f"{what} {g * M_TO_UM:.4g} um (Kn = {kn:.3g})" for what, g, kn in bad)
+    return (f"{listing}: the gap is not large against the mean free path of "
+            f"{fluid.name or 'the fluid'} (lambda_f = {lam * M_TO_UM:.3g} um; Kn = lambda_f / "
+            f"gap > {limit:g} is the transition regime); the no-slip continuum model "
+            f"overestimates the damping there and its Gamma is not reliable")

@@ -31,6 +31,7 @@ import os
 import pickle
 import queue as _queue
 import re
+import signal
 import sys
 import time
 import warnings
@@ -303,8 +304,9 @@ class _Progress:
     def __enter__(self):
         from tqdm.auto import tqdm
 
-        self.bar = tqdm(total=sum(self.weights), disable=not self.enabled, desc=self.desc,
-                        unit=self.unit)
+        # disable=None: draw only when stderr is a terminal (no carriage returns in logs)
+        self.bar = tqdm(total=sum(self.weights), disable=None if self.enabled else True,
+                        desc=self.desc, unit=self.unit)
         return self
 
     def __exit__(self, *exc):
@@ -417,8 +419,42 @@ def _completed_serial(func, tasks, tracker: _Progress) -> Iterator[tuple[int, Ou
 
 
 def _init_worker(progress_queue) -> None:
+    """Worker set-up: the progress queue; signals left to the parent, which stops the pool
+    (SIGINT ignored: a Ctrl-C reaches the whole process group, the parent handles it;
+    SIGTERM default); on Linux the worker also dies with its parent, even a killed one."""
     global _worker_queue
     _worker_queue = progress_queue
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with_parent()
+
+
+def _die_with_parent() -> None:
+    """Linux: SIGTERM this process when its parent exits (prctl PR_SET_PDEATHSIG)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):  # pragma: no cover - no libc: the parent still stops us
+        return
+    if os.getppid() == 1:  # the parent died before prctl
+        os._exit(1)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Terminate the pool's worker processes now (their running tasks are abandoned)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.terminate()
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(timeout=5)
+            if process.is_alive():
+                process.kill()
 
 
 def _execute_in_worker(func, task, index: int) -> Outcome:
@@ -437,6 +473,7 @@ def _completed_processes(func, tasks, workers: int,
     progress_queue = ctx.Queue()
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
                                initargs=(progress_queue,))
+    pending: dict = {}
     try:
         with _environment(WORKER_ENVIRONMENT):
             pending = {pool.submit(_execute_in_worker, func, t, i): i
@@ -446,6 +483,10 @@ def _completed_processes(func, tasks, workers: int,
             _drain(progress_queue, tracker)
             for future in done:
                 yield pending.pop(future), _result_or_failure(future)
+    except BaseException:  # KeyboardInterrupt, SIGTERM (hydrofem.cli), a closed generator
+        if pending:
+            _stop_workers(pool)
+        raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
         progress_queue.close()

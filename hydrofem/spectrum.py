@@ -65,6 +65,21 @@ def modal_psd(omega, gamma, natural_omegas, spring_constants, mass_loading, temp
     return w
 
 
+#: Search range of a mode's own-term maximum, in units of its natural frequency f_n. An
+#: overdamped mode has no maximum: the search then ends at the lower bound (see
+#: :func:`is_overdamped`).
+OWN_PEAK_SEARCH = (1.0 / 50.0, 1.5)
+
+
+def is_overdamped(peak, natural_frequency: float) -> bool:
+    """True if ``peak`` (of a mode with vacuum frequency ``natural_frequency``, Hz) has no
+    maximum at all: not in the total spectrum and not in the mode's own term (its "peak" is
+    the lower end of the search range, f_n / 50)."""
+    if peak.is_maximum or peak.is_node:
+        return False
+    return peak.frequency <= natural_frequency * OWN_PEAK_SEARCH[0] * (1.0 + 1e-6)
+
+
 @dataclass(frozen=True)
 class Peak:
     """The peak of mode ``mode`` in the total noise spectrum.
@@ -177,7 +192,7 @@ class Spectrum:
     def _own_peak(self, n: int) -> tuple[float, float]:
         """Frequency (Hz) and value of the maximum of mode n's own term (node: value 0)."""
         fn = self.natural_frequencies[n]
-        grid = np.geomspace(fn / 50.0, fn * 1.5, 3001)
+        grid = np.geomspace(fn * OWN_PEAK_SEARCH[0], fn * OWN_PEAK_SEARCH[1], 3001)
         k = self.spring_constants.copy()
         node = not np.isfinite(k[n])
         if node:  # locate where the mode *would* peak, with a unit stiffness

@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._validation import require_positive_array
-from .case import BOX_PARAMETERS, SWEEPABLE, Case, load_case
+from .case import BOX_PARAMETERS, SWEEPABLE, Case, check_plausible_geometry, load_case
+from .diagnostics import ContinuumWarning, gap_knudsen_warning
 from .hydrodynamics import SaderBlade
 from .io import canonical_json
 from .parallel import Backend, choose_backend, reissue_warnings
@@ -215,6 +216,7 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     if x0 is not None:
         case = case.with_parameters(x0=x0)
     gaps = _validated_floor_gaps(case.floor_gaps if floor_gaps is None else floor_gaps)
+    check_plausible_geometry(case.beam, floor_gaps=gaps)
     outputs = _validated_outputs(outputs)
     dims, values = _validated_sweep(sweep)
     if errors not in ("record", "raise"):
@@ -245,6 +247,10 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     study = _Study(case, gaps, dims, values, ref_dims, ref_values, outputs, reynolds, times,
                    backend, model_factory)
     ds = assemble(study, box, builds, reference, timings, time.perf_counter() - t_start)
+    continuum = gap_knudsen_warning(case.fluid, min(c.wall_gap for c in cases), gaps)
+    ds.attrs["continuum_warning"] = continuum or ""
+    if continuum:
+        warnings.warn(continuum, ContinuumWarning, stacklevel=2)
     _warn_about(ds, [w for b in builds for w in b.warnings] + box.warnings)
     return ds
 
@@ -369,7 +375,8 @@ def _box_results(cases, gaps, builds, times, outputs, progress, timings) -> _Box
     out = _BoxResults()
     jobs = [(p, g) for p in range(len(cases)) for g in range(gaps.size)]
     timeseries = "timeseries" in outputs
-    for p, g in tqdm(jobs, disable=not progress or len(jobs) < 2, unit="gap",
+    # disable=None: tqdm draws only on a terminal (no carriage returns in logs)
+    for p, g in tqdm(jobs, disable=True if not progress or len(jobs) < 2 else None, unit="gap",
                      desc=f"spectra {cases[0].name}"):
         gap, build = float(gaps[g]), builds[p]
         if gap in build.failures:

@@ -8,6 +8,8 @@ these), so that "nm^2/GHz" means the same number everywhere::
     g = psd * PSD_TO_NM2_PER_GHZ          # m^2/Hz -> nm^2/GHz (1 nm^2/GHz = 1e-27 m^2/Hz)
 """
 
+import re
+
 #: Hz -> MHz.
 HZ_TO_MHZ = 1e-6
 #: Hz -> kHz.
@@ -22,3 +24,72 @@ M_TO_NM = 1e9
 M2_TO_NM2 = 1e18
 #: s -> us.
 S_TO_US = 1e6
+
+
+# --------------------------------------------------------------------------------------------
+# quantities with units in case files and on the command line (pint, imported lazily)
+# --------------------------------------------------------------------------------------------
+_REGISTRY = None
+_NUMBER_UNIT = re.compile(r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([^\d\s.+-].*)")
+
+
+def _registry():
+    """The one pint UnitRegistry (built on first use: importing pint costs ~0.3 s)."""
+    global _REGISTRY
+    if _REGISTRY is None:
+        import pint
+
+        _REGISTRY = pint.UnitRegistry()
+    return _REGISTRY
+
+
+def to_si(name: str, value, unit: str) -> float:
+    """``value`` in the SI ``unit``: a number is SI already; a string is a quantity.
+
+    Parameters
+    ----------
+    name : str
+        The parameter, for the error message.
+    value : float or str
+        A number (taken as SI, returned as given) or a string such as ``"10 um"``, ``"2um"``,
+        ``"0.5 mm"``, ``"1.2 kg/m^3"``, ``"10 MHz"`` (pint syntax; a bare number in a string
+        is SI as well).
+    unit : str
+        The SI unit the value must convert to (e.g. ``"m"``, ``"Hz"``, ``"Pa s"``);
+        ``""``: dimensionless, and a string is an error.
+
+    Returns
+    -------
+    float or the given number
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``: a string that is no quantity, or one of another dimension (``"10 s"``
+        for a length).
+    """
+    if not isinstance(value, str):
+        return value
+    text = value.strip()
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    if not unit:
+        raise ValueError(f"{name} is dimensionless and takes a plain number, got {value!r}")
+    import pint
+
+    ureg = _registry()
+    match = _NUMBER_UNIT.fullmatch(text)
+    try:
+        quantity = (ureg.Quantity(float(match[1]), match[2]) if match
+                    else ureg.Quantity(text))
+    except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError) as exc:
+        raise ValueError(f"{name} must be a number in {unit} or a quantity with units such "
+                         f"as '10 um', got {value!r} ({exc})") from None
+    try:
+        si = float(quantity.to(unit).magnitude)
+    except pint.errors.DimensionalityError:
+        raise ValueError(f"{name} = {value!r} has the dimension of {quantity.dimensionality}, "
+                         f"not of {unit} ({ureg.Quantity(1, unit).dimensionality})") from None
+    return float(f"{si:.15g}")  # 10 um is 1e-05 m, not 9.999999999999999e-06

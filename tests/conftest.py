@@ -28,9 +28,16 @@ np.seterr(invalid="raise", over="raise", divide="raise")  # a silent NaN/inf is 
 
 @pytest.fixture(autouse=True, scope="session")
 def _private_cache_dir(tmp_path_factory):
-    """Tests never read or write the user's Gamma-table cache (unless CI points them at one)."""
+    """Tests never read or write the user's Gamma-table cache, nor validation/output, even
+    when HYDROFEM_CACHE_DIR or HYDROFEM_VALIDATION_OUT is set: both point into tmp_path."""
     import os
 
-    if "HYDROFEM_CACHE_DIR" not in os.environ:
-        os.environ["HYDROFEM_CACHE_DIR"] = str(tmp_path_factory.mktemp("hydrofem-cache"))
+    saved = {k: os.environ.get(k) for k in ("HYDROFEM_CACHE_DIR", "HYDROFEM_VALIDATION_OUT")}
+    os.environ["HYDROFEM_CACHE_DIR"] = str(tmp_path_factory.mktemp("hydrofem-cache"))
+    os.environ["HYDROFEM_VALIDATION_OUT"] = str(tmp_path_factory.mktemp("validation-output"))
     yield
+    for key, value in saved.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value

@@ -135,7 +135,8 @@ def test_optional_sections(tmp_path):
     ("x0 = [0.5, 0.25]", "x0 = [0.5, 1.25]", "[spectrum] x0 must lie in the open interval"),
     ("x0 = [0.5, 0.25]", "x0 = [0.0]", "[spectrum] x0 must lie in the open interval"),
     ("x0 = [0.5, 0.25]", "x0 = [0.5, 0.5]", "[spectrum] x0 values must be distinct"),
-    ("length = 40e-6", 'length = "40e-6"', "[beam] length must be a number, got '40e-6'"),
+    ("length = 40e-6", 'length = "40 s"', "[beam] length = '40 s' has the dimension of [time]"),
+    ("n_modes = 11", 'n_modes = "11"', "[spectrum] n_modes must be an integer, got '11'"),
     ("length = 40e-6", "length = -1.0", "[beam] length must be a finite number > 0 (in m)"),
     ("length = 40e-6", "", "missing required key 'length' in [beam]"),
     ("tension = 8.5e-6", "tension = -1.0", "[beam] tension must be a finite number >= 0"),
@@ -238,7 +239,8 @@ def test_schema_comment_lists_every_key_once(name):
                                 BUILTIN_CASES[name].splitlines() if line.startswith("#   [")}
 
 
-_WRONG_TYPE = {"number": "1", "numbers": ["1"], "integer": 4.0, "string": 1.0}
+#: (quantity strings are accepted where the key has a unit, but not of another dimension)
+_WRONG_TYPE = {"number": "1 m/s", "numbers": ["1 m/s"], "integer": 4.0, "string": 1.0}
 _OUT_OF_RANGE = {"number": -1.0, "numbers": [-1.0], "integer": 0, "string": "no-such-value"}
 
 
@@ -262,8 +264,11 @@ def test_schema_errors_in_files_name_section_and_key(tmp_path):
         ('kind = "log"', "kind = 3", "[table] kind must be a string, got 3"),
         ("n_frequencies = 3000", "n_frequencies = 3000.0",
          "[spectrum] n_frequencies must be an integer, got 3000.0"),
-        ("floor_gap = [10e-6, 2e-6]", 'floor_gap = [10e-6, "2e-6"]',
-         "[box] floor_gap must be a number, got '2e-6' (remove the quotes)"),
+        ("floor_gap = [10e-6, 2e-6]", 'floor_gap = [10e-6, "2 ms"]',
+         "[box] floor_gap = '2 ms' has the dimension of [time], not of m ([length])"),
+        ("n = 41", 'n = "41"', "[table] n must be an integer, got '41'"),
+        ("re_max = 1e2", 're_max = "1e2"',
+         "[table] re_max must be a number, got '1e2' (remove the quotes: it has no unit)"),
         ('name = "paper-air"', "name = 3", "name must be a string, got 3"),
     ]:
         path = _write(tmp_path, _body().replace(old, new, 1))

@@ -30,6 +30,7 @@ def _env(cache_dir: Path) -> dict:
     env = dict(os.environ)
     env.update({"HYDROFEM_QUICK": "1", "MPLBACKEND": "Agg",
                 "HYDROFEM_CACHE_DIR": str(cache_dir),
+                "HYDROFEM_VALIDATION_OUT": str(cache_dir.parent / "validation-output"),
                 "PYTHONPATH": os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])})
     return env
 

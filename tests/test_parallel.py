@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import sys
 import threading
 import time
 import warnings
@@ -145,8 +146,15 @@ def test_worker_environment(monkeypatch):
 # --------------------------------------------------------------------------------------------
 # progress
 # --------------------------------------------------------------------------------------------
+def test_no_progress_bar_when_stderr_is_not_a_terminal(capsys, monkeypatch):
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: False, raising=False)  # a log file
+    assert values(run(report_units, [1, 2], SERIAL, desc="units", weights=[1, 2])) == [1, 2]
+    assert "\r" not in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("backend", [SERIAL, PROCESSES])
-def test_progress_total_is_the_sum_of_weights(backend, capsys):
+def test_progress_total_is_the_sum_of_weights(backend, capsys, monkeypatch):
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)  # a terminal
     weights = [1, 2, 3, 4]
     outcomes = run(report_units, weights, backend, desc="units", unit="solve", weights=weights)
     assert values(outcomes) == weights

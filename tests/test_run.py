@@ -152,8 +152,8 @@ def test_write_produces_all_files(written, air):
     names = {p.name for p in paths}
     assert {"results.nc", "summary.json", "summary.md", "gamma.png"} <= names
     for x0 in air.x0:
-        assert {f"x0-{x0:g}_ringdown.png", f"x0-{x0:g}_spectrum.png",
-                f"x0-{x0:g}_closeup.png"} <= names
+        assert {f"ringdown_x0-{x0:g}.png", f"spectrum_x0-{x0:g}.png",
+                f"closeup_x0-{x0:g}.png"} <= names
     assert sorted(p.name for p in out.iterdir()) == sorted(names)
     for p in paths:
         if p.suffix == ".png":
@@ -253,7 +253,7 @@ def test_output_path_that_is_a_file_fails_before_any_work(tmp_path):
 
 def test_cli_run_defaults():
     args = _parser().parse_args(["run"])
-    assert args.case is None and args.workers is None and str(args.out) == "hydrofem-out"
+    assert args.case is None and args.workers is None and args.out.as_posix() == "hydrofem-out/run"
     args = _parser().parse_args(["reproduce", "--out", "x"])
     assert str(args.out) == "x"
 
@@ -299,5 +299,5 @@ def test_reproduce_report_with_synthetic_model(cache_dir, tmp_path):
     assert set(data["tables"]) == set(keys)
     names = sorted(p.name for p in out.iterdir())
     assert "report.md" in names and "report.json" in names
-    assert "paper-air_summary.json" in names and "paper-water_x0-0.5_ringdown.png" in names
+    assert "paper-air_summary.json" in names and "paper-water_ringdown_x0-0.5.png" in names
     assert not any(math.isnan(v) for v in data["timings_s"].values())

@@ -13,7 +13,9 @@ QUICK : bool
     Reduced mode: the environment variable ``HYDROFEM_QUICK=1`` (what CI runs), or ``--quick``
     for the scripts that accept it (:func:`script_parser`, :func:`is_quick`).
 ROOT, OUT : pathlib.Path
-    The repository root and ``validation/output`` (created by :func:`output_dir`).
+    The repository root and the output folder, ``validation/output`` unless the environment
+    variable ``HYDROFEM_VALIDATION_OUT`` names another (the test suite points it at a
+    temporary folder); created by :func:`output_dir`.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
-OUT = HERE / "output"
+OUT = pathlib.Path(os.environ.get("HYDROFEM_VALIDATION_OUT") or HERE / "output")
 QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
 
 if str(ROOT) not in sys.path:
@@ -45,13 +47,13 @@ if not _in_ipython():
 
 
 def output_dir() -> pathlib.Path:
-    """``validation/output``, created if missing."""
+    """The output folder :data:`OUT`, created if missing."""
     OUT.mkdir(parents=True, exist_ok=True)
     return OUT
 
 
 def save_figure(fig, name: str, dpi: int = 120) -> pathlib.Path:
-    """Lay out ``fig`` and write it to ``validation/output/name``; return the path."""
+    """Lay out ``fig`` and write it to ``OUT / name``; return the path."""
     path = output_dir() / name
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)

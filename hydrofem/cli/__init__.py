@@ -11,8 +11,15 @@ Usage::
                    | --dask-local N] [--out DIR]
 
 ``CASE`` is a TOML case file or the name of a built-in case (see :mod:`hydrofem.case`; default
-``paper-air``). Bad input of any kind (a ``ValueError`` from anywhere, a missing case file, an
-unknown key) ends with one line ``hydrofem: error: ...`` on stderr and exit status 2.
+``paper-air``). Every command writes into its own folder by default, ``hydrofem-out/<command>``.
+Lengths and frequencies on the command line take units (``--floor-gap 2um``, ``--floor-gaps
+0.5um:10um:20``); a plain number is SI. Every command takes ``--quiet`` (no progress bars).
+
+Exit status: 0 success; 1 the computation failed (a mesh or solve of a geometry, or some points
+of a sweep: what was computed is written, see the message); 2 bad input of any kind (a
+``ValueError`` from anywhere, a missing case file, an unknown key), one line ``hydrofem: error:
+...`` on stderr; 130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM): every worker
+process is stopped and no partial output or cache file is left.
 
 Adding a command
 ----------------
@@ -27,16 +34,26 @@ half-written. Raise ``ValueError`` (or :class:`CommandError`) for bad input.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import re
+import signal
 import sys
+import warnings
 from pathlib import Path
 
 from .. import __version__
+from .._validation import GeometryError
 from ..case import DEFAULT_CASE
 
 PROG = "hydrofem"
-#: Default output directory of every command.
+#: Parent of the default output directories: command ``C`` writes into ``hydrofem-out/C``.
 DEFAULT_OUT = "hydrofem-out"
+#: Exit status of a computation that failed (in part), of bad input, of SIGINT and SIGTERM.
+EXIT_FAILED, EXIT_USAGE = 1, 2
+EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
+#: What argparse must read as a (negative) value, not as an option: -1e-6, -2um, -.5
+_NEGATIVE_VALUE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[A-Za-z_/^.\d]*$")
 #: The command modules, in the order shown by ``--help``.
 COMMANDS = ("run", "reproduce", "spectrum", "gamma", "sweep")
 
@@ -45,16 +62,68 @@ class CommandError(ValueError):
     """Bad command-line input; reported as ``hydrofem: error: <message>`` with exit status 2."""
 
 
+class ComputationFailed(RuntimeError):
+    """Some (or all) of a command's computation failed; exit status 1 with the message."""
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised in the main process by SIGTERM and SIGINT (a ``KeyboardInterrupt``, so that no
+    ``except Exception`` stops it); ``signum`` is the signal."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser that reads ``-1e-6`` and ``-2um`` as values (argparse alone takes them
+    for options and says "expected one argument"), so that they reach the range checks."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_VALUE
+
+
+def quantity(unit: str, name: str):
+    """An argparse ``type``: a number in the SI ``unit`` or a quantity (``2um``, ``10 MHz``)."""
+    from ..units import to_si
+
+    def convert(text: str) -> float:
+        try:
+            return float(to_si(name, text, unit))
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    convert.__name__ = f"quantity in {unit}"
+    return convert
+
+
+def default_out(command: str) -> Path:
+    """The default output directory of ``command``: ``hydrofem-out/<command>``."""
+    return Path(DEFAULT_OUT) / command
+
+
+def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
+    """``--quiet``: no progress bars (warnings and the summary are still printed)."""
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def progress_wanted(args) -> bool:
+    """Progress bars unless ``--quiet``; tqdm itself stays silent when stderr is no terminal."""
+    return not getattr(args, "quiet", False)
+
+
 def add_case_argument(parser: argparse.ArgumentParser) -> None:
     """The optional positional ``CASE`` (a TOML file or a built-in case name)."""
     parser.add_argument("case", nargs="?", default=None, metavar="CASE",
                         help=f"TOML case file or built-in case name (default: {DEFAULT_CASE})")
 
 
-def add_out_argument(parser: argparse.ArgumentParser, default: str = DEFAULT_OUT) -> None:
-    """``--out DIR``."""
-    parser.add_argument("--out", default=Path(default), metavar="DIR", type=Path,
-                        help=f"output directory (default: ./{default})")
+def add_out_argument(parser: argparse.ArgumentParser, command: str) -> None:
+    """``--out DIR`` (default :func:`default_out` of ``command``) and ``--quiet``."""
+    default = default_out(command)
+    parser.add_argument("--out", default=default, metavar="DIR", type=Path,
+                        help=f"output directory (default: ./{default.as_posix()})")
+    add_quiet_argument(parser)
 
 
 def add_workers_argument(parser, help_text="processes for the FEM table (default: all cores)"):
@@ -75,7 +144,7 @@ def warn(message: str) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every command of :data:`COMMANDS`."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=PROG,
         description="Thermal multimode noise of micro- and nanobeams in viscous fluids.")
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
@@ -91,8 +160,59 @@ def _one_line(exc: BaseException) -> str:
     return text or type(exc).__name__
 
 
+def _raise_terminated(signum, _frame):
+    raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def _command_environment():
+    """SIGTERM and SIGINT raise :class:`Terminated` (the execution layer then stops its
+    workers, the atomic writers remove their temporary files); warnings print as
+    ``hydrofem: warning: ...``. Restored on exit."""
+    previous = {s: signal.getsignal(s) for s in EXIT_SIGNAL}
+    show = warnings.showwarning
+
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        print(f"{PROG}: warning: {_one_line(message)}", file=sys.stderr)
+
+    try:
+        for s in EXIT_SIGNAL:
+            signal.signal(s, _raise_terminated)
+    except ValueError:  # not the main thread: leave the signals alone
+        previous = {}
+    warnings.showwarning = showwarning
+    try:
+        yield
+    finally:
+        warnings.showwarning = show
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+def execute(func, args) -> int:
+    """Run a command handler ``func(args)`` the way :func:`main` does; return the exit status.
+
+    (Tests call it with a handler bound to a synthetic model.)
+    """
+    with _command_environment():
+        try:
+            return int(func(args) or 0)
+        except (GeometryError, ComputationFailed) as exc:
+            print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
+            return EXIT_FAILED
+        except (ValueError, OSError) as exc:  # CaseError, CommandError, validation, I/O
+            print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
+            return EXIT_USAGE
+        except KeyboardInterrupt as exc:
+            signum = getattr(exc, "signum", signal.SIGINT)
+            what = "terminated" if signum == signal.SIGTERM else "interrupted"
+            print(f"{PROG}: {what}; workers stopped, nothing written", file=sys.stderr)
+            return EXIT_SIGNAL[signum]
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; return the exit status (0 ok, 2 bad input, 130 interrupted).
+    """Run the command line; return the exit status (0 ok, 1 computation failed, 2 bad input,
+    130 interrupted, 143 terminated).
 
     Parameters
     ----------
@@ -104,14 +224,7 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, usage errors (argparse prints them)
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
-    try:
-        return int(args.func(args) or 0)
-    except (ValueError, OSError) as exc:  # CaseError, CommandError, validation, I/O
-        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    return execute(args.func, args)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -8,11 +8,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..case import Case, load_case
+from .._validation import require_positive
+from ..case import Case, check_plausible_geometry, load_case
+from ..diagnostics import gap_knudsen_warning
 from ..hydrodynamics import SaderBlade
 from ..io import atomic_output_dir, write_csv
 from ..units import M_TO_UM
-from . import add_case_argument, add_out_argument, add_workers_argument
+from . import (
+    add_case_argument,
+    add_out_argument,
+    add_workers_argument,
+    progress_wanted,
+    quantity,
+    warn,
+)
 
 
 def register(subparsers) -> None:
@@ -25,13 +34,14 @@ def register(subparsers) -> None:
                     "print Gamma' and Gamma'' beside Sader's zero-thickness blade, and write "
                     "the table (netCDF, CSV) and a plot.")
     add_case_argument(p)
-    p.add_argument("--floor-gap", nargs="+", type=float, metavar="M",
-                   help="floor gap(s) in m (default: the case's)")
+    p.add_argument("--floor-gap", nargs="+", type=quantity("m", "--floor-gap"), metavar="M",
+                   help="floor gap(s) in m or with units, e.g. 2e-6 or 2um (default: the "
+                        "case's)")
     p.add_argument("--re-min", type=float, help="smallest Re of the grid")
     p.add_argument("--re-max", type=float, help="largest Re of the grid")
     p.add_argument("--n", type=int, help="number of Re grid points (>= 4)")
     add_workers_argument(p, "parallel processes for the solves (default: all cores)")
-    add_out_argument(p)
+    add_out_argument(p, "gamma")
     p.set_defaults(func=gamma_command)
 
 
@@ -74,9 +84,16 @@ def gamma_command(args) -> int:
 
     case = load_case(args.case)
     gaps = tuple(args.floor_gap) if args.floor_gap else case.floor_gaps
+    for gap in gaps:
+        require_positive("--floor-gap", gap, "m")
+    check_plausible_geometry(case.beam, case.wall_gap, gaps)
+    continuum = gap_knudsen_warning(case.fluid, case.wall_gap, gaps)
+    if continuum:
+        warn(continuum)
     reynolds = table_grid(case, args.re_min, args.re_max, args.n)
     table = GammaTable.build(case.fem_section(), case.wall_gap, gaps, reynolds,
-                             workers=args.workers, **dict(case.fem))
+                             workers=args.workers, progress=progress_wanted(args),
+                             **dict(case.fem))
     print(f"Gamma of case {case.name}: {table.section.label()}, wall gap "
           f"{case.wall_gap * M_TO_UM:g} um (Sader convention, Gamma'' > 0 is damping)")
     print(gamma_table_text(table))

@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 from ..report.reproduce import reproduce
-from . import add_out_argument, add_workers_argument, check_workers
-
-#: Default output directory of ``hydrofem reproduce``.
-DEFAULT_OUT = "hydrofem-reproduce"
+from . import add_out_argument, add_workers_argument, check_workers, progress_wanted
 
 
 def register(subparsers):
@@ -15,7 +12,7 @@ def register(subparsers):
         "reproduce", help="all the paper's cases, compared with its tables",
         description="Run the paper's water and air cases (FEM Gamma tables and Sader's blade) "
                     "and write a Markdown + JSON report beside the paper's tables.")
-    add_out_argument(p, DEFAULT_OUT)
+    add_out_argument(p, "reproduce")
     add_workers_argument(p, "processes for the FEM tables (default: all cores)")
     p.set_defaults(func=reproduce_command)
     return p
@@ -24,7 +21,7 @@ def register(subparsers):
 def reproduce_command(args) -> int:
     """Handler of ``hydrofem reproduce``."""
     check_workers(args.workers)
-    report = reproduce(args.out, progress=True, workers=args.workers)
+    report = reproduce(args.out, progress=progress_wanted(args), workers=args.workers)
     print(report.to_markdown())
     print(f"wrote the report to {args.out}")
     return 0

@@ -1,11 +1,22 @@
-"""``hydrofem run [CASE] [--out DIR] [--workers N]``: the main job (:func:`hydrofem.run_case`)."""
+"""``hydrofem run [CASE] [--out DIR] [--workers N]``: the main job (:func:`hydrofem.run_case`).
+
+All or nothing: ``run`` compares floor gaps with each other and with the theory, so a floor
+gap whose mesh or solve fails stops the command with a message naming the geometry (exit
+status 1) and nothing is written; use ``hydrofem sweep`` to survey gaps some of which may fail.
+"""
 
 from __future__ import annotations
 
 from ..case import load_case
 from ..io import check_output_path
 from ..results import run_case
-from . import add_case_argument, add_out_argument, add_workers_argument, check_workers
+from . import (
+    add_case_argument,
+    add_out_argument,
+    add_workers_argument,
+    check_workers,
+    progress_wanted,
+)
 
 
 def register(subparsers):
@@ -17,7 +28,7 @@ def register(subparsers):
                     "per floor gap and x0, compare with Sader's blade, print a one-screen "
                     "summary and write netCDF/JSON/Markdown/PNG outputs.")
     add_case_argument(p)
-    add_out_argument(p)
+    add_out_argument(p, "run")
     add_workers_argument(p)
     p.set_defaults(func=run_command)
     return p
@@ -28,7 +39,7 @@ def run_command(args) -> int:
     check_workers(args.workers)
     case = load_case(args.case)
     check_output_path(args.out)
-    results = run_case(case, progress=True, workers=args.workers)
+    results = run_case(case, progress=progress_wanted(args), workers=args.workers)
     written = results.write(args.out)
     print(results.summary_table())
     print(f"wrote {len(written)} files to {args.out}")

@@ -44,7 +44,7 @@ def register(subparsers) -> None:
                         "(default: the case's x0)")
     p.add_argument("--model", default=DEFAULT_MODEL, choices=sorted(MODELS),
                    help=f"analytic hydrodynamic model (default: {DEFAULT_MODEL})")
-    add_out_argument(p)
+    add_out_argument(p, "spectrum")
     p.set_defaults(func=spectrum_command)
 
 

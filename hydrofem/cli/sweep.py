@@ -1,12 +1,16 @@
 """``hydrofem sweep CASE --floor-gaps START:STOP:N [--log] [--x0 X ...] [backend] [--out DIR]``.
 
 The peaks of every mode against the floor gap (:func:`hydrofem.sweep_floor_gaps`), written as
-``sweep.nc`` and ``sweep.png``.
+``sweep.nc`` and ``sweep.png``. Floor gaps that failed are NaN in sweep.nc (``failed`` True):
+the files of the points that were computed are written, and the exit status is 1 with a
+message naming the failed gaps; if every point failed, nothing is written (exit status 1).
 """
 
 from __future__ import annotations
 
+import json
 import re
+import warnings
 
 import numpy as np
 
@@ -15,7 +19,9 @@ from ..case import load_case
 from ..io import atomic_output_dir, save_dataset
 from ..report import sweep_summary
 from ..results import sweep_floor_gaps
-from . import add_case_argument, add_out_argument
+from ..study import SweepWarning
+from ..units import to_si
+from . import ComputationFailed, add_case_argument, add_out_argument, progress_wanted, warn
 
 #: Names of the files written by ``hydrofem sweep``.
 SWEEP_FILENAME = "sweep.nc"
@@ -23,13 +29,14 @@ FIGURE_FILENAME = "sweep.png"
 
 
 def floor_gap_grid(spec: str, log: bool = False) -> np.ndarray:
-    """Parse the command-line floor-gap syntax ``"START:STOP:N"`` (metres) into a grid.
+    """Parse the command-line floor-gap syntax ``"START:STOP:N"`` into a grid in m.
 
     Parameters
     ----------
     spec : str
-        ``START:STOP:N`` with START, STOP > 0 in m (START < STOP if N > 1) and N >= 1 an
-        integer, e.g. ``"1e-6:1e-5:10"``. N = 1 gives ``[START]`` (and needs STOP = START).
+        ``START:STOP:N`` with START, STOP > 0 (START < STOP if N > 1) and N >= 1 an integer;
+        START and STOP are metres or quantities with units, e.g. ``"1e-6:1e-5:10"`` or
+        ``"0.5um:10um:20"``. N = 1 gives ``[START]`` (and needs STOP = START).
     log : bool, optional
         Log-spaced (``numpy.geomspace``) instead of linear (``numpy.linspace``) spacing.
 
@@ -43,16 +50,18 @@ def floor_gap_grid(spec: str, log: bool = False) -> np.ndarray:
     ValueError
         For any other syntax or value.
     """
-    usage = "floor gaps must be given as START:STOP:N in metres, e.g. 1e-6:1e-5:10"
+    usage = ("floor gaps must be given as START:STOP:N in metres or with units, e.g. "
+             "1e-6:1e-5:10 or 1um:10um:10")
     if not isinstance(spec, str):
         raise ValueError(f"{usage}; got {spec!r}")
     parts = [p.strip() for p in spec.split(":")]
     if len(parts) != 3 or not all(parts):
         raise ValueError(f"{usage}; got {spec!r}")
     try:
-        start, stop = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise ValueError(f"{usage}; START and STOP must be numbers, got {spec!r}") from None
+        start, stop = (float(to_si(name, v, "m")) for name, v in (("START", parts[0]),
+                                                                   ("STOP", parts[1])))
+    except ValueError as exc:
+        raise ValueError(f"{usage}; {exc}") from None
     if not re.fullmatch(r"[+]?\d+", parts[2]):
         raise ValueError(f"{usage}; N must be an integer >= 1, got {parts[2]!r}")
     n = int(parts[2])
@@ -82,7 +91,8 @@ def register(subparsers) -> None:
                     "fluid (Sader blade). Writes sweep.nc and sweep.png into DIR.")
     add_case_argument(p)
     p.add_argument("--floor-gaps", required=True, metavar="START:STOP:N",
-                   help="floor gaps in m: N values from START to STOP, e.g. 1e-6:1e-5:10")
+                   help="floor gaps: N values from START to STOP, in m or with units, e.g. "
+                        "1e-6:1e-5:10 or 0.5um:10um:20")
     p.add_argument("--log", action="store_true", help="log-spaced floor gaps (default linear)")
     p.add_argument("--x0", nargs="+", type=float, metavar="X",
                    help="measurement position(s) in (0, 1) (default: the case's x0)")
@@ -94,8 +104,7 @@ def register(subparsers) -> None:
     backend.add_argument("--dask-local", type=int, metavar="N",
                          help="start a dask LocalCluster of N worker processes")
     p.add_argument("--no-cache", action="store_true", help="do not use the Gamma-table cache")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_out_argument(p)
+    add_out_argument(p, "sweep")
     p.set_defaults(func=sweep_command)
 
 
@@ -108,14 +117,26 @@ def sweep_command(args, model_factory=None) -> int:
 
     gaps = floor_gap_grid(args.floor_gaps, log=args.log)
     case = load_case(args.case)
-    ds = sweep_floor_gaps(case, gaps, x0=args.x0, workers=args.workers,
-                          scheduler=args.scheduler, dask_local=args.dask_local,
-                          progress=not args.quiet, model_factory=model_factory,
-                          cache=not args.no_cache)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SweepWarning)  # reported below, as the exit status
+        ds = sweep_floor_gaps(case, gaps, x0=args.x0, workers=args.workers,
+                              scheduler=args.scheduler, dask_local=args.dask_local,
+                              progress=progress_wanted(args), model_factory=model_factory,
+                              cache=not args.no_cache)
+    failures = json.loads(ds.attrs["failures"])
+    listing = "; ".join(f"{float(g):.4g} m: {msg}" for g, msg in failures.items())
+    if failures and len(failures) == gaps.size:
+        raise ComputationFailed(f"all {gaps.size} floor gaps failed, nothing written: "
+                                f"{listing}")
     with atomic_output_dir(args.out) as tmp:
         save_dataset(ds, tmp / SWEEP_FILENAME)
         plot_sweep(ds, tmp / FIGURE_FILENAME)
         written = sorted(p.name for p in tmp.iterdir())
     print(sweep_summary(ds))
     print(f"wrote {len(written)} files to {args.out}: {', '.join(written)}")
+    if failures:
+        warn(f"{len(failures)} of {gaps.size} floor gaps failed (NaN in {SWEEP_FILENAME}, "
+             f"'failed' True): {listing}")
+        raise ComputationFailed(f"sweep incomplete: {len(failures)} of {gaps.size} floor "
+                                f"gaps failed (the others are written)")
     return 0

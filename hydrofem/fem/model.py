@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import require_count, require_positive
+from .._validation import GeometryError, require_count, require_positive
 from ..hydrodynamics.base import as_reynolds, shaped_like
 from .geometry import SECTION, WALL, Box, Circle, Polygon, Rectangle, build_box_mesh
 from .stokes import _DIRECT_SOLVERS, DEFAULT_CONDENSE, DEFAULT_ORDER, StokesSolver
@@ -204,12 +204,24 @@ class FEMModel:
             h = d.section_cell()
             extent = max(self.section.width + 2 * self.box.wall_gap,
                          self.section.height + self.box.wall_gap + self.box.floor_gap)
-            self._mesh = build_box_mesh(
-                self.section, self.box, section_h=h,
-                corner_h=d.corner_h if d.corner_h is not None else h / 100.0,
-                far_h=d.far_h if d.far_h is not None else extent / self.section.width / 10.0,
-                grading=d.grading, curve_order=d.order)
+            try:
+                self._mesh = build_box_mesh(
+                    self.section, self.box, section_h=h,
+                    corner_h=d.corner_h if d.corner_h is not None else h / 100.0,
+                    far_h=d.far_h if d.far_h is not None else extent / self.section.width / 10.0,
+                    grading=d.grading, curve_order=d.order)
+            except Exception as exc:  # netgen/OpenCascade errors are not ValueErrors
+                raise GeometryError(f"the FEM mesh of {self.geometry_text()} could not be "
+                                    f"built ({_reason(exc)})") from None
         return self._mesh
+
+    def geometry_text(self) -> str:
+        """``"section 0.9 x 0.093 um, wall gap 10 um, floor gap 2 um"`` (for messages)."""
+        if self.section is None:
+            return f"the user mesh (width {self.width:g} m)"
+        s = self.section
+        return (f"{type(s).__name__} {s.width * 1e6:.4g} x {s.height * 1e6:.4g} um, wall gap "
+                f"{self.box.wall_gap * 1e6:.4g} um, floor gap {self.box.floor_gap * 1e6:.4g} um")
 
     @property
     def solver(self) -> StokesSolver:
@@ -250,7 +262,17 @@ class FEMModel:
         """
         re, _ = as_reynolds(reynolds)
         self._check_stokes_layer(float(re.max()))
-        return shaped_like(self.solver.gamma(re.ravel()), reynolds)
+        try:
+            values = self.solver.gamma(re.ravel())
+        except GeometryError:
+            raise
+        except Exception as exc:  # NGSolve's errors are not ValueErrors
+            raise GeometryError(f"the FEM solve of {self.geometry_text()} failed at Re "
+                                f"{re.min():.3g}..{re.max():.3g} ({_reason(exc)})") from None
+        if not np.all(np.isfinite(values)):
+            raise GeometryError(f"the FEM solve of {self.geometry_text()} gave non-finite "
+                                f"Gamma at Re {re.min():.3g}..{re.max():.3g}")
+        return shaped_like(values, reynolds)
 
     def _check_stokes_layer(self, re_max: float):
         """Warn once if the section cells exceed the Stokes length delta/a = 1/sqrt(Re)."""
@@ -265,6 +287,11 @@ class FEMModel:
                 f"layer at Re = {re_max:.3g} (delta = {delta / 2:.3g} b); Gamma may be "
                 "inaccurate there. Increase max_reynolds (or decrease section_h).",
                 RuntimeWarning, stacklevel=3)
+
+
+def _reason(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())[:200]
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
 #: OpenCascade's absolute tolerance is ~1e-7 model units; a section smaller than this many mesh

@@ -58,14 +58,17 @@ def _gap_colour(results, gap: float) -> str:
 
 def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool = True
                   ) -> list[str]:
-    """Ring-down, spectrum and close-up figures for every x0, and the Gamma table; file names."""
+    """Ring-down, spectrum and close-up figures for every x0, and the Gamma table; file names.
+
+    One naming scheme for every command: ``[<prefix>]<what>[_x0-<x0>].<ext>``, e.g.
+    ``spectrum_x0-0.25.png`` (``hydrofem spectrum`` uses it as well)."""
     from ..plotting import plot_gamma, plot_ringdowns, plot_spectrum
 
     case = results.case
     gaps = sorted(results.floor_gaps, reverse=True)
     names = []
     for x0 in results.x0:
-        tag = f"{prefix}x0-{x0:g}"
+        tag = f"x0-{x0:g}"
         blade = results.blade[x0]
         curves = {gap_label(g): (results.fem[(g, x0)].ringdown, _gap_colour(results, g))
                   for g in gaps}
@@ -73,17 +76,17 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
         force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
         title = f"{case.name}: {case.fluid.name}, x0 = {x0:g}"
         inset = (0.0, 3.0) if blade.peaks[0].quality_factor > 5 else None
-        name = f"{tag}_ringdown.png"
+        name = f"{prefix}ringdown_{tag}.png"
         plot_ringdowns(results.times, curves, force, case.temperature, results.tau1,
                        directory / name, title=title + " (ring-down, autocorrelation)",
                        inset=inset)
         names.append(name)
         comparison = {gap_label(g): results.fem[(g, x0)].spectrum for g in gaps}
-        name = f"{tag}_spectrum.png"
+        name = f"{prefix}spectrum_{tag}.png"
         plot_spectrum(blade.spectrum, directory / name, title=title + " (noise spectrum)",
                       comparison=comparison, label="Sader blade (theory)")
         names.append(name)
-        name = f"{tag}_closeup.png"
+        name = f"{prefix}closeup_{tag}.png"
         _closeup(results, x0, directory / name, title + " (close-up, floor effect)")
         names.append(name)
     if gamma_figure:

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..io import to_jsonable
 from ..schema import INITIAL_DEFLECTION, STAGES, peaks_of
-from ..spectrum import Peak
+from ..spectrum import Peak, is_overdamped
 from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 
 __all__ = ["first_minimum", "rel_percent", "summary_dict", "summary_markdown", "summary_text",
@@ -65,25 +65,74 @@ def _pct(value: float | None, spec: str = "{:+.2f}") -> str:
     return "n/a" if value is None else spec.format(value)
 
 
-def _summary_row(p: Peak, q: Peak) -> str:
-    if p.is_node:
-        return f"{p.mode:>3} {'node':>9}"
-    mark = "" if p.is_maximum else "*"
-    return (f"{p.mode:>3} {p.frequency * HZ_TO_MHZ:>9.4f} {q.frequency * HZ_TO_MHZ:>9.4f} "
-            f"{_pct(rel_percent(p.frequency, q.frequency)):>6}  "
-            f"{p.psd * PSD_TO_NM2_PER_GHZ:>10.4g}{mark:1}{q.psd * PSD_TO_NM2_PER_GHZ:>10.4g} "
-            f"{_pct(rel_percent(p.psd, q.psd), '{:+.1f}'):>6}  "
-            f"{p.quality_factor:>6.3g} {q.quality_factor:>6.3g}")
+#: Footnotes of the run summary's markers.
+NOTES = {
+    "*": "* masked: no maximum of the total spectrum; the peak of the mode's own term "
+         "(d% only against another masked peak)",
+    "o": "overdamped: the mode's own term has no maximum either, so there is no peak to "
+         "compare (Q < 1/sqrt(2))",
+    "x": "x Gamma extrapolated: the peak's Re lies outside the tabulated range "
+         "(widen [table] re_min/re_max)",
+}
 
 
-def _markdown_row(p: Peak, q: Peak) -> str:
-    if p.is_node:
-        return f"| {p.mode} | node | node | | | | | | |"
-    return (f"| {p.mode} | {p.frequency * HZ_TO_MHZ:.4f} | {q.frequency * HZ_TO_MHZ:.4f} | "
-            f"{_pct(rel_percent(p.frequency, q.frequency))} | "
-            f"{p.psd * PSD_TO_NM2_PER_GHZ:.5g} | {q.psd * PSD_TO_NM2_PER_GHZ:.5g} | "
-            f"{_pct(rel_percent(p.psd, q.psd))} | "
-            f"{p.quality_factor:.3g} | {q.quality_factor:.3g} |")
+def _comparison(ds, p: Peak, q: Peak, gap) -> dict:
+    """How a FEM peak ``p`` compares with the blade's ``q``: the cells and the markers used."""
+    f_n = float(ds["natural_frequency"].sel(mode=p.mode))
+    c = {"overdamped": is_overdamped(p, f_n), "node": p.is_node,
+         "like": p.is_maximum == q.is_maximum, "extrapolated": _extrapolated(ds, p.frequency),
+         "marks": set()}
+    if c["overdamped"]:
+        c["marks"].add("o")
+    elif not p.is_node:
+        if not p.is_maximum:
+            c["marks"].add("*")
+        if c["extrapolated"]:
+            c["marks"].add("x")
+    if not q.is_maximum and not q.is_node:
+        c["marks"].add("*")
+    return c
+
+
+def _extrapolated(ds, frequency: float) -> bool:
+    """Whether Gamma at ``frequency`` (Hz) lies outside the Re range of the study's table."""
+    fluid = json.loads(ds.attrs["case_json"])["fluid"]
+    width = float(ds.attrs["width_m"])
+    re = fluid["density"] * 2.0 * math.pi * frequency * width ** 2 / (4.0 * fluid["viscosity"])
+    grid = np.asarray(ds.attrs["reynolds_grid"])
+    return not (grid[0] * (1 - 1e-9) <= re <= grid[-1] * (1 + 1e-9))
+
+
+def _cells(p: Peak, q: Peak, c: dict) -> list[str]:
+    """n, f FEM, f blade, d%, G FEM, G blade, d%, Q FEM, Q blade (display units)."""
+    blade = [f"{q.frequency * HZ_TO_MHZ:.4f}" + ("" if q.is_maximum else "*"),
+             f"{q.psd * PSD_TO_NM2_PER_GHZ:.4g}", f"{q.quality_factor:.3g}"]
+    if c["overdamped"]:
+        return [str(p.mode), "overdamped", blade[0], "", "no maximum", blade[1], "",
+                f"{p.quality_factor:.3g}", blade[2]]
+    mark = ("" if p.is_maximum else "*") + ("x" if c["extrapolated"] else "")
+    like = c["like"]
+    return [str(p.mode), f"{p.frequency * HZ_TO_MHZ:.4f}{mark}", blade[0],
+            _pct(rel_percent(p.frequency, q.frequency)) if like else "--",
+            f"{p.psd * PSD_TO_NM2_PER_GHZ:.4g}", blade[1],
+            _pct(rel_percent(p.psd, q.psd), "{:+.1f}") if like else "--",
+            f"{p.quality_factor:.3g}", blade[2]]
+
+
+def _rows(ds, x0, gap) -> tuple[list[list[str] | None], set]:
+    rows, marks = [], set()
+    for p, q in zip(peaks_of(ds, x0, gap), peaks_of(ds, x0), strict=True):
+        if p.is_node:
+            rows.append(None)
+            continue
+        c = _comparison(ds, p, q, gap)
+        marks |= c["marks"]
+        rows.append([p.mode, _cells(p, q, c)])
+    return rows, marks
+
+
+def _footnotes(marks: set) -> list[str]:
+    return [NOTES[m] for m in ("*", "o", "x") if m in marks]
 
 
 def _section(ds) -> str:
@@ -101,17 +150,26 @@ def summary_text(ds) -> str:
     a = ds.attrs
     lines = [f"hydrofem run: {a['case_name']} ({a['fluid'] or 'fluid'}), wall gap "
              f"{a['wall_gap_m'] * M_TO_UM:g} um, section {_section(ds)}",
-             "FEM table vs Sader blade (unbounded, h = 0); d% = FEM / blade - 1; "
-             "* = masked peak"]
-    header = (f"{'n':>3} {'f_p FEM':>9} {'blade':>9} {'d%':>6}  {'G_W,p FEM':>10} "
-              f"{'blade':>10} {'d%':>6}  {'Q FEM':>6} {'blade':>6}")
+             "FEM table vs Sader blade (unbounded, h = 0); d% = FEM / blade - 1, like with "
+             "like only"]
+    widths = (3, 11, 10, 6, 10, 10, 6, 6, 6)
+    header = ["n", "f_p FEM", "blade", "d%", "G_W,p FEM", "blade", "d%", "Q FEM", "blade"]
+    marks = set()
     for gap in _gaps(ds):
         for x0 in ds["x0"].values:
             lines.append(f"-- l_f = {gap * M_TO_UM:g} um, x0 = {x0:g}   (f in MHz, "
                          f"G_W in nm^2/GHz)")
-            lines.append(header)
-            for p, q in zip(peaks_of(ds, x0, gap), peaks_of(ds, x0), strict=True):
-                lines.append(_summary_row(p, q))
+            lines.append(" ".join(h.rjust(w) for h, w in zip(header, widths, strict=True)))
+            rows, used = _rows(ds, x0, gap)
+            marks |= used
+            mode = iter(ds["mode"].values)
+            for row in rows:
+                n = next(mode)
+                lines.append(f"{n:>3} {'node':>11}" if row is None else
+                             " ".join(c.rjust(w) for c, w in zip(row[1], widths, strict=True)))
+    lines += [f"  {note}" for note in _footnotes(marks)]
+    if a.get("continuum_warning"):
+        lines.append(f"  continuum: {a['continuum_warning']}")
     timings = _timings(ds)
     lines.append("timings [s]: " + ", ".join(f"{k} {timings.get(k, 0.0):.2f}" for k in STAGES))
     return "\n".join(lines)
@@ -134,8 +192,11 @@ def summary_markdown(ds) -> str:
                       "| n | f_p FEM (MHz) | f_p blade (MHz) | diff (%) | G_W,p FEM "
                       "(nm^2/GHz) | G_W,p blade | diff (%) | Q FEM | Q blade |",
                       "|---|---|---|---|---|---|---|---|---|"]
-            for p, q in zip(peaks_of(ds, x0, gap), peaks_of(ds, x0), strict=True):
-                lines.append(_markdown_row(p, q))
+            rows, used = _rows(ds, x0, gap)
+            for n, row in zip(ds["mode"].values, rows, strict=True):
+                lines.append(f"| {n} | node | node | | | | | | |" if row is None
+                             else "| " + " | ".join(row[1]) + " |")
+            lines += [""] + [f"{note}." for note in _footnotes(used)] if used else []
             if "ringdown" in ds:
                 w = ds["ringdown"].sel(floor_gap=gap, x0=x0).values
                 t_min, w_min = first_minimum(ds["time"].values, w)
@@ -144,6 +205,8 @@ def summary_markdown(ds) -> str:
                                   f"{INITIAL_DEFLECTION * M_TO_NM:g} nm): "
                                   f"{w_min * M_TO_NM:.4f} nm at t = {t_min / tau1:.3f} tau_1."]
             lines.append("")
+    if a.get("continuum_warning"):
+        lines += [f"Continuum: {a['continuum_warning']}.", ""]
     timings = _timings(ds)
     lines.append("Timings (s): " + ", ".join(f"{k} {timings.get(k, 0.0):.2f}" for k in STAGES))
     return "\n".join(lines) + "\n"
