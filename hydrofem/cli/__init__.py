@@ -52,8 +52,8 @@ DEFAULT_OUT = "hydrofem-out"
 #: Exit status of a computation that failed (in part), of bad input, of SIGINT and SIGTERM.
 EXIT_FAILED, EXIT_USAGE = 1, 2
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
-#: What argparse must read as a (negative) value, not as an option: -1e-6, -2um, -.5
-_NEGATIVE_VALUE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[A-Za-z_/^.\d]*$")
+#: What argparse must read as a (negative) value, not as an option: -1e-6, -2um, -1um:2um:3
+_NEGATIVE_VALUE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?[\sA-Za-z_/^.:\d+-]*$")
 #: The command modules, in the order shown by ``--help``.
 COMMANDS = ("run", "reproduce", "spectrum", "gamma", "sweep")
 
