@@ -7,7 +7,6 @@ Re value, FAIL_GAPS_UM a comma list of floor gaps (um) whose model raises, ARGS 
 import sys
 
 from hydrofem._validation import GeometryError
-
 from hydrofem.cli import build_parser, execute
 from hydrofem.cli.sweep import sweep_command
 from hydrofem.testing import SyntheticSqueezeFilmFactory

@@ -15,7 +15,6 @@ import stat
 import subprocess
 import sys
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -50,27 +49,18 @@ def _synthetic(tmp_path, cost, fail, *args, timeout=240):
                           timeout=timeout)
 
 
-def _case_text(box="wall_gap = 10e-6\nfloor_gap = [10e-6, 2e-6]", extra="") -> str:
-    return f"""
-[beam]
-length = 40e-6
-width = 0.9e-6
-thickness = 93e-9
-density = 2960.0
-youngs_modulus = 300e9
-tension = 8.5e-6
-[fluid]
-preset = "air"
-[box]
-{box}
-[spectrum]
-x0 = [0.25]
-n_modes = 3
-f_min = 1e5
-f_max = 2e7
-n_frequencies = 400
-{extra}
-"""
+def _case_text(box="wall_gap = 10e-6\nfloor_gap = [10e-6, 2e-6]") -> str:
+    """The built-in paper-air case, small (3 modes, 400 frequencies, x0 = 1/4), with ``box``."""
+    from hydrofem.case import PAPER_AIR_TOML
+
+    text = PAPER_AIR_TOML
+    for old, new in (("wall_gap = 10e-6\nfloor_gap = [10e-6, 2e-6]", box),
+                     ("x0 = [0.5, 0.25]", "x0 = [0.25]"), ("n_modes = 11", "n_modes = 3"),
+                     ("f_max = 6e7", "f_max = 2e7"),
+                     ("n_frequencies = 3000", "n_frequencies = 400")):
+        assert old in text
+        text = text.replace(old, new)
+    return text
 
 
 # ============================================================================================
@@ -449,5 +439,20 @@ def test_tests_never_use_the_real_cache_or_validation_output(tmp_path_factory):
         import _common
     finally:
         sys.path.remove(str(ROOT / "validation"))
-    assert str(_common.OUT).startswith(base)
+    assert str(_common.output_dir()).startswith(base)
 
+
+
+# ============================================================================================
+# 8. the reproduce report as a reader sees it (in part)
+# ============================================================================================
+def test_report_numbers_have_four_significant_digits_and_a_short_terminal_summary():
+    from hydrofem.report.reproduce import Report, Table
+
+    table = Table("tab:x", "Peak frequencies, air", ("n", "ours", "paper", "d%"),
+                  ((1, 0.123456, 1234567.0, 0.0312345), (2, 2.5e-5, None, -12.3456)))
+    md = table.to_markdown()
+    assert "| 1 | 0.1235 | 1.235e+06 | +0.03123 |" in md and "| 2 | 2.5e-05 | - | -12.35 |" in md
+    text = Report((table,) * 20, results={}, timings={"compute": 3.2}).summary_text()
+    lines = text.splitlines()
+    assert len(lines) == 22 and "largest |d%| 12.3" in lines[1] and "3.2 s" in lines[-1]

@@ -13,9 +13,9 @@ QUICK : bool
     Reduced mode: the environment variable ``HYDROFEM_QUICK=1`` (what CI runs), or ``--quick``
     for the scripts that accept it (:func:`script_parser`, :func:`is_quick`).
 ROOT, OUT : pathlib.Path
-    The repository root and the output folder, ``validation/output`` unless the environment
-    variable ``HYDROFEM_VALIDATION_OUT`` names another (the test suite points it at a
-    temporary folder); created by :func:`output_dir`.
+    The repository root and the output folder at import time; :func:`output_dir` (which
+    creates it) reads it again: ``validation/output`` unless the environment variable
+    ``HYDROFEM_VALIDATION_OUT`` names another (the test suite points it at a temporary folder).
 """
 
 from __future__ import annotations
@@ -30,7 +30,13 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
-OUT = pathlib.Path(os.environ.get("HYDROFEM_VALIDATION_OUT") or HERE / "output")
+
+
+def _out() -> pathlib.Path:
+    return pathlib.Path(os.environ.get("HYDROFEM_VALIDATION_OUT") or HERE / "output")
+
+
+OUT = _out()
 QUICK = os.environ.get("HYDROFEM_QUICK") == "1"
 
 if str(ROOT) not in sys.path:
@@ -47,9 +53,10 @@ if not _in_ipython():
 
 
 def output_dir() -> pathlib.Path:
-    """The output folder :data:`OUT`, created if missing."""
-    OUT.mkdir(parents=True, exist_ok=True)
-    return OUT
+    """The output folder (``HYDROFEM_VALIDATION_OUT`` or ``validation/output``), created."""
+    out = _out()
+    out.mkdir(parents=True, exist_ok=True)
+    return out
 
 
 def save_figure(fig, name: str, dpi: int = 120) -> pathlib.Path:

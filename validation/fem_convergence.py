@@ -26,7 +26,7 @@ import warnings
 
 import matplotlib.pyplot as plt
 import numpy as np
-from _common import OUT, is_quick, output_dir, save_figure, script_parser
+from _common import is_quick, output_dir, save_figure, script_parser
 
 from hydrofem.fem import (
     Box,
@@ -315,7 +315,7 @@ def study_box_paper(quick):
 
 def main(argv=None):
     quick = is_quick(script_parser(__doc__).parse_args(argv))
-    output_dir()
+    out = output_dir()
     _LINES.clear()
     t0 = time.perf_counter()
     for study in (study_annulus, study_unbounded, study_thin_blade, study_floor,
@@ -324,9 +324,9 @@ def main(argv=None):
         study(quick)
         emit(f"   [{study.__name__}: {time.perf_counter() - t:.0f} s]")
     seconds = time.perf_counter() - t0
-    report = OUT / ("fem_convergence_quick.md" if quick else "fem_convergence.md")
+    report = out / ("fem_convergence_quick.md" if quick else "fem_convergence.md")
     write_report(report, quick, seconds)
-    print(f"\n{seconds:.0f} s; plots and {report.name} in {OUT}")
+    print(f"\n{seconds:.0f} s; plots and {report.name} in {out}")
 
 
 if __name__ == "__main__":

@@ -22,6 +22,6 @@ def reproduce_command(args) -> int:
     """Handler of ``hydrofem reproduce``."""
     check_workers(args.workers)
     report = reproduce(args.out, progress=progress_wanted(args), workers=args.workers)
-    print(report.to_markdown())
-    print(f"wrote the report to {args.out}")
+    print(report.summary_text())
+    print(f"wrote the report to {args.out} (full tables in {args.out / 'report.md'})")
     return 0

@@ -50,7 +50,7 @@ class Table:
     notes: tuple[str, ...] = ()
 
     def to_markdown(self) -> str:
-        """The table as Markdown (numbers with 4-5 significant digits, ``-`` for missing)."""
+        """The table as Markdown (numbers with 4 significant digits, ``-`` for missing)."""
         lines = [f"### {self.title}", "", "| " + " | ".join(self.columns) + " |",
                  "|" + "---|" * len(self.columns)]
         for row in self.rows:
@@ -78,10 +78,8 @@ def _cell(value, column: str) -> str:
     if not math.isfinite(v):
         return "inf"
     if "%" in column:
-        return f"{v:+.2f}"
-    if v != 0 and (abs(v) < 1e-2 or abs(v) >= 1e5):
-        return f"{v:.4e}"
-    return f"{v:.5g}"
+        return f"{v:+.4g}"
+    return f"{v:.4g}"  # one format: 4 significant digits
 
 
 @dataclass(frozen=True)
@@ -127,6 +125,20 @@ class Report:
         parts.append("### Timings (s)\n")
         parts += [f"- {k}: {v:.2f}" for k, v in self.timings.items()]
         return "\n".join(parts) + "\n"
+
+    def summary_text(self) -> str:
+        """A few lines for the terminal: per table its title and the largest |d%|."""
+        lines = [f"Reproduction of Barbish & Paul: {len(self.tables)} tables"]
+        for t in self.tables:
+            worst = [abs(float(row[i])) for row in t.rows
+                     for i, c in enumerate(t.columns) if "%" in c and row[i] is not None
+                     and not isinstance(row[i], str) and math.isfinite(float(row[i]))]
+            tail = f"largest |d%| {max(worst):.3g}" if worst else "no d% column"
+            lines.append(f"  {t.title[:70]:<70}  {tail}")
+        total = self.timings.get("compute")
+        if total is not None:
+            lines.append(f"  computed in {total:.1f} s")
+        return "\n".join(lines)
 
     def to_json(self) -> str:
         """The report as JSON text (tables, timings)."""
