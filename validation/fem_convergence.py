@@ -30,7 +30,7 @@ import warnings
 
 import matplotlib.pyplot as plt
 import numpy as np
-from _common import OUT, is_quick, output_dir, save_figure, script_parser
+from _common import is_quick, output_dir, save_figure, script_parser
 
 from hydrofem.fem import (
     Box,
@@ -373,7 +373,7 @@ def main(argv=None):
                         help="run one study only (axial: section 6)")
     args = parser.parse_args(argv)
     quick = is_quick(args)
-    output_dir()
+    out = output_dir()
     _LINES.clear()
     t0 = time.perf_counter()
     studies = (study_annulus, study_unbounded, study_thin_blade, study_floor,
@@ -384,9 +384,9 @@ def main(argv=None):
         emit(f"   [{study.__name__}: {time.perf_counter() - t:.0f} s]")
     seconds = time.perf_counter() - t0
     name = "fem_convergence" + ("_axial" if args.only else "") + ("_quick" if quick else "")
-    report = OUT / f"{name}.md"
+    report = out / f"{name}.md"
     write_report(report, quick, seconds)
-    print(f"\n{seconds:.0f} s; plots and {report.name} in {OUT}")
+    print(f"\n{seconds:.0f} s; plots and {report.name} in {out}")
 
 
 if __name__ == "__main__":
