@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import re
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,10 +25,7 @@ from hydrofem.case import (
 from hydrofem.fem.geometry import Polygon, Rectangle
 from hydrofem.report.paper import PAPER_BEAM
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
+tomllib = pytest.importorskip("tomllib" if sys.version_info >= (3, 11) else "tomli")
 
 GEOMETRIES = Path(__file__).resolve().parents[1] / "geometries"
 
