@@ -35,10 +35,11 @@ import signal
 import sys
 import time
 import warnings
-from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
+from ._progress import Progress, report_progress, reporting, validated_weights
 from ._validation import require_count
 
 __all__ = [
@@ -266,78 +267,8 @@ def _result_or_failure(future) -> Outcome:
 # --------------------------------------------------------------------------------------------
 # progress
 # --------------------------------------------------------------------------------------------
-#: ``report_progress`` target while a task runs: ``reporter(n)``; None when nobody listens.
-_reporter: Callable[[int], None] | None = None
 #: In a local worker process: the queue to the parent's progress bar (set by the initializer).
 _worker_queue = None
-
-
-def report_progress(n: int = 1) -> None:
-    """Advance the progress bar of the running :func:`run` by ``n`` units of the current task.
-
-    A no-op outside a task and on the dask backends (not forwarded). A task never advances
-    the bar beyond its own weight; on completion the bar is topped up to the full weight.
-    """
-    if _reporter is not None:
-        _reporter(n)
-
-
-@contextlib.contextmanager
-def _reporting(reporter: Callable[[int], None] | None):
-    global _reporter
-    previous, _reporter = _reporter, reporter
-    try:
-        yield
-    finally:
-        _reporter = previous
-
-
-class _Progress:
-    """A tqdm bar over the tasks' weights, advanced per task and topped up on completion."""
-
-    def __init__(self, weights: Sequence[float], enabled: bool, desc: str, unit: str):
-        self.weights, self.enabled, self.desc, self.unit = weights, enabled, desc, unit
-        self.counted = [0] * len(weights)
-        self.finished = [False] * len(weights)
-        self.bar = None
-
-    def __enter__(self):
-        from tqdm.auto import tqdm
-
-        # disable=None: draw only when stderr is a terminal (no carriage returns in logs)
-        self.bar = tqdm(total=sum(self.weights), disable=None if self.enabled else True,
-                        desc=self.desc, unit=self.unit)
-        return self
-
-    def __exit__(self, *exc):
-        self.bar.close()
-        return False
-
-    def advance(self, i: int, n: float) -> None:
-        if self.finished[i]:  # a late message from a completed task
-            return
-        step = min(n, self.weights[i] - self.counted[i])
-        if step > 0:
-            self.counted[i] += step
-            self.bar.update(step)
-
-    def finish(self, i: int) -> None:
-        self.advance(i, self.weights[i] - self.counted[i])
-        self.finished[i] = True
-
-
-def _validated_weights(weights, n: int) -> list:
-    if weights is None:
-        return [1] * n
-    try:
-        values = [float(w) for w in weights]
-    except (TypeError, ValueError):
-        raise ValueError(f"weights must be numbers >= 0, got {weights!r}") from None
-    if len(values) != n:
-        raise ValueError(f"weights must give one number per task ({n}), got {len(values)}")
-    if not all(math.isfinite(w) and w >= 0 for w in values):
-        raise ValueError(f"weights must be finite numbers >= 0, got {values}")
-    return [int(w) if w.is_integer() else w for w in values]
 
 
 # --------------------------------------------------------------------------------------------
@@ -386,7 +317,7 @@ def run(func: Callable, tasks, backend: Backend, *, progress: bool = True, desc:
         raise ValueError(f"backend must be a hydrofem.parallel.Backend (see choose_backend), "
                          f"got {backend!r}")
     tasks = list(tasks)
-    tracker = _Progress(_validated_weights(weights, len(tasks)), progress, desc, unit)
+    tracker = Progress(validated_weights(weights, len(tasks)), progress, desc, unit)
     outcomes: list = [None] * len(tasks)
     if not tasks:
         return outcomes
@@ -400,7 +331,7 @@ def run(func: Callable, tasks, backend: Backend, *, progress: bool = True, desc:
     return outcomes
 
 
-def _start(func, tasks, backend: Backend, tracker: _Progress, stack) -> Generator:
+def _start(func, tasks, backend: Backend, tracker: Progress, stack) -> Generator:
     """Iterator of (task index, Outcome) in completion order."""
     if backend.kind == "serial":
         return _completed_serial(func, tasks, tracker)
@@ -411,9 +342,9 @@ def _start(func, tasks, backend: Backend, tracker: _Progress, stack) -> Generato
     return _completed_dask(func, tasks, distributed, client)
 
 
-def _completed_serial(func, tasks, tracker: _Progress) -> Iterator[tuple[int, Outcome]]:
+def _completed_serial(func, tasks, tracker: Progress) -> Iterator[tuple[int, Outcome]]:
     for i, task in enumerate(tasks):
-        with _reporting(lambda n, i=i: tracker.advance(i, n)):
+        with reporting(lambda n, i=i: tracker.advance(i, n)):
             outcome = _execute(func, task)
         yield i, outcome
 
@@ -461,12 +392,12 @@ def _execute_in_worker(func, task, index: int) -> Outcome:
     """:func:`_execute` in a worker process, forwarding progress to the parent if it listens."""
     q = _worker_queue
     reporter = None if q is None else (lambda n: q.put((index, n)))
-    with _reporting(reporter):
+    with reporting(reporter):
         return _execute(func, task, portable=True)
 
 
 def _completed_processes(func, tasks, workers: int,
-                         tracker: _Progress) -> Iterator[tuple[int, Outcome]]:
+                         tracker: Progress) -> Iterator[tuple[int, Outcome]]:
     """Run in :func:`pool_context` worker processes, started (at the submissions) inside
     :func:`_environment`, so that they inherit :data:`WORKER_ENVIRONMENT`."""
     ctx = pool_context()
@@ -492,7 +423,7 @@ def _completed_processes(func, tasks, workers: int,
         progress_queue.close()
 
 
-def _drain(progress_queue, tracker: _Progress) -> None:
+def _drain(progress_queue, tracker: Progress) -> None:
     while True:
         try:
             i, n = progress_queue.get_nowait()
