@@ -45,7 +45,7 @@ def register(subparsers) -> None:
     p.add_argument("--bootstrap", type=int, default=0, metavar="N",
                    help="parametric-bootstrap refits (default 0)")
     add_workers_argument(p)
-    add_out_argument(p, default="hydrofem-fit")
+    add_out_argument(p, "fit")
     p.set_defaults(func=fit_command)
 
 
