@@ -3,12 +3,22 @@
 Every function takes already computed data, returns a :class:`matplotlib.figure.Figure` and,
 if ``path`` is given, saves it as PNG at :data:`DPI`. Figures are created without
 ``matplotlib.pyplot``, so no global state or GUI backend is involved and nothing leaks between
-calls.
+calls. Every figure uses constrained layout (no label is clipped) and puts its legend outside
+the axes (never over the data).
 
-* :func:`plot_spectrum` — G_W (nm^2/GHz) vs f (MHz), log-log, with the modal terms (odd modes
-  gray, even modes red, as in the paper's Figs. 3-5) and optional comparison curves.
-* :func:`plot_timeseries` — ring-down W (nm, left axis) and autocorrelation C (nm^2, right).
+The paper's colour conventions, defined here once and used by every command:
+:data:`FAR_FLOOR_COLOUR` (red) for the floor at l_f = l_w (the largest floor gap),
+:data:`NEAR_FLOOR_COLOUR` (blue) for the near floor (the smallest gap), :data:`THEORY_COLOUR`
+(black) for the unbounded-fluid theory, :data:`NEAR_WALL_THEORY_COLOUR` (green) for a theory
+that accounts for the floor, gray / red dashed for the odd / even modal terms
+(:func:`floor_gap_colours` assigns the gaps).
+
+* :func:`plot_spectrum` — G_W (nm^2/GHz) vs f (MHz), log-log, with the modal terms and
+  optional comparison curves.
+* :func:`plot_timeseries`, :func:`plot_ringdowns` — ring-down W (nm, left axis) and
+  autocorrelation (nm^2, right axis) against t / tau_1.
 * :func:`plot_gamma` — Gamma' and Gamma'' vs Re, log-log, one panel each.
+* :func:`plot_closeup`, :func:`plot_fit`; the sweep figure is in :mod:`hydrofem.plotting_sweep`.
 """
 
 from __future__ import annotations
@@ -26,18 +36,73 @@ from .units import HZ_TO_MHZ, M2_TO_NM2, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ, S
 #: Resolution of saved PNGs.
 DPI = 150
 
+#: Red: the floor at l_f = l_w, i.e. the largest floor gap (the paper's Figs. 2-5).
+FAR_FLOOR_COLOUR = "#d62728"
+#: Blue: the near floor (the smallest floor gap).
+NEAR_FLOOR_COLOUR = "#1f77b4"
+#: Black: the theory for a beam in an unbounded fluid (Sader's blade, eq. ``eq:gx``).
+THEORY_COLOUR = "black"
+#: Green: a theory that accounts for the near wall (the paper's semianalytical prediction).
+NEAR_WALL_THEORY_COLOUR = "#2ca02c"
+#: Gray / red: modal terms of odd / even n (dashed).
 ODD_MODE_COLOUR = "0.6"
 EVEN_MODE_COLOUR = "#d9544f"
-TOTAL_COLOUR = "black"
-#: Colours of comparison curves, in order (the paper's: red for the floor at l_f = l_w, blue
-#: for the close floor; ``hydrofem run`` passes the floor gaps from the largest down).
-COMPARISON_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf")
+#: Intermediate floor gaps (neither the largest nor the smallest), from the largest down.
+OTHER_GAP_COLOURS = ("#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#bcbd22", "#7f7f7f")
+#: Curves without a convention (fitted modal terms, sweep modes): distinguishable hues.
+CYCLE_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
+                 "#8c564b", "#e377c2", "#bcbd22", "#7f7f7f", "black")
 #: Lower limit of the PSD axis relative to the maximum of the total (the modal terms' far tails
 #: would otherwise stretch the axis over tens of decades).
 PSD_DYNAMIC_RANGE = 1e-7
+#: Legend placement of every figure: outside the axes, right of them.
+LEGEND = {"loc": "outside right upper", "fontsize": "small"}
+
+
+def floor_gap_colours(floor_gaps) -> dict[float, str]:
+    """The paper's colour of every floor gap: red for the largest (l_f = l_w), blue for the
+    smallest (the near floor), :data:`OTHER_GAP_COLOURS` for those between (largest first).
+
+    Parameters
+    ----------
+    floor_gaps : iterable of float
+        Floor gaps l_f in m.
+
+    Returns
+    -------
+    dict
+        gap -> matplotlib colour.
+    """
+    ordered = sorted({float(g) for g in floor_gaps}, reverse=True)
+    colours = {}
+    for i, gap in enumerate(ordered):
+        if i == 0:
+            colours[gap] = FAR_FLOOR_COLOUR
+        elif i == len(ordered) - 1:
+            colours[gap] = NEAR_FLOOR_COLOUR
+        else:
+            colours[gap] = OTHER_GAP_COLOURS[(i - 1) % len(OTHER_GAP_COLOURS)]
+    return colours
+
+
+def floor_gap_label(floor_gap: float, prefix: str = "FEM") -> str:
+    r"""Legend label of a floor gap in mathtext: ``"FEM, $l_f$ = 2 $\mu$m"``."""
+    return rf"{prefix}, $l_f$ = {floor_gap * M_TO_UM:g} $\mu$m"
+
+
+def x0_text(x0: float) -> str:
+    """``"$x_0$ = 0.25"`` (mathtext), for titles."""
+    return rf"$x_0$ = {x0:g}"
+
+
+def tau_label(tau: float) -> str:
+    r"""x-axis label of a time in units of tau_1, defining it:
+    ``$t/\tau_1$  ($\tau_1 = 1/f_1$ = 0.398 $\mu$s)``."""
+    return rf"$t/\tau_1$  ($\tau_1 = 1/f_1$ = {tau * S_TO_US:.3g} $\mu$s)"
 
 
 def _new_figure(width: float, height: float, **kwargs) -> Figure:
+    kwargs.setdefault("layout", "constrained")
     fig = Figure(figsize=(width, height), **kwargs)
     FigureCanvasAgg(fig)
     return fig
@@ -49,25 +114,30 @@ def _save(fig: Figure, path) -> None:
 
 
 def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None,
-                  show_modes: bool = True, label: str = "total") -> Figure:
+                  show_modes: bool = True, label: str = "total",
+                  colours: Mapping[str, str] | None = None) -> Figure:
     """Noise spectrum G_W(x0, f) with its modal contributions, log-log.
 
     Parameters
     ----------
     spectrum : Spectrum
         From :func:`hydrofem.noise_spectrum` (uses ``frequencies`` in Hz, ``psd`` and
-        ``modal_psd`` in m^2/Hz).
+        ``modal_psd`` in m^2/Hz). Drawn black (:data:`THEORY_COLOUR`).
     path : str or Path, optional
         Where to save the PNG.
     title : str, optional
-        Figure title (default: ``"x0 = ..."``).
+        Figure title (default: ``"$x_0$ = ..."``).
     comparison : Mapping[str, Spectrum or (frequencies, psd)], optional
         Extra total spectra to overlay (e.g. other floor gaps), label -> a Spectrum or a pair of
         arrays (Hz, m^2/Hz).
     show_modes : bool
-        Draw the modal terms (odd modes gray, even modes red; dashed).
+        Draw the modal terms (odd modes gray, even modes red; dashed); a legend entry only for
+        the parities drawn (none for modes with a node at x0).
     label : str
         Legend label of the main total spectrum.
+    colours : Mapping[str, str], optional
+        Colour of each comparison label (e.g. from :func:`floor_gap_colours`); default
+        :data:`CYCLE_COLOURS` in order.
 
     Returns
     -------
@@ -75,35 +145,48 @@ def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None
     """
     f_mhz = np.asarray(spectrum.frequencies) * HZ_TO_MHZ
     total = np.asarray(spectrum.psd) * PSD_TO_NM2_PER_GHZ
-    fig = _new_figure(7.0, 4.5, layout="constrained")
+    fig = _new_figure(7.5, 4.2)
     ax = fig.add_subplot()
     if show_modes:
+        drawn = set()
         for i, term in enumerate(np.asarray(spectrum.modal_psd)):
             if not np.any(term > 0):  # a node: the mode is not seen at x0
                 continue
             odd = i % 2 == 0  # i = n - 1
             ax.loglog(f_mhz, term * PSD_TO_NM2_PER_GHZ, lw=0.8, ls="--",
-                      color=ODD_MODE_COLOUR if odd else EVEN_MODE_COLOUR)
-        ax.plot([], [], lw=0.8, ls="--", color=ODD_MODE_COLOUR, label="odd modes")
-        ax.plot([], [], lw=0.8, ls="--", color=EVEN_MODE_COLOUR, label="even modes")
-    ax.loglog(f_mhz, total, lw=1.6, color=TOTAL_COLOUR, label=label)
+                      color=ODD_MODE_COLOUR if odd else EVEN_MODE_COLOUR,
+                      label="_nolegend_" if odd in drawn else
+                      ("odd-$n$ modes" if odd else "even-$n$ modes"))
+            drawn.add(odd)
+    ax.loglog(f_mhz, total, lw=1.6, color=THEORY_COLOUR, label=label)
     top = float(np.max(total))
     for j, (name, curve) in enumerate((comparison or {}).items()):
         freqs, psd = _as_curve(curve)
         values = psd * PSD_TO_NM2_PER_GHZ
         top = max(top, float(np.max(values)))
-        ax.loglog(freqs * HZ_TO_MHZ, values, lw=1.2,
-                  color=COMPARISON_COLOURS[j % len(COMPARISON_COLOURS)], label=name)
+        colour = (colours or {}).get(name, CYCLE_COLOURS[j % len(CYCLE_COLOURS)])
+        ax.loglog(freqs * HZ_TO_MHZ, values, lw=1.2, color=colour, label=name)
     bottom = max(float(np.min(total[total > 0])) / 3.0, top * PSD_DYNAMIC_RANGE)
     ax.set_ylim(bottom, top * 3.0)
     ax.set_xlim(f_mhz[0], f_mhz[-1])
-    ax.set_xlabel("f (MHz)")
-    ax.set_ylabel(r"$G_W$ (nm$^2$/GHz)")
-    ax.set_title(title if title is not None else f"x0 = {spectrum.x0:g}")
+    ax.set_xlabel("$f$ (MHz)")
+    ax.set_ylabel(r"$G_W(x_0, f)$ (nm$^2$/GHz)")
+    ax.set_title(title if title is not None else x0_text(spectrum.x0))
     ax.grid(True, which="major", alpha=0.3)
-    ax.legend(fontsize="small", loc="lower left")
+    _legend(fig, ax)
     _save(fig, path)
     return fig
+
+
+def _legend(fig: Figure, *axes, **kwargs) -> None:
+    """One figure legend outside the axes with the labelled artists of ``axes``."""
+    handles, labels = [], []
+    for ax in axes:
+        h, lab = ax.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    if handles:
+        fig.legend(handles, labels, **{**LEGEND, **kwargs})
 
 
 def _as_curve(curve) -> tuple[np.ndarray, np.ndarray]:
@@ -115,6 +198,15 @@ def _as_curve(curve) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"comparison curve: frequencies {freqs.shape} and psd {psd.shape} "
                          f"differ in shape")
     return freqs, psd
+
+
+def _time_axis(times, tau):
+    t = np.asarray(times, dtype=float)
+    if tau is None:
+        return t * S_TO_US, r"$t$ ($\mu$s)"
+    if not (np.isfinite(tau) and tau > 0):
+        raise ValueError(f"tau must be a finite number > 0 (in s), got {tau!r}")
+    return t / tau, tau_label(tau)
 
 
 def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | None = None,
@@ -132,7 +224,8 @@ def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | No
     path : str or Path, optional
         Where to save the PNG.
     tau : float, optional
-        Time unit in s (e.g. tau_1 = 1 / f_1); the axis then shows t / tau_1. Default: us.
+        Time unit in s (tau_1 = 1 / f_1); the axis then shows t / tau_1 and its label gives
+        tau_1 in us. Default: t in us.
     title : str, optional
         Figure title.
     """
@@ -142,51 +235,61 @@ def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | No
     if not (t.shape == w.shape == c.shape):
         raise ValueError(f"times {t.shape}, ringdown {w.shape} and autocorrelation {c.shape} "
                          f"must have the same shape")
-    if tau is not None:
-        if not (np.isfinite(tau) and tau > 0):
-            raise ValueError(f"tau must be a finite number > 0 (in s), got {tau!r}")
-        x, xlabel = t / tau, r"$t/\tau_1$"
-    else:
-        x, xlabel = t * S_TO_US, r"$t$ ($\mu$s)"
-    fig = _new_figure(7.0, 4.0, layout="constrained")
+    x, xlabel = _time_axis(t, tau)
+    fig = _new_figure(7.5, 4.0)
     ax = fig.add_subplot()
-    ax.plot(x, w * M_TO_NM, color=TOTAL_COLOUR, lw=1.0, label="ring-down W")
+    ax.plot(x, w * M_TO_NM, color=THEORY_COLOUR, lw=1.0, label="ring-down $W$ (left)")
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$W(x_0, t)$ (nm)")
     ax.axhline(0.0, color="0.8", lw=0.6)
     right = ax.twinx()
     right.plot(x, c * M2_TO_NM2, color=EVEN_MODE_COLOUR, lw=1.0, ls="--",
-               label="autocorrelation C")
-    right.set_ylabel(r"$C(t)$ (nm$^2$)", color=EVEN_MODE_COLOUR)
+               label=r"autocorrelation $C$ (right)")
+    right.set_ylabel(r"$C(t) = \langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)",
+                     color=EVEN_MODE_COLOUR)
     right.tick_params(axis="y", colors=EVEN_MODE_COLOUR)
     ax.set_xlim(x[0], x[-1])
-    handles = ax.get_legend_handles_labels()[0] + right.get_legend_handles_labels()[0]
-    ax.legend(handles=handles, fontsize="small", loc="upper right")
+    _legend(fig, ax, right)
     if title:
         ax.set_title(title)
     _save(fig, path)
     return fig
 
 
-def plot_gamma(reynolds, curves: Mapping, path=None, title: str | None = None) -> Figure:
-    """Gamma'(Re) and Gamma''(Re), log-log, in two panels.
+def plot_gamma(reynolds, floor_gaps: Mapping, path=None, title: str | None = None,
+               theory: Mapping | None = None, near_wall_theory: Mapping | None = None
+               ) -> Figure:
+    """Gamma'(Re) and Gamma''(Re), log-log, in two panels, in the paper's colours.
 
     Parameters
     ----------
     reynolds : array_like
         Re of the curves given as plain arrays.
-    curves : Mapping[str, complex array or (reynolds, complex array)]
-        label -> Gamma on ``reynolds``, or a pair (its own Re, Gamma) (e.g. table nodes).
-        Non-positive parts cannot be shown on log axes and are left out.
+    floor_gaps : Mapping[float, complex array or (reynolds, complex array)]
+        floor gap l_f in m -> Gamma on ``reynolds``, or a pair (its own Re, Gamma) (e.g. the
+        table nodes, drawn as markers). Coloured by :func:`floor_gap_colours`, labelled by
+        :func:`floor_gap_label`. Non-positive parts cannot be shown on log axes and are left
+        out.
     path : str or Path, optional
         Where to save the PNG.
     title : str, optional
         Figure title.
+    theory : Mapping[str, complex array or (reynolds, complex array)], optional
+        label -> unbounded-fluid theory (black; further ones dashed, dotted).
+    near_wall_theory : Mapping[str, ...], optional
+        label -> theory accounting for the floor (green).
     """
     re_shared = np.asarray(reynolds, dtype=float)
-    fig = _new_figure(9.0, 4.0, layout="constrained")
+    fig = _new_figure(9.5, 3.8)
     ax_re, ax_im = fig.subplots(1, 2)
-    for j, (name, curve) in enumerate(curves.items()):
+    styles = [(name, curve, THEORY_COLOUR, ("-", "--", ":")[j % 3])
+              for j, (name, curve) in enumerate((theory or {}).items())]
+    styles += [(name, curve, NEAR_WALL_THEORY_COLOUR, "-")
+               for name, curve in (near_wall_theory or {}).items()]
+    gap_colour = floor_gap_colours(floor_gaps)
+    styles += [(floor_gap_label(g), curve, gap_colour[float(g)], None)
+               for g, curve in sorted(floor_gaps.items(), reverse=True)]
+    for name, curve, colour, ls in styles:
         if isinstance(curve, tuple):
             re, gamma = np.asarray(curve[0], dtype=float), np.asarray(curve[1])
         else:
@@ -194,28 +297,38 @@ def plot_gamma(reynolds, curves: Mapping, path=None, title: str | None = None) -
         if re.shape != gamma.shape:
             raise ValueError(f"curve {name!r}: Re {re.shape} and Gamma {gamma.shape} differ in "
                              f"shape")
-        colour = COMPARISON_COLOURS[j % len(COMPARISON_COLOURS)]
-        style = {"marker": "o", "ms": 3, "ls": "none"} if re.size < 60 else {"lw": 1.3}
+        if ls is None:
+            ls = "none" if re.size < 60 else "-"
+        style = {"marker": "o", "ms": 3, "ls": "none"} if ls == "none" else {"lw": 1.3,
+                                                                            "ls": ls}
         for ax, part in ((ax_re, gamma.real), (ax_im, gamma.imag)):
-            ax.loglog(re, np.where(part > 0, part, np.nan), color=colour, label=name, **style)
-    ax_re.set_ylabel(r"$\Gamma'$")
-    ax_im.set_ylabel(r"$\Gamma''$")
+            ax.loglog(re, np.where(part > 0, part, np.nan), color=colour,
+                      label=name if ax is ax_re else "_nolegend_", **style)
+    ax_re.set_ylabel(r"$\Gamma'$ (added mass)")
+    ax_im.set_ylabel(r"$\Gamma''$ (damping)")
     for ax in (ax_re, ax_im):
-        ax.set_xlabel("Re")
+        ax.set_xlabel(r"$\mathrm{Re} = \rho_f \omega b^2 / (4 \mu_f)$")
         ax.grid(True, which="major", alpha=0.3)
-    ax_re.legend(fontsize="small")
+    _legend(fig, ax_re, loc="outside lower center", ncols=min(len(styles), 3))
     if title:
         fig.suptitle(title)
     _save(fig, path)
     return fig
 
 
+#: Inset of :func:`plot_ringdowns` in axes fractions (x, y, width, height) and the part of the
+#: main axes (y fraction) the data is confined to below it, so that the inset with its tick
+#: and axis labels never covers the main curves.
+INSET_BOUNDS = (0.56, 0.60, 0.41, 0.34)
+INSET_DATA_TOP = 0.42
+
+
 def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau: float,
                    path=None, title: str | None = None, inset: tuple | None = None):
-    """Several ring-downs W(x0, t) (nm, left axis) with the autocorrelation C on the right axis.
+    """Several ring-downs W(x0, t) (nm, left axis) with the autocorrelation on the right axis.
 
-    C = k_B T W / F0 (eq. ``eq:auto``), so one curve per model serves both axes, as in the
-    paper's Figs. 2a-5a.
+    <w(x0, 0) w(x0, t)> = k_B T W / F0 (eq. ``eq:auto``), so one curve per model serves both
+    axes, as in the paper's Figs. 2a-5a.
 
     Parameters
     ----------
@@ -228,40 +341,56 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
     temperature : float
         T in K.
     tau : float
-        Time unit tau_1 in s (the axis shows t / tau_1).
+        Time unit tau_1 = 1 / f_1 in s (the axis shows t / tau_1 and gives tau_1).
     path : path-like, optional
         PNG to write.
     title : str, optional
         Figure title.
     inset : (t_lo, t_hi) in units of tau, optional
-        Draw an inset close-up of that window (the paper's Fig. 5a inset).
+        Draw an inset close-up of that window (the paper's Fig. 5a inset), with axis labels,
+        in head room above the curves (the y range is extended so the curves under the inset
+        stay below it).
     """
-    x = np.asarray(times) / tau
-    fig = _new_figure(7.0, 4.2)
-    fig.subplots_adjust(left=0.1, right=0.88, bottom=0.12, top=0.92)
+    x, xlabel = _time_axis(times, tau)
+    fig = _new_figure(7.5, 4.4)
     ax = fig.add_subplot()
     for label, (w, colour) in curves.items():
         ax.plot(x, np.asarray(w) * M_TO_NM, color=colour, lw=1.0, label=label)
     ax.axhline(0.0, color="0.6", lw=0.6, ls="--")
     ax.set_xlim(x[0], x[-1])
-    ax.set_xlabel(r"$t/\tau_1$")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$W(x_0, t)$ (nm)")
+    if inset is not None:
+        _inset(ax, x, curves, inset)
     right = ax.twinx()
     lo, hi = ax.get_ylim()
     scale = BOLTZMANN * temperature / force * M2_TO_NM2 / M_TO_NM  # W in nm -> C in nm^2
     right.set_ylim(lo * scale, hi * scale)
     right.set_ylabel(r"$\langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)")
-    ax.legend(fontsize="small", loc="lower right")
-    if inset is not None:
-        sub = ax.inset_axes([0.5, 0.56, 0.47, 0.38])
-        sel = (x >= inset[0]) & (x <= inset[1])
-        for _, (w, colour) in curves.items():
-            sub.plot(x[sel], np.asarray(w)[sel] * M_TO_NM, color=colour, lw=0.9)
-        sub.tick_params(labelsize="x-small")
+    _legend(fig, ax)
     if title:
         ax.set_title(title)
     _save(fig, path)
     return fig
+
+
+def _inset(ax, x, curves: Mapping, window) -> None:
+    """Close-up of ``window`` (in x units) in the upper right of ``ax``, above the data."""
+    x_lo, _, _, _ = INSET_BOUNDS
+    lo, hi = ax.get_ylim()
+    # the curves under the inset and its labels (from ~0.12 axes widths left of it)
+    under = x >= x[0] + (x_lo - 0.14) * (x[-1] - x[0])
+    top_under = max(float(np.nanmax(np.asarray(w)[under])) * M_TO_NM for w, _ in curves.values())
+    ax.set_ylim(lo, max(hi, lo + (top_under - lo) / INSET_DATA_TOP))
+    sub = ax.inset_axes(list(INSET_BOUNDS))
+    sel = (x >= window[0]) & (x <= window[1])
+    for w, colour in curves.values():
+        sub.plot(x[sel], np.asarray(w)[sel] * M_TO_NM, color=colour, lw=0.9)
+    sub.set_xlim(window[0], window[1])
+    sub.tick_params(labelsize="x-small")
+    sub.set_xlabel(r"$t/\tau_1$", fontsize="x-small", labelpad=1)
+    sub.set_ylabel(r"$W$ (nm)", fontsize="x-small", labelpad=1)
+    sub.set_title("close-up", fontsize="x-small", pad=2)
 
 
 def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = None) -> Figure:
@@ -279,8 +408,7 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
         Figure title.
     """
     f = np.asarray(frequencies) * HZ_TO_MHZ
-    fig = _new_figure(6.0, 4.0)
-    fig.subplots_adjust(left=0.16, right=0.97, bottom=0.12, top=0.92)
+    fig = _new_figure(7.0, 4.0)
     ax = fig.add_subplot()
     for label, (psd, colour, style) in curves.items():
         g = np.asarray(psd) * PSD_TO_NM2_PER_GHZ
@@ -289,86 +417,12 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
                         label=label)
         else:
             ax.semilogy(f, g, color=colour, lw=1.4, label=label)
-    ax.set_xlabel("f (MHz)")
-    ax.set_ylabel(r"$G_W$ (nm$^2$/GHz)")
+    ax.set_xlabel("$f$ (MHz)")
+    ax.set_ylabel(r"$G_W(x_0, f)$ (nm$^2$/GHz)")
     if title:
         ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
-    _save(fig, path)
-    return fig
-
-
-def sweep_figure(ds):
-    """f_p, G_W,p, Q and the frequency shift of every mode against the floor gap.
-
-    One column per x0, four rows: peak frequency (MHz), peak PSD (nm^2/GHz, log), Q (log) and
-    the relative shift of the peak frequency from the unbounded fluid (%); one line per mode,
-    modes with a node at x0 omitted. Filled markers: a maximum of the total spectrum; open:
-    masked by the neighbours. The x axis (floor gap in um) is logarithmic when the gaps are
-    log-spaced (``attrs["floor_gap_spacing"] == "log"``).
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        From :func:`sweep_floor_gaps`.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    from matplotlib import colormaps
-
-    n_x0, modes = ds.sizes["x0"], ds["mode"].values
-    fig = _new_figure(4.2 * n_x0 + 1.2, 11.0, layout="constrained")
-    axes = fig.subplots(4, n_x0, sharex=True, squeeze=False)
-    gap_um = ds["floor_gap"].values * M_TO_UM
-    colours = colormaps["viridis"](np.linspace(0.0, 0.9, modes.size))
-    rows = (("peak_frequency", HZ_TO_MHZ, "$f_{p,n}$ (MHz)", "linear"),
-            ("peak_psd", PSD_TO_NM2_PER_GHZ, "$G_{W,p,n}$ (nm$^2$/GHz)", "log"),
-            ("quality_factor", 1.0, "$Q_n$", "log"),
-            ("frequency_shift", 100.0, "$f_{p,n}$ shift from unbounded (%)", "linear"))
-    handles = {}
-    for col, x0 in enumerate(ds["x0"].values):
-        sel = ds.sel(x0=x0)
-        seen = [k for k, n in enumerate(modes) if not bool(sel["is_node"].sel(mode=n))]
-        for row, (name, scale, label, yscale) in enumerate(rows):
-            ax = axes[row, col]
-            for k in seen:
-                m = sel.isel(mode=k)
-                handles[modes[k]] = _plot_mode(ax, gap_um, m[name].values * scale,
-                                               m["is_maximum"].values, colours[k],
-                                               f"n = {modes[k]}")
-            if yscale == "log" and _has_positive(sel[name].values[:, seen]):
-                ax.set_yscale("log")
-            ax.set_ylabel(label)
-            ax.grid(True, which="both", alpha=0.3)
-        axes[0, col].set_title(f"{ds.attrs.get('case_name', '')}: x0 = {x0:g}")
-        axes[-1, col].set_xlabel("floor gap $l_f$ (um)")
-        if ds.attrs.get("floor_gap_spacing") == "log":
-            axes[-1, col].set_xscale("log")
-    if handles:
-        order = sorted(handles)
-        fig.legend([handles[n] for n in order], [f"n = {n}" for n in order],
-                   loc="outside right upper", fontsize="small")
-    return fig
-
-
-def _has_positive(values: np.ndarray) -> bool:
-    return bool(np.any(np.isfinite(values) & (values > 0)))
-
-
-def _plot_mode(ax, x, y, is_maximum, colour, label):
-    (line,) = ax.plot(x, y, "-", color=colour, label=label, lw=1.2)
-    ax.plot(x[is_maximum], y[is_maximum], "o", color=colour, ms=3.5)
-    masked = ~is_maximum & np.isfinite(y)
-    ax.plot(x[masked], y[masked], "o", mfc="none", color=colour, ms=3.5)
-    return line
-
-
-def plot_sweep(ds, path=None) -> Figure:
-    """:func:`sweep_figure`, saved as PNG to ``path`` if given."""
-    fig = sweep_figure(ds)
+    _legend(fig, ax)
     _save(fig, path)
     return fig
 
@@ -392,8 +446,9 @@ def plot_fit(result, path=None, title: str | None = None) -> Figure:
     floor = model.max() * PSD_DYNAMIC_RANGE
     for i, term in enumerate(terms):
         if np.any(term > floor):
-            ax.loglog(f, term + background, lw=0.7, color=COMPARISON_COLOURS[i % 6], alpha=0.8)
-    ax.loglog(f, model, lw=1.3, color=TOTAL_COLOUR, label="fit")
+            ax.loglog(f, term + background, lw=0.7, alpha=0.8,
+                      color=CYCLE_COLOURS[i % len(CYCLE_COLOURS)])
+    ax.loglog(f, model, lw=1.3, color=THEORY_COLOUR, label="fit")
     ax.set_ylim(max(floor, data[mask].min() / 2), data.max() * 3)
     ax.set_ylabel("PSD (data units / Hz)")
     ax.legend(loc="best", fontsize=8)
@@ -401,9 +456,8 @@ def plot_fit(result, path=None, title: str | None = None) -> Figure:
                  f"fit: deviance {result.deviance:.0f} / {result.degrees_of_freedom} dof")
     res = np.asarray(result.normalised_residuals())
     rax.semilogx(f[mask], res[mask], ".", ms=1.5, color="0.3")
-    rax.axhline(0.0, color=TOTAL_COLOUR, lw=0.8)
+    rax.axhline(0.0, color=THEORY_COLOUR, lw=0.8)
     rax.set_ylabel("sqrt(K)(P/S-1)")
     rax.set_xlabel("f (Hz)")
-    fig.tight_layout()
     _save(fig, path)
     return fig

@@ -19,9 +19,9 @@ def test_plot_spectrum_with_comparison(tmp_path):
     assert (tmp_path / "s.png").read_bytes()[:8] == PNG
     ax = fig.axes[0]
     assert ax.get_xscale() == ax.get_yscale() == "log"
-    assert ax.get_xlabel() == "f (MHz)"
-    # 3 excited modes (2 and 4 are nodes) + 2 legend proxies + total + 2 comparison curves
-    assert len(ax.lines) == 3 + 2 + 1 + 2
+    assert ax.get_xlabel() == "$f$ (MHz)"
+    # 3 excited modes (2 and 4 are nodes) + total + 2 comparison curves
+    assert len(ax.lines) == 3 + 1 + 2
 
 
 def test_plot_timeseries_and_gamma(tmp_path):
@@ -31,8 +31,7 @@ def test_plot_timeseries_and_gamma(tmp_path):
     assert (tmp_path / "t.png").read_bytes()[:8] == PNG
     assert fig.axes[0].get_xlim()[1] == np.float64(10.0)
     re = np.geomspace(1e-2, 1e2, 50)
-    fig = plot_gamma(re, {"blade": SaderBlade().gamma(re),
-                          "nodes": (re[::10], SaderCylinder().gamma(re[::10]))},
-                     tmp_path / "g.png")
+    fig = plot_gamma(re, {2e-6: (re[::10], SaderCylinder().gamma(re[::10]))},
+                     tmp_path / "g.png", theory={"blade": SaderBlade().gamma(re)})
     assert (tmp_path / "g.png").read_bytes()[:8] == PNG
-    assert len(fig.axes) == 2 and fig.axes[1].get_ylabel() == r"$\Gamma''$"
+    assert len(fig.axes) == 2 and fig.axes[1].get_ylabel() == r"$\Gamma''$ (damping)"

@@ -25,7 +25,7 @@ from hydrofem.cli.sweep import sweep_command as run_sweep_command
 from hydrofem.io import load_dataset as load_sweep
 from hydrofem.io import save_dataset as save_sweep
 from hydrofem.parallel import SchedulerConnectionError
-from hydrofem.plotting import sweep_figure
+from hydrofem.plotting_sweep import sweep_figure
 from hydrofem.results import sweep_floor_gaps
 from hydrofem.study import SweepWarning
 from hydrofem.testing import SyntheticSqueezeFilmFactory
@@ -276,7 +276,7 @@ def test_save_and_load_round_trip(serial, tmp_path):
 
 def test_sweep_figure(serial):
     fig = sweep_figure(serial)
-    assert len(fig.axes) == 4 * serial.sizes["x0"]
+    assert len(fig.axes) == 3 * serial.sizes["x0"]  # shift, peak PSD, Q
     assert fig.axes[0].get_xscale() == "linear"  # GAPS are not log-spaced
     log = serial.assign_attrs(floor_gap_spacing="log")
     assert sweep_figure(log).axes[0].get_xscale() == "log"

@@ -79,7 +79,7 @@ def gamma_table_text(table) -> str:
 
 def gamma_command(args) -> int:
     """Handler of ``hydrofem gamma``."""
-    from ..plotting import plot_gamma
+    from ..report.figures import write_gamma_figure
     from ..tables import GammaTable
 
     case = load_case(args.case)
@@ -98,10 +98,6 @@ def gamma_command(args) -> int:
           f"{case.wall_gap * M_TO_UM:g} um (Sader convention, Gamma'' > 0 is damping)")
     print(gamma_table_text(table))
 
-    dense = np.geomspace(table.reynolds[0], table.reynolds[-1], 400)
-    curves = {f"FEM, floor gap {gap * M_TO_UM:g} um": table.gamma(dense, gap)
-              for gap in table.floor_gaps}
-    curves["Sader blade (unbounded, zero thickness)"] = SaderBlade().gamma(dense)
     with atomic_output_dir(args.out) as tmp:
         table.save(tmp / "gamma_table.nc")
         write_csv(tmp / "gamma_table.csv",
@@ -110,8 +106,9 @@ def gamma_command(args) -> int:
                   ([re] + [v for i in range(table.floor_gaps.size)
                            for v in (table.values[i, j].real, table.values[i, j].imag)]
                    for j, re in enumerate(table.reynolds)))
-        plot_gamma(dense, curves, tmp / "gamma.png",
-                   title=f"{case.name}: Gamma of the section in the box vs Sader's blade")
+        write_gamma_figure(table, tmp / "gamma.png",
+                           title=f"{case.name}: $\\Gamma$ of the section in the box vs "
+                                 f"Sader's blade")
         written = sorted(p.name for p in tmp.iterdir())
     print(f"wrote {len(written)} files to {args.out}: {', '.join(written)}")
     return 0

@@ -105,7 +105,7 @@ def peak_table_text(peaks, title: str = "") -> str:
 
 
 def _write(directory, case: Case, model_name: str, results: list[_Position]) -> None:
-    from ..plotting import plot_spectrum, plot_timeseries
+    from ..plotting import plot_spectrum, plot_timeseries, x0_text
 
     summary = {
         "hydrofem_version": __version__,
@@ -137,8 +137,9 @@ def _write(directory, case: Case, model_name: str, results: list[_Position]) -> 
             "peaks": [to_jsonable(vars(p)) for p in r.peaks],
             "diagnostics": [to_jsonable(row.as_dict()) for row in r.diagnostics],
         })
-        title = f"{case.name}: {case.fluid.name or 'fluid'}, {model_name}, x0 = {r.x0:g}"
-        plot_spectrum(s, directory / f"spectrum_{tag}.png", title=title)
+        title = f"{case.name}: {case.fluid.name or 'fluid'}, {model_name}, {x0_text(r.x0)}"
+        plot_spectrum(s, directory / f"spectrum_{tag}.png", title=title,
+                      label=f"{model_name} (theory)")
         plot_timeseries(r.times, r.ringdown, r.autocorrelation,
                         directory / f"timeseries_{tag}.png", tau=r.tau1, title=title)
     write_json(directory / "summary.json", summary)

@@ -113,7 +113,7 @@ def sweep_command(args, model_factory=None) -> int:
 
     ``model_factory`` is for tests (a synthetic model instead of the FEM).
     """
-    from ..plotting import plot_sweep
+    from ..plotting_sweep import plot_sweep
 
     gaps = floor_gap_grid(args.floor_gaps, log=args.log)
     case = load_case(args.case)

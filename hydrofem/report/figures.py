@@ -13,11 +13,11 @@ import numpy as np
 
 from ..hydrodynamics import SaderBlade
 from ..io import save_dataset, write_json
-from ..study import INITIAL_DEFLECTION, gap_label
+from ..study import INITIAL_DEFLECTION
 from ..timedomain import static_compliance
 from .summary import summary_dict, summary_markdown
 
-__all__ = ["write_figures", "write_results"]
+__all__ = ["write_figures", "write_gamma_figure", "write_results"]
 
 
 def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool = True
@@ -48,71 +48,84 @@ def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool
     return [*names, f"{prefix}results.nc", f"{prefix}summary.json", f"{prefix}summary.md"]
 
 
-def _gap_colour(results, gap: float) -> str:
-    """The floor gaps' colours, from the largest gap down, as in :func:`plot_spectrum`."""
-    from ..plotting import COMPARISON_COLOURS
-
-    ordered = sorted(results.floor_gaps, reverse=True)
-    return COMPARISON_COLOURS[ordered.index(gap) % len(COMPARISON_COLOURS)]
-
-
 def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool = True
                   ) -> list[str]:
     """Ring-down, spectrum and close-up figures for every x0, and the Gamma table; file names.
 
     One naming scheme for every command: ``[<prefix>]<what>[_x0-<x0>].<ext>``, e.g.
-    ``spectrum_x0-0.25.png`` (``hydrofem spectrum`` uses it as well)."""
-    from ..plotting import plot_gamma, plot_ringdowns, plot_spectrum
+    ``spectrum_x0-0.25.png`` (``hydrofem spectrum`` uses it as well). Colours:
+    :func:`hydrofem.plotting.floor_gap_colours` (red l_f = l_w, blue the near floor, black the
+    theory)."""
+    from ..plotting import (
+        THEORY_COLOUR,
+        floor_gap_colours,
+        floor_gap_label,
+        plot_ringdowns,
+        plot_spectrum,
+        x0_text,
+    )
 
     case = results.case
     gaps = sorted(results.floor_gaps, reverse=True)
+    colours = floor_gap_colours(gaps)
     names = []
     for x0 in results.x0:
         tag = f"x0-{x0:g}"
         blade = results.blade[x0]
-        curves = {gap_label(g): (results.fem[(g, x0)].ringdown, _gap_colour(results, g))
+        curves = {floor_gap_label(g): (results.fem[(g, x0)].ringdown, colours[g])
                   for g in gaps}
-        curves["Sader blade"] = (blade.ringdown, "black")
+        curves["Sader blade (theory)"] = (blade.ringdown, THEORY_COLOUR)
         force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
-        title = f"{case.name}: {case.fluid.name}, x0 = {x0:g}"
+        title = f"{case.name}: {case.fluid.name}, {x0_text(x0)}"
         inset = (0.0, 3.0) if blade.peaks[0].quality_factor > 5 else None
         name = f"{prefix}ringdown_{tag}.png"
         plot_ringdowns(results.times, curves, force, case.temperature, results.tau1,
                        directory / name, title=title + " (ring-down, autocorrelation)",
                        inset=inset)
         names.append(name)
-        comparison = {gap_label(g): results.fem[(g, x0)].spectrum for g in gaps}
+        comparison = {floor_gap_label(g): results.fem[(g, x0)].spectrum for g in gaps}
         name = f"{prefix}spectrum_{tag}.png"
         plot_spectrum(blade.spectrum, directory / name, title=title + " (noise spectrum)",
-                      comparison=comparison, label="Sader blade (theory)")
+                      comparison=comparison, label="Sader blade (theory)",
+                      colours={floor_gap_label(g): colours[g] for g in gaps})
         names.append(name)
         name = f"{prefix}closeup_{tag}.png"
         _closeup(results, x0, directory / name, title + " (close-up, floor effect)")
         names.append(name)
     if gamma_figure:
-        table = results.table
-        re = np.geomspace(table.reynolds[0], table.reynolds[-1], 200)
-        gamma_curves = {"Sader blade": SaderBlade().gamma(re)}
-        for i, g in enumerate(table.floor_gaps):
-            gamma_curves[gap_label(g)] = (np.asarray(table.reynolds), np.asarray(table.values[i]))
         name = f"{prefix}gamma.png"
-        plot_gamma(re, gamma_curves, directory / name,
-                   title=f"{case.name}: Gamma of the section in the box vs Sader blade")
+        write_gamma_figure(results.table, directory / name,
+                           title=f"{case.name}: $\\Gamma$ of the section in the box vs "
+                                 f"Sader's blade")
         names.append(name)
     return names
 
 
+def write_gamma_figure(table, path: Path, title: str):
+    """Gamma' and Gamma'' of a :class:`~hydrofem.tables.GammaTable` (its nodes, one colour per
+    floor gap) beside Sader's blade (black); ``hydrofem run`` and ``hydrofem gamma`` draw it."""
+    from ..plotting import plot_gamma
+
+    re = np.geomspace(table.reynolds[0], table.reynolds[-1], 200)
+    nodes = {float(g): (np.asarray(table.reynolds), np.asarray(table.values[i]))
+             for i, g in enumerate(table.floor_gaps)}
+    return plot_gamma(re, nodes, path, title=title,
+                      theory={"Sader blade (unbounded, zero thickness)": SaderBlade().gamma(re)})
+
+
 def _closeup(results, x0: float, path: Path, title: str):
     """Evaluate the spectra round the first peak and draw the close-up (paper Fig. 3)."""
-    from ..plotting import plot_closeup
+    from ..plotting import THEORY_COLOUR, floor_gap_colours, floor_gap_label, plot_closeup
 
     blade = results.blade[x0]
     f_p = blade.peaks[0].frequency
     q = max(blade.peaks[0].quality_factor, 0.5)
     half = min(0.9, 6.0 / q) * f_p
     f = np.linspace(max(f_p - half, 0.05 * f_p), f_p + 1.5 * half, 600)
-    curves = {"Sader blade (theory)": (blade.spectrum.evaluate(f).sum(axis=0), "black", "line")}
+    curves = {"Sader blade (theory)": (blade.spectrum.evaluate(f).sum(axis=0), THEORY_COLOUR,
+                                       "line")}
+    colours = floor_gap_colours(results.floor_gaps)
     for g in sorted(results.floor_gaps, reverse=True):
         psd = results.fem[(g, x0)].spectrum.evaluate(f).sum(axis=0)
-        curves[gap_label(g)] = (psd, _gap_colour(results, g), "markers")
+        curves[floor_gap_label(g)] = (psd, colours[g], "markers")
     return plot_closeup(f, curves, path, title)
