@@ -182,8 +182,8 @@ SCHEMA: tuple[Key, ...] = (
     Key("spectrum", "x0", "", REQUIRED, _POSITIONS, "positions x/L (a list, or one)"),
     Key("spectrum", "n_modes", "", DEFAULT_N_MODES, _count(1), "modes in the sums"),
     Key("spectrum", "temperature", "K", DEFAULT_TEMPERATURE, _POSITIVE, "temperature T"),
-    Key("spectrum", "f_min", "Hz", REQUIRED, _POSITIVE, "log-spaced grid, f_min < f_max"),
-    Key("spectrum", "f_max", "Hz", REQUIRED, _POSITIVE, "highest frequency"),
+    Key("spectrum", "f_min", "Hz", None, _POSITIVE, "log grid; default f_1,fluid / 10"),
+    Key("spectrum", "f_max", "Hz", None, _POSITIVE, "default 1.5 f_N, N = n_modes"),
     Key("spectrum", "n_frequencies", "", DEFAULT_N_FREQUENCIES, _count(2), "grid points"),
     Key("table", "re_min", "", REQUIRED, _POSITIVE, "lowest Re, re_min < re_max"),
     Key("table", "re_max", "", REQUIRED, _POSITIVE, "highest Re"),
@@ -191,6 +191,28 @@ SCHEMA: tuple[Key, ...] = (
     Key("table", "kind", "", "log", _choice(TABLE_KINDS), "spacing in Re"),
 )
 ROWS = {s: {r.key: r for r in SCHEMA if r.section == s} for s in SECTIONS}
+
+
+#: Default spectrum range (:func:`default_frequency_range`): f_min this factor times the
+#: estimated fluid-loaded first peak, f_max this factor times the natural frequency of the
+#: highest mode (the peaks in a fluid lie below the natural frequencies).
+F_MIN_FACTOR, F_MAX_FACTOR = 0.1, 1.5
+
+
+def default_frequency_range(beam, fluid, n_modes: int) -> tuple[float, float]:
+    """(f_min, f_max) in Hz of a spectrum that shows all ``n_modes`` peaks of ``beam`` in ``fluid``.
+
+    f_min = :data:`F_MIN_FACTOR` f_1 / sqrt(1 + T0 Gamma'_blade(f_1)), a decade below the
+    fluid-loaded first peak (the mass-loading estimate of paper eq. ``eq:gx`` with Sader's
+    blade at the vacuum f_1); f_max = :data:`F_MAX_FACTOR` f_N, N = ``n_modes``.
+    """
+    from .hydrodynamics import SaderBlade
+    from .spectrum import mass_loading
+
+    fn = beam.natural_frequencies(n_modes)
+    blade = SaderBlade().gamma(fluid.reynolds(2.0 * np.pi * fn[0], beam.width))
+    loaded_f1 = fn[0] / np.sqrt(1.0 + mass_loading(beam, fluid) * float(blade.real))
+    return float(F_MIN_FACTOR * loaded_f1), float(F_MAX_FACTOR * fn[-1])
 
 
 def schema_comment() -> str:

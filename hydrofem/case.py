@@ -41,6 +41,7 @@ from ._case_file import (
     TABLE_KINDS,
     Check,
     Key,
+    default_frequency_range,
     distinct_positives,
     read_section,
 )
@@ -103,6 +104,8 @@ class Case:
         Normalised measurement positions in (0, 1), distinct.
     f_min, f_max, n_frequencies : float, float, int
         Log-spaced frequency grid: 0 < f_min < f_max in Hz, n_frequencies >= 2 points.
+        ``None`` (the default): from the beam and the fluid, a decade below the fluid-loaded
+        f_1 to 1.5 f_N (:func:`default_frequency_range`).
     n_modes : int
         Number of modes in the spectrum sums (>= 1).
     temperature : float
@@ -165,6 +168,11 @@ class Case:
             put("f_min", float(grid.min()))
             put("f_max", float(grid.max()))
             put("n_frequencies", grid.size)
+        if self.f_min is None or self.f_max is None:  # from the beam and the fluid
+            low, high = default_frequency_range(
+                self.beam, self.fluid, ROWS["spectrum"]["n_modes"].validate(self.n_modes))
+            put("f_min", low if self.f_min is None else self.f_min)
+            put("f_max", high if self.f_max is None else self.f_max)
         for row in ROWS["spectrum"].values():
             if row.key == "x0" and self.beam.is_cantilever:  # the free tip x0 = 1 is legal
                 put("x0", _cantilever_positions(self.x0))
@@ -199,8 +207,9 @@ class Case:
         floor_gaps : float or sequence of float, optional
             Floor gaps l_f, m (> 0, distinct). Default: none.
         frequencies : array_like, optional
-            Explicit frequency grid, Hz (> 0). Without it, ``f_min`` < ``f_max`` (Hz, both
-            required) and ``n_frequencies`` give a log-spaced grid.
+            Explicit frequency grid, Hz (> 0). Without it, ``f_min`` < ``f_max`` (Hz; each
+            defaults from the beam, :func:`default_frequency_range`) and ``n_frequencies``
+            give a log-spaced grid.
         reynolds : array_like or mapping, optional
             Re grid of the Gamma tables: an array, or ``{"re_min", "re_max", "n", "kind"}``.
             Default: :func:`hydrofem.tables.reynolds_grid_for` the beam and fluid.
@@ -214,9 +223,8 @@ class Case:
         ValueError
             Naming the parameter and its accepted range.
         """
-        if (frequencies is None) == (f_min is None or f_max is None) or \
-                (frequencies is not None and (f_min, f_max) != (None, None)):
-            raise ValueError(f"give either frequencies (Hz) or both f_min and f_max (Hz), got "
+        if frequencies is not None and (f_min, f_max) != (None, None):
+            raise ValueError(f"give either frequencies (Hz) or f_min and f_max (Hz), got "
                              f"frequencies={'None' if frequencies is None else '[...]'}, "
                              f"f_min={f_min!r}, f_max={f_max!r}")
         return cls(name=name, beam=beam, fluid=fluid, wall_gap=wall_gap, floor_gaps=floor_gaps,

@@ -343,7 +343,6 @@ def test_from_parameters_reynolds_mapping():
     (dict(floor_gaps=[1e-6, 1e-6]), "floor_gap values must be distinct"),
     (dict(floor_gaps=[1e-6, 0.0]), "floor_gap must be a finite number > 0"),
     (dict(wall_gap=-1.0), "wall_gap must be a finite number > 0 \\(in m\\)"),
-    (dict(f_min=None), "give either frequencies \\(Hz\\) or both f_min and f_max"),
     (dict(frequencies=[1e5, 1e6]), "give either frequencies"),
     (dict(frequencies=[1e5, np.nan], f_min=None, f_max=None), "frequencies must be finite"),
     (dict(frequencies=[1e5, 1e5], f_min=None, f_max=None), "frequencies must hold at least 2"),
@@ -427,3 +426,24 @@ def test_as_dict_is_json():
     assert json.loads(json.dumps(d)) == d and d["section"]["kind"] == "Polygon"
     assert d["section"]["params"]["points"][1] == [1e-6, 0.0]
     assert d["frequencies"] == {"f_min": 1e5, "f_max": 2e5, "n": 2}
+
+
+@pytest.mark.parametrize("name", ["paper-air", "paper-water"])
+def test_spectrum_range_defaults_from_the_beam(name):
+    """Without f_min / f_max the grid spans a decade below the fluid-loaded f_1 estimate to
+    1.5 f_N: it holds the paper's first peak (Table II, f_p,1) with a factor > 4 to spare and
+    every natural frequency (Table III), above which no peak lies in a fluid."""
+    from hydrofem.report.paper import FLUID_TABLE, NATURAL_FREQUENCIES_MHZ
+
+    text = "\n".join(line for line in BUILTIN_CASES[name].splitlines()
+                     if not line.startswith(("f_min", "f_max")))
+    case = parse_case(tomllib.loads(text), source="test")
+    explicit = load_case(name)
+    assert (explicit.f_min, explicit.f_max) == (1e5, 6e7)  # the paper cases keep theirs
+    f_p1 = FLUID_TABLE[name.removeprefix("paper-")]["peak_frequency_mhz"] * 1e6
+    assert case.f_min < f_p1 / 4
+    assert case.f_min > f_p1 / 100  # not decades of empty low-frequency tail
+    assert NATURAL_FREQUENCIES_MHZ[-1] * 1e6 < case.f_max < 2 * NATURAL_FREQUENCIES_MHZ[-1] * 1e6
+    partial = Case.from_parameters(explicit.beam, explicit.fluid, wall_gap=5e-6, x0=0.5,
+                                   f_min=2e5)
+    assert partial.f_min == 2e5 and partial.f_max == case.f_max

@@ -175,7 +175,7 @@ def test_every_command_has_its_own_default_folder():
     from hydrofem.cli import COMMANDS, build_parser
 
     parser = build_parser()
-    required = {"sweep": ["--floor-gaps", "1um:2um:2"]}
+    required = {"sweep": ["--floor-gaps", "1um:2um:2"], "fit": ["data.csv"]}
     outs = {c: parser.parse_args([c, *required.get(c, [])]).out.as_posix() for c in COMMANDS}
     assert outs == {c: f"hydrofem-out/{c}" for c in COMMANDS}
 
