@@ -301,3 +301,30 @@ def test_reproduce_report_with_synthetic_model(cache_dir, tmp_path):
     assert "report.md" in names and "report.json" in names
     assert "paper-air_summary.json" in names and "paper-water_ringdown_x0-0.5.png" in names
     assert not any(math.isnan(v) for v in data["timings_s"].values())
+
+
+def test_report_names_tables_as_the_paper_notes_once_ratios(cache_dir):
+    """Headings say Table III..V (the order of \\label{tab:...} in the paper), each note is
+    written out once and referred to afterwards, order-of-magnitude quotes are ratios."""
+    import re as regex
+    from pathlib import Path
+
+    from hydrofem.report.paper import TABLE_NUMBERS
+    from hydrofem.report.reproduce import build_report
+
+    tex = (Path(__file__).resolve().parents[2] / "shared" / "reference"
+           / "barbish-paul-multimodal-nanobeam.tex")
+    if tex.exists():  # the numbering follows the source's table order
+        labels = regex.findall(r"\\label\{(tab:[^}]+)\}", tex.read_text(encoding="utf-8"))
+        assert list(TABLE_NUMBERS) == labels
+    air, water = (run_case(name, progress=False, workers=1, model_factory=ChannelModel)
+                  for name in ("paper-air", "paper-water"))
+    report = build_report(air, water)
+    assert report.table("tab:fn-kn").title.startswith("Table III:")
+    assert report.table("tab:air-x0p25-gwn/2um").title.startswith("Table V:")
+    assert not any(t.title.startswith("tab:") for t in report.tables)
+    full = [n for t in report.tables for n in t.notes if "(see the note under" not in n]
+    assert len(full) == len(set(full))  # no note written out twice
+    quoted = report.table("text")
+    order = [r for r in quoted.rows if "order of magnitude" in r[5]]
+    assert order and all(isinstance(r[4], str) and r[4].startswith("ratio ") for r in order)

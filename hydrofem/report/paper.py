@@ -79,3 +79,8 @@ QUOTED_IN_TEXT = {
     "mid_mode11_static_share": 0.004,  # Sec. III: mode 11 ~ 0.4 % of the static deflection
     "water_ringdown_10tau": 1e-4,  # Sec. IV A: W(x0, 10 tau_1) / W(x0, 0) ~ 1e-4 (order)
 }
+
+#: The paper's table numbers by LaTeX label, in the order the tables appear in the source
+#: (``\\label{tab:...}``; REVTeX numbers tables I, II, ... in that order).
+TABLE_NUMBERS = {"tab:beam": "Table I", "tab:fluid-prop": "Table II", "tab:fn-kn": "Table III",
+                 "tab:air-x0p25-fn": "Table IV", "tab:air-x0p25-gwn": "Table V"}

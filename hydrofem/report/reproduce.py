@@ -51,7 +51,8 @@ class Table:
 
     def to_markdown(self) -> str:
         """The table as Markdown (numbers with 4 significant digits, ``-`` for missing)."""
-        lines = [f"### {self.title}", "", "| " + " | ".join(self.columns) + " |",
+        lines = [f"### {self.title}", "", f"(key `{self.key}` in report.json)", "",
+                 "| " + " | ".join(self.columns) + " |",
                  "|" + "---|" * len(self.columns)]
         for row in self.rows:
             lines.append("| " + " | ".join(_cell(v, c) for v, c in zip(row, self.columns,
@@ -177,7 +178,8 @@ def _fn_kn_table(beam, notes: Notes) -> Table:
                      rel_percent(k_mid[i], paper.SPRING_CONSTANTS_MID[i]),
                      k_q[i], paper.SPRING_CONSTANTS_QUARTER[i],
                      rel_percent(k_q[i], paper.SPRING_CONSTANTS_QUARTER[i])))
-    return Table("tab:fn-kn", "tab:fn-kn: natural frequencies and modal spring constants",
+    return Table("tab:fn-kn", f"{paper.TABLE_NUMBERS['tab:fn-kn']}: natural frequencies and "
+                              f"modal spring constants",
                  ("n", "f_n ours (MHz)", "f_n paper (t)", "d% f", "f_n paper 3D (s)",
                   "k_n(1/2) ours (N/m)",
                   "k_n(1/2) paper", "d% k(1/2)", "k_n(1/4) ours (N/m)", "k_n(1/4) paper",
@@ -201,7 +203,8 @@ def _fluid_table(air: Results, water: Results, notes: Notes) -> Table:
                      delta, ref["stokes_length_um"],
                      rel_percent(delta, ref["stokes_length_um"]),
                      res.case.wall_gap * M_TO_UM / delta))
-    return Table("tab:fluid-prop", "tab:fluid-prop: first peak and Stokes length",
+    return Table("tab:fluid-prop", f"{paper.TABLE_NUMBERS['tab:fluid-prop']}: first peak and "
+                                   f"Stokes length",
                  ("fluid", "x0", "f_p,1 blade (MHz)", "f_p,1 FEM l_f=l_w (MHz)",
                   "f_p,1 paper (t)", "d% blade", "d% FEM", "delta_s,1 ours (um)",
                   "delta_s,1 paper", "d% delta", "l_w/delta_s,1"),
@@ -214,11 +217,11 @@ def _air_peak_table(air: Results, gap_um: int, quantity: str, notes: Notes) -> T
     if quantity == "fn":
         ref = paper.AIR_QUARTER_PEAK_MHZ
         unit, scale, key = "MHz", HZ_TO_MHZ, "tab:air-x0p25-fn"
-        title = f"tab:air-x0p25-fn: peak frequency f_p,n (MHz), x0 = 1/4, l_f = {gap_um} um"
+        title = f"peak frequency f_p,n (MHz), x0 = 1/4, l_f = {gap_um} um"
     else:
         ref = paper.AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ
         unit, scale, key = "nm^2/GHz", PSD_TO_NM2_PER_GHZ, "tab:air-x0p25-gwn"
-        title = f"tab:air-x0p25-gwn: peak value G_W,p,n (nm^2/GHz), x0 = 1/4, l_f = {gap_um} um"
+        title = f"peak value G_W,p,n (nm^2/GHz), x0 = 1/4, l_f = {gap_um} um"
     theory, sim = ref[f"theory_{gap_um}um"], ref[f"simulation_{gap_um}um"]
     fem_gap = _matching_gap(air, gap)
     rows = []
@@ -233,7 +236,7 @@ def _air_peak_table(air: Results, gap_um: int, quantity: str, notes: Notes) -> T
     lines = [notes.thickness, notes.high_modes if quantity == "fn" else notes.window]
     if gap_um == 2:
         lines += [notes.tung, notes.floor]
-    return Table(f"{key}/{gap_um}um", title,
+    return Table(f"{key}/{gap_um}um", f"{paper.TABLE_NUMBERS[key]}: {title}",
                  ("n", f"Sader blade ({unit})", f"FEM table ({unit})", "paper 3D sim",
                   theory_name, "d% blade vs theory", "d% FEM vs sim", "d% FEM vs theory",
                   "d% paper sim vs theory"),
@@ -251,8 +254,12 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
     q = paper.QUOTED_IN_TEXT
     rows = []
 
-    def add(quantity, model, ours, ref, note=""):
-        rows.append((quantity, model, ours, ref, rel_percent(ours, ref), note))
+    def add(quantity, model, ours, ref, note="", ratio=False):
+        """A row; ``ratio``: an order-of-magnitude quote, compared as ours / paper."""
+        compare = rel_percent(ours, ref)
+        if ratio and ours is not None:
+            compare = f"ratio {ours / ref:.3g}"
+        rows.append((quantity, model, ours, ref, compare, note))
 
     far_air, near_air = max(air.floor_gaps), min(air.floor_gaps)
     far_w, near_w = max(water.floor_gaps), min(water.floor_gaps)
@@ -261,7 +268,7 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
     add("Q_1 air", f"FEM l_f = {far_air * M_TO_UM:g} um", air.peak(far_air, 0.25, 1).quality_factor,
         paper.AIR_Q1, "")
     add("Q_1 water (~1)", "blade", water.peak(None, 0.5, 1).quality_factor, paper.WATER_Q1,
-        "order of magnitude quoted")
+        "order of magnitude quoted", ratio=True)
     for gap, key in ((far_w, "5um"), (near_w, "2um")):
         ref = paper.WATER_FIRST_MINIMUM_NM[key]
         _, w = first_minimum(water.times, water.fem[(gap, 0.5)].ringdown)
@@ -307,9 +314,10 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
     last = (water.times >= 9.0 * water.tau1) & (water.times <= 10.0 * water.tau1)
     add("max abs(W) over 9-10 tau_1 / W(0), water x0 = 1/2", f"FEM l_f = {far_w * M_TO_UM:g} um",
         float(np.max(np.abs(w[last]))) / w[0], q["water_ringdown_10tau"],
-        "order of magnitude quoted (~1e-4)")
+        "order of magnitude quoted (~1e-4)", ratio=True)
     return Table("text", "Values quoted in the text",
-                 ("quantity", "ours (model)", "ours", "paper", "d%", "note"), tuple(rows))
+                 ("quantity", "ours (model)", "ours", "paper", "d% or ratio", "note"),
+                 tuple(rows))
 
 
 def build_report(air: Results, water: Results, timings: Mapping | None = None) -> Report:
@@ -319,8 +327,27 @@ def build_report(air: Results, water: Results, timings: Mapping | None = None) -
               _air_peak_table(air, 10, "fn", notes), _air_peak_table(air, 2, "fn", notes),
               _air_peak_table(air, 10, "gwn", notes), _air_peak_table(air, 2, "gwn", notes),
               _quoted_table(air, water, notes))
-    return Report(tables=tables, results={air.case.name: air, water.case.name: water},
+    return Report(tables=_notes_once(tables),
+                  results={air.case.name: air, water.case.name: water},
                   timings=dict(timings or {}))
+
+
+def _notes_once(tables) -> tuple[Table, ...]:
+    """Each note in full under the first table that has it; later tables refer to it."""
+    first: dict[str, str] = {}
+    out = []
+    for t in tables:
+        notes = []
+        for note in t.notes:
+            if note in first:
+                head = " ".join(note.split()[:14])
+                notes.append(f"{head} ... (see the note under {first[note]})")
+            else:
+                gap = t.key.partition("/")[2].removesuffix("um")
+                first[note] = t.title.split(":")[0] + (f" (l_f = {gap} um)" if gap else "")
+                notes.append(note)
+        out.append(dataclasses.replace(t, notes=tuple(notes)))
+    return tuple(out)
 
 
 def _as_case(case) -> Case:
