@@ -13,8 +13,9 @@ spectral kernel; for a peak of quality Q at f_n and a Hann window of duration T 
 df = 1/T, kernel variance df^2/3) the relative peak bias is -(4/3) (Q df / f_n)^2 to leading
 order. It is not modelled (nor warned about): :func:`resolution_bias` returns this estimate,
 to be checked with the fitted f_n and Q_n before a high-Q fit is trusted. Examples: the
-paper's beam in air (Q ~ 26, 1.8 MHz) with df = 1 kHz: 3e-4, negligible; an MRFM cantilever (Q ~ 1e4, 8 kHz) with df = 0.5 Hz: ~0.5,
-so such tunes need df << f/Q (longer segments) before fitting.
+paper's beam in air (Q ~ 26, 1.8 MHz) with df = 1 kHz: 3e-4, negligible; an MRFM cantilever
+(Q ~ 1e4, 8 kHz) with df = 0.5 Hz: ~0.5, so such tunes need df << f/Q (longer segments)
+before fitting.
 """
 
 from __future__ import annotations
