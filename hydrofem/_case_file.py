@@ -206,13 +206,10 @@ def default_frequency_range(beam, fluid, n_modes: int) -> tuple[float, float]:
     fluid-loaded first peak (the mass-loading estimate of paper eq. ``eq:gx`` with Sader's
     blade at the vacuum f_1); f_max = :data:`F_MAX_FACTOR` f_N, N = ``n_modes``.
     """
-    from .hydrodynamics import SaderBlade
-    from .spectrum import mass_loading
+    from .spectrum import loaded_first_frequency
 
-    fn = beam.natural_frequencies(n_modes)
-    blade = SaderBlade().gamma(fluid.reynolds(2.0 * np.pi * fn[0], beam.width))
-    loaded_f1 = fn[0] / np.sqrt(1.0 + mass_loading(beam, fluid) * float(blade.real))
-    return float(F_MIN_FACTOR * loaded_f1), float(F_MAX_FACTOR * fn[-1])
+    f_n = float(beam.natural_frequencies(n_modes)[-1])
+    return float(F_MIN_FACTOR * loaded_first_frequency(beam, fluid)), float(F_MAX_FACTOR * f_n)
 
 
 def schema_comment() -> str:

@@ -25,6 +25,7 @@ import numpy as np
 from .case import Case
 from .hydrodynamics import SaderBlade
 from .io import atomic_output_dir, check_output_path
+from .schema import peaks_of
 from .spectrum import Peak, noise_spectrum
 from .study import REFERENCE_LABEL, ModelResult, gap_label, solve
 
@@ -113,14 +114,8 @@ class Results:
         case = self.case
         spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
                                   case.n_modes, case.temperature)
-        peaks = tuple(Peak(int(n), float(ds[f"{prefix}peak_frequency"].sel(mode=n)),
-                           float(ds[f"{prefix}peak_psd"].sel(mode=n)),
-                           bool(ds[f"{prefix}is_maximum"].sel(mode=n)),
-                           float(ds[f"{prefix}quality_factor"].sel(mode=n)),
-                           bool(ds["is_node"].sel(mode=n)))
-                      for n in ds["mode"].values)
         return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=spectrum,
-                           peaks=peaks, times=self.times,
+                           peaks=peaks_of(self.dataset, x0, floor_gap), times=self.times,
                            ringdown=ds[f"{prefix}ringdown"].values,
                            autocorrelation=ds[f"{prefix}autocorrelation"].values)
 
@@ -287,7 +282,5 @@ def _with_grid_and_fem(case: Case, reynolds=None, fem=None) -> Case:
             raise ValueError(f"discretisation must be a mapping, got {type(fem).__name__}")
         changes["fem"] = dict(fem)
     if reynolds is not None:
-        probe = Case.from_parameters(case.beam, case.fluid, wall_gap=case.wall_gap, x0=case.x0,
-                                     f_min=case.f_min, f_max=case.f_max, reynolds=reynolds)
-        changes.update(reynolds=probe.reynolds, table=probe.table)
+        changes["reynolds"] = reynolds  # an array or a mapping, validated by Case
     return dataclasses.replace(case, **changes)

@@ -45,6 +45,20 @@ def mass_loading(beam: Beam, fluid: Fluid) -> float:
     return np.pi * fluid.density * beam.width / (4.0 * beam.density * beam.thickness)
 
 
+def loaded_first_frequency(beam: Beam, fluid: Fluid) -> float:
+    """Estimate of the fluid-loaded first peak in Hz: f_1 / sqrt(1 + T0 Gamma'_blade(f_1)).
+
+    The mass-loading shift of paper eq. ``eq:gx`` with Sader's blade at the vacuum f_1
+    (f_1 in air, ~f_1 / 4.5 in water for the paper's beam); used to size frequency and Re
+    ranges.
+    """
+    from .hydrodynamics import SaderBlade
+
+    f1 = float(beam.natural_frequencies(1)[0])
+    blade = SaderBlade().gamma(fluid.reynolds(2.0 * np.pi * f1, beam.width))
+    return f1 / float(np.sqrt(1.0 + mass_loading(beam, fluid) * float(blade.real)))
+
+
 def modal_psd(omega, gamma, natural_omegas, spring_constants, mass_loading, temperature,
               intrinsic_quality_factor=None):
     """Modal terms of eq. ``eq:gx``, one-sided PSD per Hz in m^2/Hz, shape (n_modes, len(omega)).

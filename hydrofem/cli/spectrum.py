@@ -53,7 +53,7 @@ def _case_with_x0(args) -> Case:
     case = load_case(args.case)
     if args.x0:
         try:
-            case = dataclasses.replace(case, x0=tuple(args.x0))
+            case = case.with_parameters(x0=tuple(args.x0))
         except ValueError as exc:
             raise CommandError(f"--x0: {exc}") from None
     return case

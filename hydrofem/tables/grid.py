@@ -80,15 +80,10 @@ def reynolds_grid_for(beam, fluid, n_modes: int = 11, n: int = 40, kind: str = "
     low, high : float
         Factors on the lowest peak and the highest natural frequency.
     """
-    from ..hydrodynamics import SaderBlade
-    from ..spectrum import mass_loading
+    from ..spectrum import loaded_first_frequency
 
-    fn = beam.natural_frequencies(n_modes)
-    omega1 = 2.0 * np.pi * fn[0]
-    blade = SaderBlade().gamma(fluid.reynolds(omega1, beam.width))
-    loading = 1.0 + mass_loading(beam, fluid) * blade.real
-    f_lo = require_positive("low", low) * fn[0] / math.sqrt(loading)
-    f_hi = require_positive("high", high) * fn[-1]
+    f_lo = require_positive("low", low) * loaded_first_frequency(beam, fluid)
+    f_hi = require_positive("high", high) * float(beam.natural_frequencies(n_modes)[-1])
     re = fluid.reynolds(2.0 * np.pi * np.array([f_lo, f_hi]), beam.width)
     return reynolds_grid(float(re[0]), float(re[1]), n, kind)
 
