@@ -142,19 +142,19 @@ def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
     roundoff = 1e3 * np.finfo(float).eps * (np.abs(kinks).sum() + abs(slope[0]) + abs(slope[-1]))
     safe = omega**2 * 1e-12 * total > roundoff
     out = np.empty(t.shape)
-    chunk = max(1, int(4e6 // f.size))
     idx = np.flatnonzero(safe)
-    for start in range(0, idx.size, chunk):
-        sel = idx[start : start + chunk]
-        w = omega[sel, None]
-        cos_nodes = np.cos(w * f[None, :])
-        acc = slope[-1] * cos_nodes[:, -1] - slope[0] * cos_nodes[:, 0] - cos_nodes[:, 1:-1] @ kinks
-        out[sel] = g[-1] * np.sin(w[:, 0] * f[-1]) / w[:, 0] + acc / w[:, 0] ** 2
+    # acc(w) = sum_j coef_j cos(w f_j) with the coefficients of the telescoped sum above
+    coef = np.concatenate([[-slope[0]], -kinks, [slope[-1]]])
+    if idx.size:
+        w = omega[idx]
+        acc = _cosine_sums(coef, f, w)
+        out[idx] = g[-1] * np.sin(w * f[-1]) / w + acc / w**2
     idx = np.flatnonzero(~safe)
     centre, half = 0.5 * (f[1:] + f[:-1]), 0.5 * np.diff(f)
     mean = 0.5 * (g[1:] + g[:-1])
-    for start in range(0, idx.size, max(1, chunk // 4)):
-        sel = idx[start : start + max(1, chunk // 4)]
+    chunk = max(1, int(1e6 // f.size))
+    for start in range(0, idx.size, chunk):
+        sel = idx[start : start + chunk]
         w = omega[sel, None]
         x = w * half
         sx, cx = np.sin(x), np.cos(x)
@@ -169,6 +169,39 @@ def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
         low = g[0] * f[0] * sinc0
         out[sel] = panels.sum(axis=1) + low
     return out
+
+
+def _cosine_sums(coef: np.ndarray, f: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """S_k = sum_j coef_j cos(w_k f_j) for all k (the cost of the Filon rule at many times).
+
+    For equally spaced w_k = w_0 + k dw (the ring-down and autocorrelation time axes), write
+    k = K a + b: e^{i w_k f_j} = e^{i (w_0 + K a dw) f_j} e^{i b dw f_j}, so S is the real part of
+    one complex matrix product P Q with P_aj = coef_j e^{i (w_0 + K a dw) f_j} and
+    Q_jb = e^{i b dw f_j}, K ~ sqrt(len(w)): ~2 sqrt(len(w)) len(f) exponentials instead of
+    len(w) len(f) cosines, and the products run in BLAS. The phases are rounded like the direct
+    form's w_k f_j (relative eps), so both agree to round-off (tests/test_timedomain.py).
+    Other time axes are summed directly, in chunks.
+    """
+    n = w.size
+    step = (w[-1] - w[0]) / (n - 1) if n > 1 else 0.0
+    uniform = n > 8 and np.max(np.abs(w - (w[0] + step * np.arange(n)))) <= 4 * np.finfo(
+        float).eps * np.max(np.abs(w))
+    if not uniform:
+        out = np.empty(n)
+        chunk = max(1, int(4e6 // f.size))
+        for start in range(0, n, chunk):
+            out[start : start + chunk] = np.cos(w[start : start + chunk, None] * f) @ coef
+        return out
+    block = int(np.ceil(np.sqrt(n)))
+    rows = int(np.ceil(n / block))
+    out = np.empty(rows * block)
+    q = np.exp(1j * (step * np.arange(block))[None, :] * f[:, None])  # (len(f), K)
+    per = max(1, int(4e6 // f.size))  # rows of P per product (memory)
+    for start in range(0, rows, per):
+        a = np.arange(start, min(rows, start + per))
+        p = coef * np.exp(1j * (w[0] + step * block * a)[:, None] * f[None, :])
+        out[start * block : (a[-1] + 1) * block] = (p @ q).real.ravel()
+    return out[:n]
 
 
 def _validated_times(times) -> np.ndarray:

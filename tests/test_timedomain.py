@@ -48,6 +48,29 @@ def test_cosine_transform_exact_lorentzian():
     np.testing.assert_allclose(cosine_transform(f, g, t), np.exp(-a * t), atol=2e-6)
 
 
+def test_uniform_time_axis_fast_path_equals_the_direct_sum():
+    # An equally spaced time axis is summed as one complex matrix product (timedomain
+    # _cosine_sums); the same times, perturbed by one part in 1e9 so that the direct cosine sum
+    # is taken, must give the same C(t). The perturbation moves C(t) by at most
+    # |dC/dt| dt ~ 2 pi f_max t 1e-9 ~ 1e-7 of C(0) here (f_max t ~ 20); we allow 1e-6 and
+    # measure ~1e-8. The unperturbed fast path against the direct sum of the same times is
+    # checked exactly below (round-off of the phases, 1e-12).
+    a = 2 * np.pi * 1e3
+    f = np.concatenate([[1e-3], np.geomspace(1e-2, 1e7, 20001)])
+    g = 4 * a / (a**2 + (2 * np.pi * f) ** 2) * (1 + 0.3 * np.cos(f / 2e3))
+    t = np.linspace(0.0, 2e-3, 1501)
+    fast = cosine_transform(f, g, t)
+    jitter = t * (1 + 1e-9 * np.sin(np.arange(t.size)))
+    direct = cosine_transform(f, g, jitter)
+    assert np.max(np.abs(fast - direct)) < 1e-6 * abs(fast[0])
+    from hydrofem.timedomain import _cosine_sums
+
+    coef = np.sin(np.arange(f.size) * 0.37)
+    w = 2 * np.pi * t[100:]
+    exact = np.cos(w[:, None] * f[None, :]) @ coef
+    assert np.max(np.abs(_cosine_sums(coef, f, w) - exact)) < 1e-12 * np.abs(coef).sum()
+
+
 def test_air_ringdown_quality_factor():
     # Paper Sec. IV: Q_1 = 26.5 in air. Logarithmic decrement of the single-mode ring-down
     # (x0 = 1/4), Q = pi f_d / decay rate: measured 26.6; 1 % covers the definition spread
