@@ -268,6 +268,46 @@ class FEMModel:
         values = self.solver.gamma(re, kappa)
         return values.reshape(shape)[()] if shape == () else values.reshape(shape)
 
+    def reduced_model(self, reynolds, axial_wavenumber=0.0, tol: float | None = None):
+        """The reduced model of Gamma(Re) at one kappa, accurate over ``reynolds``.
+
+        Parameters
+        ----------
+        reynolds : array_like
+            Re = rho omega b^2 / (4 mu) > 0 the model must cover (its range and points).
+        axial_wavenumber : float, optional
+            kappa = k b >= 0 (one value; default 0, the 2D problem).
+        tol : float, optional
+            Relative tolerance of the greedy estimate on Gamma' and Gamma'' (default
+            :data:`hydrofem.fem.reduced.DEFAULT_TOL`).
+
+        Returns
+        -------
+        hydrofem.fem.reduced.ReducedModel
+            Call ``.gamma(re)``; see :mod:`hydrofem.fem.reduced` (eqs. R1-R2).
+        """
+        from .reduced import DEFAULT_TOL, ReducedModel
+
+        re, kappa, _ = broadcast_axial(reynolds, axial_wavenumber)
+        kappas = np.unique(kappa)
+        if kappas.size != 1:
+            raise ValueError("axial_wavenumber must be a single value for a reduced model, got "
+                             f"{kappas.size} different values")
+        tol = DEFAULT_TOL if tol is None else require_positive("tol", tol)
+        self._check_stokes_layer(float(re.max()))
+        return ReducedModel(self.solver, float(kappas[0]), re, tol=tol)
+
+    def gamma_table(self, reynolds, axial_wavenumber=0.0, tol: float | None = None):
+        """Gamma at many Re from one reduced model (a handful of factorisations).
+
+        Same values as :meth:`gamma` up to the model's tolerance (measured ~1e-10 against
+        uncondensed umfpack solves on the paper's section; closer to the exact discrete Gamma
+        than the unrefined direct solve, see :mod:`hydrofem.fem.reduced`). Parameters as for
+        :meth:`reduced_model`; returns a complex array of the shape of ``reynolds``.
+        """
+        re, _ = as_reynolds(reynolds)
+        return self.reduced_model(re, axial_wavenumber, tol).gamma(re).reshape(np.shape(reynolds))
+
     def _check_stokes_layer(self, re_max: float):
         """Warn once if the section cells exceed the Stokes length delta/a = 1/sqrt(Re)."""
         if self._warned:

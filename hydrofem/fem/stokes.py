@@ -104,6 +104,8 @@ class _Operator:
             mass = mass + w * wt
             coupling = -(p * wt + q * w) / unit
         mass = mass / unit**2  # eq. N5 in mesh units: Re -> Re / L^2, kappa/2 -> kappa/(2 L)
+        self._forms = (stiff, mass, coupling)
+        self._affine = None
         self._re, self._kap = ngs.Parameter(1.0), ngs.Parameter(0.0)
         form = stiff + (self._kap * self._kap - 1j * self._re) * mass
         if coupling is not None:
@@ -126,6 +128,20 @@ class _Operator:
         lift = ngs.GridFunction(self.space)
         lift.components[0].Set(ngs.CF((0, 1)), definedon=mesh.Boundaries("section"))
         self.lift = lift.vec
+
+    def affine_parts(self):
+        """Uncondensed matrices (K0, M, K1 or None) of eq. N5 (assembled once, then cached)."""
+        if self._parts is not None:
+            stiff, mass, *coupling = self._parts
+        elif self._affine is None:
+            import ngsolve as ngs
+
+            stiff, mass, *coupling = (ngs.BilinearForm(f * ngs.dx).Assemble()
+                                      for f in self._forms if f is not None)
+        else:
+            return self._affine
+        self._affine = (stiff.mat, mass.mat, coupling[0].mat if coupling else None)
+        return self._affine
 
     def set(self, re: float, kap: float):
         """Form the matrix K0 + kap K1 + (kap^2 - i Re) M (kap = kappa / 2, a-units)."""

@@ -64,7 +64,9 @@ __all__ = [
 
 #: Bump whenever the tabulated values or the file layout change meaning (new FEM formulation,
 #: new normalisation, new file schema): every existing cache entry then misses.
-SOLVER_VERSION = 1
+#: 2: FEM tables from the reduced model (hydrofem.fem.reduced), whose Galerkin output removes
+#: the LDL^T round-off of the unrefined direct solves (up to ~7e-7 at small Re).
+SOLVER_VERSION = 2
 
 #: Environment variable overriding the cache directory.
 CACHE_DIR_ENV = "HYDROFEM_CACHE_DIR"
