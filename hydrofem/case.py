@@ -41,10 +41,17 @@ from ._case_file import (
     TABLE_KINDS,
     Check,
     Key,
+    default_frequency_range,
     distinct_positives,
     read_section,
 )
-from ._validation import require_position, require_positive, require_positive_array
+from ._validation import (
+    require_plausible_beam,
+    require_plausible_gap,
+    require_position,
+    require_positive,
+    require_positive_array,
+)
 from .beam import Beam
 from .fluid import Fluid
 
@@ -97,6 +104,8 @@ class Case:
         Normalised measurement positions in (0, 1), distinct.
     f_min, f_max, n_frequencies : float, float, int
         Log-spaced frequency grid: 0 < f_min < f_max in Hz, n_frequencies >= 2 points.
+        ``None`` (the default): from the beam and the fluid, a decade below the fluid-loaded
+        f_1 to 1.5 f_N (:func:`default_frequency_range`).
     n_modes : int
         Number of modes in the spectrum sums (>= 1).
     temperature : float
@@ -149,6 +158,7 @@ class Case:
                                  f"got {type(getattr(self, name)).__name__}")
         put("wall_gap", ROWS["box"]["wall_gap"].validate(self.wall_gap))
         put("floor_gaps", distinct_positives("floor_gap", self.floor_gaps, "m"))
+        check_plausible_geometry(self.beam, self.wall_gap, self.floor_gaps)
         if self.frequency_grid is not None:
             grid = require_positive_array("frequencies", self.frequency_grid, "Hz").ravel()
             if np.unique(grid).size < 2:
@@ -158,6 +168,11 @@ class Case:
             put("f_min", float(grid.min()))
             put("f_max", float(grid.max()))
             put("n_frequencies", grid.size)
+        if self.f_min is None or self.f_max is None:  # from the beam and the fluid
+            low, high = default_frequency_range(
+                self.beam, self.fluid, ROWS["spectrum"]["n_modes"].validate(self.n_modes))
+            put("f_min", low if self.f_min is None else self.f_min)
+            put("f_max", high if self.f_max is None else self.f_max)
         for row in ROWS["spectrum"].values():
             if row.key == "x0" and self.beam.is_cantilever:  # the free tip x0 = 1 is legal
                 put("x0", _cantilever_positions(self.x0))
@@ -192,8 +207,9 @@ class Case:
         floor_gaps : float or sequence of float, optional
             Floor gaps l_f, m (> 0, distinct). Default: none.
         frequencies : array_like, optional
-            Explicit frequency grid, Hz (> 0). Without it, ``f_min`` < ``f_max`` (Hz, both
-            required) and ``n_frequencies`` give a log-spaced grid.
+            Explicit frequency grid, Hz (> 0). Without it, ``f_min`` < ``f_max`` (Hz; each
+            defaults from the beam, :func:`default_frequency_range`) and ``n_frequencies``
+            give a log-spaced grid.
         reynolds : array_like or mapping, optional
             Re grid of the Gamma tables: an array, or ``{"re_min", "re_max", "n", "kind"}``.
             Default: :func:`hydrofem.tables.reynolds_grid_for` the beam and fluid.
@@ -207,9 +223,8 @@ class Case:
         ValueError
             Naming the parameter and its accepted range.
         """
-        if (frequencies is None) == (f_min is None or f_max is None) or \
-                (frequencies is not None and (f_min, f_max) != (None, None)):
-            raise ValueError(f"give either frequencies (Hz) or both f_min and f_max (Hz), got "
+        if frequencies is not None and (f_min, f_max) != (None, None):
+            raise ValueError(f"give either frequencies (Hz) or f_min and f_max (Hz), got "
                              f"frequencies={'None' if frequencies is None else '[...]'}, "
                              f"f_min={f_min!r}, f_max={f_max!r}")
         return cls(name=name, beam=beam, fluid=fluid, wall_gap=wall_gap, floor_gaps=floor_gaps,
@@ -311,6 +326,18 @@ def _cantilever_positions(x0) -> tuple[float, ...]:
     if not out or len(set(out)) != len(out):
         raise ValueError(f"x0 must hold one or more distinct positions in (0, 1], got {x0!r}")
     return out
+
+
+def check_plausible_geometry(beam: Beam, wall_gap: float | None = None, floor_gaps=()) -> None:
+    """``ValueError`` for geometry implausible for the beam (a unit slip, e.g. micrometres
+    typed as metres): a beam larger than a millimetre (a centimetre long), or a wall or floor
+    gap (m) more than :data:`hydrofem._validation.MAX_GAP_WIDTHS` beam widths away. The
+    message names the key, the value and the likely slip ("did you mean 10e-6 (10 um)?")."""
+    require_plausible_beam(beam.length, beam.width, beam.thickness)
+    if wall_gap is not None:
+        require_plausible_gap("wall_gap", wall_gap, beam.width)
+    for gap in floor_gaps:
+        require_plausible_gap("floor_gap", gap, beam.width)
 
 
 def _check_parameters(values: Mapping) -> None:
@@ -427,7 +454,8 @@ def parse_case(data: Mapping, name: str | None = None, source: str = "") -> Case
             return Case(**fields)
         except ValueError as exc:
             key = str(exc).split(" ", 1)[0]
-            section = "spectrum" if key in ROWS["spectrum"] else "table"
+            section = next((s for s in ("spectrum", "box", "beam") if key in ROWS[s]),
+                           "table")
             raise ValueError(f"[{section}] {exc}") from None
     except ValueError as exc:
         raise CaseError(f"{source}: {exc}" if source else str(exc)) from None

@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import re
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,10 +25,7 @@ from hydrofem.case import (
 from hydrofem.fem.geometry import Polygon, Rectangle
 from hydrofem.report.paper import PAPER_BEAM
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
+tomllib = pytest.importorskip("tomllib" if sys.version_info >= (3, 11) else "tomli")
 
 GEOMETRIES = Path(__file__).resolve().parents[1] / "geometries"
 
@@ -135,7 +133,8 @@ def test_optional_sections(tmp_path):
     ("x0 = [0.5, 0.25]", "x0 = [0.5, 1.25]", "[spectrum] x0 must lie in the open interval"),
     ("x0 = [0.5, 0.25]", "x0 = [0.0]", "[spectrum] x0 must lie in the open interval"),
     ("x0 = [0.5, 0.25]", "x0 = [0.5, 0.5]", "[spectrum] x0 values must be distinct"),
-    ("length = 40e-6", 'length = "40e-6"', "[beam] length must be a number, got '40e-6'"),
+    ("length = 40e-6", 'length = "40 s"', "[beam] length = '40 s' has the dimension of [time]"),
+    ("n_modes = 11", 'n_modes = "11"', "[spectrum] n_modes must be an integer, got '11'"),
     ("length = 40e-6", "length = -1.0", "[beam] length must be a finite number > 0 (in m)"),
     ("length = 40e-6", "", "missing required key 'length' in [beam]"),
     ("tension = 8.5e-6", "tension = -1.0", "[beam] tension must be a finite number >= 0"),
@@ -238,7 +237,8 @@ def test_schema_comment_lists_every_key_once(name):
                                 BUILTIN_CASES[name].splitlines() if line.startswith("#   [")}
 
 
-_WRONG_TYPE = {"number": "1", "numbers": ["1"], "integer": 4.0, "string": 1.0}
+#: (quantity strings are accepted where the key has a unit, but not of another dimension)
+_WRONG_TYPE = {"number": "1 m/s", "numbers": ["1 m/s"], "integer": 4.0, "string": 1.0}
 _OUT_OF_RANGE = {"number": -1.0, "numbers": [-1.0], "integer": 0, "string": "no-such-value"}
 
 
@@ -262,8 +262,11 @@ def test_schema_errors_in_files_name_section_and_key(tmp_path):
         ('kind = "log"', "kind = 3", "[table] kind must be a string, got 3"),
         ("n_frequencies = 3000", "n_frequencies = 3000.0",
          "[spectrum] n_frequencies must be an integer, got 3000.0"),
-        ("floor_gap = [10e-6, 2e-6]", 'floor_gap = [10e-6, "2e-6"]',
-         "[box] floor_gap must be a number, got '2e-6' (remove the quotes)"),
+        ("floor_gap = [10e-6, 2e-6]", 'floor_gap = [10e-6, "2 ms"]',
+         "[box] floor_gap = '2 ms' has the dimension of [time], not of m ([length])"),
+        ("n = 41", 'n = "41"', "[table] n must be an integer, got '41'"),
+        ("re_max = 1e2", 're_max = "1e2"',
+         "[table] re_max must be a number, got '1e2' (remove the quotes: it has no unit)"),
         ('name = "paper-air"', "name = 3", "name must be a string, got 3"),
     ]:
         path = _write(tmp_path, _body().replace(old, new, 1))
@@ -338,7 +341,6 @@ def test_from_parameters_reynolds_mapping():
     (dict(floor_gaps=[1e-6, 1e-6]), "floor_gap values must be distinct"),
     (dict(floor_gaps=[1e-6, 0.0]), "floor_gap must be a finite number > 0"),
     (dict(wall_gap=-1.0), "wall_gap must be a finite number > 0 \\(in m\\)"),
-    (dict(f_min=None), "give either frequencies \\(Hz\\) or both f_min and f_max"),
     (dict(frequencies=[1e5, 1e6]), "give either frequencies"),
     (dict(frequencies=[1e5, np.nan], f_min=None, f_max=None), "frequencies must be finite"),
     (dict(frequencies=[1e5, 1e5], f_min=None, f_max=None), "frequencies must hold at least 2"),
@@ -422,3 +424,24 @@ def test_as_dict_is_json():
     assert json.loads(json.dumps(d)) == d and d["section"]["kind"] == "Polygon"
     assert d["section"]["params"]["points"][1] == [1e-6, 0.0]
     assert d["frequencies"] == {"f_min": 1e5, "f_max": 2e5, "n": 2}
+
+
+@pytest.mark.parametrize("name", ["paper-air", "paper-water"])
+def test_spectrum_range_defaults_from_the_beam(name):
+    """Without f_min / f_max the grid spans a decade below the fluid-loaded f_1 estimate to
+    1.5 f_N: it holds the paper's first peak (Table II, f_p,1) with a factor > 4 to spare and
+    every natural frequency (Table III), above which no peak lies in a fluid."""
+    from hydrofem.report.paper import FLUID_TABLE, NATURAL_FREQUENCIES_MHZ
+
+    text = "\n".join(line for line in BUILTIN_CASES[name].splitlines()
+                     if not line.startswith(("f_min", "f_max")))
+    case = parse_case(tomllib.loads(text), source="test")
+    explicit = load_case(name)
+    assert (explicit.f_min, explicit.f_max) == (1e5, 6e7)  # the paper cases keep theirs
+    f_p1 = FLUID_TABLE[name.removeprefix("paper-")]["peak_frequency_mhz"] * 1e6
+    assert case.f_min < f_p1 / 4
+    assert case.f_min > f_p1 / 100  # not decades of empty low-frequency tail
+    assert NATURAL_FREQUENCIES_MHZ[-1] * 1e6 < case.f_max < 2 * NATURAL_FREQUENCIES_MHZ[-1] * 1e6
+    partial = Case.from_parameters(explicit.beam, explicit.fluid, wall_gap=5e-6, x0=0.5,
+                                   f_min=2e5)
+    assert partial.f_min == 2e5 and partial.f_max == case.f_max

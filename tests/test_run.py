@@ -152,8 +152,8 @@ def test_write_produces_all_files(written, air):
     names = {p.name for p in paths}
     assert {"results.nc", "summary.json", "summary.md", "gamma.png"} <= names
     for x0 in air.x0:
-        assert {f"x0-{x0:g}_ringdown.png", f"x0-{x0:g}_spectrum.png",
-                f"x0-{x0:g}_closeup.png"} <= names
+        assert {f"ringdown_x0-{x0:g}.png", f"spectrum_x0-{x0:g}.png",
+                f"closeup_x0-{x0:g}.png"} <= names
     assert sorted(p.name for p in out.iterdir()) == sorted(names)
     for p in paths:
         if p.suffix == ".png":
@@ -253,7 +253,7 @@ def test_output_path_that_is_a_file_fails_before_any_work(tmp_path):
 
 def test_cli_run_defaults():
     args = _parser().parse_args(["run"])
-    assert args.case is None and args.workers is None and str(args.out) == "hydrofem-out"
+    assert args.case is None and args.workers is None and args.out.as_posix() == "hydrofem-out/run"
     args = _parser().parse_args(["reproduce", "--out", "x"])
     assert str(args.out) == "x"
 
@@ -299,5 +299,32 @@ def test_reproduce_report_with_synthetic_model(cache_dir, tmp_path):
     assert set(data["tables"]) == set(keys)
     names = sorted(p.name for p in out.iterdir())
     assert "report.md" in names and "report.json" in names
-    assert "paper-air_summary.json" in names and "paper-water_x0-0.5_ringdown.png" in names
+    assert "paper-air_summary.json" in names and "paper-water_ringdown_x0-0.5.png" in names
     assert not any(math.isnan(v) for v in data["timings_s"].values())
+
+
+def test_report_names_tables_as_the_paper_notes_once_ratios(cache_dir):
+    """Headings say Table III..V (the order of \\label{tab:...} in the paper), each note is
+    written out once and referred to afterwards, order-of-magnitude quotes are ratios."""
+    import re as regex
+    from pathlib import Path
+
+    from hydrofem.report.paper import TABLE_NUMBERS
+    from hydrofem.report.reproduce import build_report
+
+    tex = (Path(__file__).resolve().parents[2] / "shared" / "reference"
+           / "barbish-paul-multimodal-nanobeam.tex")
+    if tex.exists():  # the numbering follows the source's table order
+        labels = regex.findall(r"\\label\{(tab:[^}]+)\}", tex.read_text(encoding="utf-8"))
+        assert list(TABLE_NUMBERS) == labels
+    air, water = (run_case(name, progress=False, workers=1, model_factory=ChannelModel)
+                  for name in ("paper-air", "paper-water"))
+    report = build_report(air, water)
+    assert report.table("tab:fn-kn").title.startswith("Table III:")
+    assert report.table("tab:air-x0p25-gwn/2um").title.startswith("Table V:")
+    assert not any(t.title.startswith("tab:") for t in report.tables)
+    full = [n for t in report.tables for n in t.notes if "(see the note under" not in n]
+    assert len(full) == len(set(full))  # no note written out twice
+    quoted = report.table("text")
+    order = [r for r in quoted.rows if "order of magnitude" in r[5]]
+    assert order and all(isinstance(r[4], str) and r[4].startswith("ratio ") for r in order)
