@@ -2,17 +2,24 @@
 
 Usage::
 
-    python validation/benchmark_tables.py [--n-re 40] [--order 3] [--workers 2]
-                                                       [--synthetic]
+    python validation/benchmark_tables.py [--n-re 40] [--re-max 1e3] [--order 3] [--workers 2]
+                                          [--method direct|reduced|both] [--synthetic]
 
 Builds a table for a 0.9 um x 93 nm rectangle, wall gap 10 um, floor gaps 2 and 10 um, on a
-log grid of ``--n-re`` Reynolds numbers in [1e-3, 1e3], twice, in a fresh temporary cache
-directory: the first build solves (cold), the second loads the cache (warm). A third, warm,
+log grid of ``--n-re`` Reynolds numbers in [``--re-min``, ``--re-max``] (default [1e-3, 1e3];
+the paper's air table is ``--n-re 41 --re-max 1e2``), twice, in a fresh temporary cache
+directory: the first build solves (cold), the second loads the cache (warm).
+
+``--method`` selects how the FEM table is solved: ``reduced`` (the default build: one reduced
+model of Gamma(Re) per floor gap, :mod:`hydrofem.fem.reduced`), ``direct`` (one factorisation
+per Re, the Re split into chunks over the workers) or ``both``: two cold builds, each in its own
+fresh cache, with their time ratio and the largest difference between the two tables. A third, warm,
 build runs in a fresh interpreter to include the import cost. Then the interpolated table is
 compared with direct solves at a few off-grid Re. Uses the real ``hydrofem.fem.FEMModel`` when
 importable and working, else (or with ``--synthetic``) a synthetic bounded-box model.
 
-Targets: cold < 60 s, warm < 1 s.
+Targets: cold < 60 s, warm < 1 s; reduced cold build <= 1/3 of the direct one, the two tables
+within 1e-7 (relative, Gamma' and Gamma'' separately).
 """
 
 from __future__ import annotations
@@ -60,6 +67,18 @@ class SyntheticBoxModel:
         return out
 
 
+class DirectFEMModel:
+    """``hydrofem.fem.FEMModel`` without ``gamma_table``: the table build solves Re by Re."""
+
+    def __init__(self, section, box, **discretisation):
+        from hydrofem.fem import FEMModel
+
+        self._model = FEMModel(section, box, **discretisation)
+
+    def gamma(self, reynolds):
+        return self._model.gamma(reynolds)
+
+
 def build(section, reynolds, workers, factory, disc):
     return GammaTable.build(section, WALL, FLOOR_GAPS, reynolds, workers=workers, cache=True,
                             progress=False, model_factory=factory, **disc)
@@ -76,12 +95,16 @@ def warm_in_fresh_process(args) -> float:
 def setup(argv):
     p = script_parser(__doc__, quick=False)
     p.add_argument("--n-re", type=int, default=40)
+    p.add_argument("--re-min", type=float, default=1e-3)
+    p.add_argument("--re-max", type=float, default=1e3)
+    p.add_argument("--method", choices=("direct", "reduced", "both"), default="reduced",
+                   help="FEM table solves: reduced model (default), direct, or both compared")
     p.add_argument("--order", type=int, default=4, help="FEM velocity order (default 4)")
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--synthetic", action="store_true", help="skip FEM, use the synthetic model")
     p.add_argument("--warm-only", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
-    reynolds = reynolds_grid(1e-3, 1e3, args.n_re, "log")
+    reynolds = reynolds_grid(args.re_min, args.re_max, args.n_re, "log")
     if args.synthetic:
         use_fem, why = False, "--synthetic given"
     elif args.warm_only:
@@ -94,10 +117,40 @@ def setup(argv):
     if use_fem:
         from hydrofem.fem import Rectangle
 
-        section, factory, disc = Rectangle(WIDTH, THICKNESS), None, {"order": args.order}
+        factory = DirectFEMModel if args.method == "direct" else None
+        section, disc = Rectangle(WIDTH, THICKNESS), {"order": args.order}
     else:
         section, factory, disc = SyntheticSection(WIDTH, THICKNESS), SyntheticBoxModel, {}
     return args, reynolds, use_fem, why, section, factory, disc
+
+
+def _componentwise(a, b) -> float:
+    """max over the table of max(|d Gamma'| / |Gamma'|, |d Gamma''| / |Gamma''|)."""
+    d = a - b
+    return float(np.max(np.maximum(np.abs(d.real) / np.abs(b.real),
+                                   np.abs(d.imag) / np.abs(b.imag))))
+
+
+def compare_methods(section, reynolds, workers, disc) -> int:
+    """Cold direct and reduced builds, each in a fresh cache: times, ratio, difference."""
+    times, tables = {}, {}
+    for method, factory in (("direct", DirectFEMModel), ("reduced", None)):
+        with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as d:
+            os.environ["HYDROFEM_CACHE_DIR"] = d
+            t0 = time.perf_counter()
+            tables[method] = build(section, reynolds, workers, factory, disc)
+            times[method] = time.perf_counter() - t0
+    n = tables["direct"].values.size
+    print(f"discretisation {disc}; {os.cpu_count()} cores, workers={workers}")
+    print(f"grid: {len(FLOOR_GAPS)} floor gaps x {reynolds.size} Re in "
+          f"[{reynolds.min():.3g}, {reynolds.max():.3g}] = {n} values")
+    for method, t in times.items():
+        print(f"cold build, {method:<8}{t:>10.2f} s")
+    ratio = times["reduced"] / times["direct"]
+    diff = _componentwise(tables["reduced"].values, tables["direct"].values)
+    print(f"reduced / direct time: {ratio:.3f} (target <= 1/3)")
+    print(f"max relative difference (Gamma', Gamma'' separately): {diff:.2e} (target <= 1e-7)")
+    return 0
 
 
 def main(argv=None) -> int:
@@ -106,7 +159,11 @@ def main(argv=None) -> int:
     if args.warm_only:
         build(section, reynolds, 1, factory, disc)
         return 0
-    model_name = "FEMModel" if use_fem else f"synthetic ({why})"
+    if args.method == "both":
+        if not use_fem:
+            raise SystemExit(f"--method both needs the FEM model ({why})")
+        return compare_methods(section, reynolds, args.workers, disc)
+    model_name = f"FEMModel ({args.method})" if use_fem else f"synthetic ({why})"
     workers = args.workers or os.cpu_count()
     with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as d:
         os.environ["HYDROFEM_CACHE_DIR"] = d

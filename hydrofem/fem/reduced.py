@@ -18,6 +18,9 @@ round-off of a snapshot only perturbs the space, and the Galerkin output is then
 the exact discrete Gamma than the direct solve itself (measured on the paper's section, P4,
 41 Re over 1e-3 ... 1e2: 1.5e-10 componentwise against umfpack, while the unrefined condensed
 LDL^T solve is off by up to ~7e-7 at small Re, and 2 refinement steps still ~2e-7 in Gamma').
+Re-measured in the paper's air box (wall gap 10 um, floor gaps 2 and 10 um, P4, the same 41 Re)
+against uncondensed umfpack with 2 refinement steps: reduced 1.2e-10, the default direct solve
+1.8e-5 (at Re ~ 2e-3; validation/benchmark_tables.py --method both shows the same difference).
 The real and imaginary parts of all vectors are orthonormalised (real basis V: V^T = V^H, so the
 Galerkin projection keeps the complex symmetry and is at the same time a Petrov-Galerkin
 projection with the adjoint's space; A's adjoint problem has the same solution as A's because
