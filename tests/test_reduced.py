@@ -47,3 +47,21 @@ def test_reduced_model_rejects_bad_input(model):
         model.reduced_model(RE, axial_wavenumber=-1.0)
     with pytest.raises(ValueError, match="reynolds"):
         model.gamma_table([-1.0, 1.0])
+
+
+def test_opt_in_table_build_with_the_reduced_model(tmp_path, monkeypatch):
+    # GammaTable.build(model_factory=ReducedTableFEMModel) tabulates each gap from one reduced
+    # model; it agrees with the default (direct) build to the direct solve's round-off (1e-5,
+    # as above), and its cache entries are its own (another factory identity in the key)
+    from hydrofem.fem.reduced import ReducedTableFEMModel
+    from hydrofem.tables import GammaTable
+
+    monkeypatch.setenv("HYDROFEM_CACHE_DIR", str(tmp_path))
+    section, re = Rectangle(B, 0.1 * B), np.geomspace(1e-1, 1e2, 6)
+    common = dict(workers=1, progress=False, **COARSE)
+    reduced = GammaTable.build(section, 2 * B, [1 * B], re,
+                               model_factory=ReducedTableFEMModel, **common)
+    direct = GammaTable.build(section, 2 * B, [1 * B], re, **common)
+    assert _componentwise(reduced.values, direct.values).max() < 1e-5
+    assert reduced.model.endswith("ReducedTableFEMModel") and direct.model == "hydrofem.fem.FEMModel"
+    assert len(list(tmp_path.glob("gamma_*.nc"))) == 2

@@ -10,13 +10,14 @@ log grid of ``--n-re`` Reynolds numbers in [``--re-min``, ``--re-max``] (default
 the paper's air table is ``--n-re 41 --re-max 1e2``), twice, in a fresh temporary cache
 directory: the first build solves (cold), the second loads the cache (warm).
 
-``--method`` selects how the FEM table is solved: ``reduced`` (the default build: one reduced
-model of Gamma(Re) per floor gap, :mod:`hydrofem.fem.reduced`), ``direct`` (one factorisation
-per Re, the Re split into chunks over the workers) or ``both``: two cold builds, each in its own
-fresh cache, with their time ratio and the largest difference between the two tables. A third, warm,
-build runs in a fresh interpreter to include the import cost. Then the interpolated table is
-compared with direct solves at a few off-grid Re. Uses the real ``hydrofem.fem.FEMModel`` when
-importable and working, else (or with ``--synthetic``) a synthetic bounded-box model.
+``--method`` selects how the FEM table is solved: ``direct`` (the default build: one
+factorisation per Re, the Re split into chunks over the workers), ``reduced`` (one reduced model
+of Gamma(Re) per floor gap, ``model_factory=hydrofem.fem.reduced.ReducedTableFEMModel``) or
+``both``: two cold builds, each in its own fresh cache, with their time ratio and the largest
+difference between the two tables. A third, warm, build runs in a fresh interpreter to
+include the import cost. Then the interpolated table is compared with direct solves at a few
+off-grid Re. Uses the real ``hydrofem.fem.FEMModel`` when importable and working, else (or
+with ``--synthetic``) a synthetic bounded-box model.
 
 Targets: cold < 60 s, warm < 1 s; reduced cold build <= 1/3 of the direct one, the two tables
 within 1e-7 (relative, Gamma' and Gamma'' separately).
@@ -36,6 +37,7 @@ from pathlib import Path
 import numpy as np
 from _common import fem_available, script_parser
 
+from hydrofem.fem.reduced import ReducedTableFEMModel
 from hydrofem.tables import GammaTable, reynolds_grid
 
 WIDTH, THICKNESS, WALL = 0.9e-6, 93e-9, 10e-6
@@ -67,18 +69,6 @@ class SyntheticBoxModel:
         return out
 
 
-class DirectFEMModel:
-    """``hydrofem.fem.FEMModel`` without ``gamma_table``: the table build solves Re by Re."""
-
-    def __init__(self, section, box, **discretisation):
-        from hydrofem.fem import FEMModel
-
-        self._model = FEMModel(section, box, **discretisation)
-
-    def gamma(self, reynolds):
-        return self._model.gamma(reynolds)
-
-
 def build(section, reynolds, workers, factory, disc):
     return GammaTable.build(section, WALL, FLOOR_GAPS, reynolds, workers=workers, cache=True,
                             progress=False, model_factory=factory, **disc)
@@ -97,8 +87,8 @@ def setup(argv):
     p.add_argument("--n-re", type=int, default=40)
     p.add_argument("--re-min", type=float, default=1e-3)
     p.add_argument("--re-max", type=float, default=1e3)
-    p.add_argument("--method", choices=("direct", "reduced", "both"), default="reduced",
-                   help="FEM table solves: reduced model (default), direct, or both compared")
+    p.add_argument("--method", choices=("direct", "reduced", "both"), default="direct",
+                   help="FEM table solves: direct (default), reduced model, or both compared")
     p.add_argument("--order", type=int, default=4, help="FEM velocity order (default 4)")
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--synthetic", action="store_true", help="skip FEM, use the synthetic model")
@@ -117,7 +107,7 @@ def setup(argv):
     if use_fem:
         from hydrofem.fem import Rectangle
 
-        factory = DirectFEMModel if args.method == "direct" else None
+        factory = ReducedTableFEMModel if args.method == "reduced" else None
         section, disc = Rectangle(WIDTH, THICKNESS), {"order": args.order}
     else:
         section, factory, disc = SyntheticSection(WIDTH, THICKNESS), SyntheticBoxModel, {}
@@ -134,7 +124,7 @@ def _componentwise(a, b) -> float:
 def compare_methods(section, reynolds, workers, disc) -> int:
     """Cold direct and reduced builds, each in a fresh cache: times, ratio, difference."""
     times, tables = {}, {}
-    for method, factory in (("direct", DirectFEMModel), ("reduced", None)):
+    for method, factory in (("direct", None), ("reduced", ReducedTableFEMModel)):
         with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as d:
             os.environ["HYDROFEM_CACHE_DIR"] = d
             t0 = time.perf_counter()

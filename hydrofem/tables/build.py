@@ -267,11 +267,12 @@ class _Task:
 def _solve_chunk(task: _Task) -> np.ndarray:
     """Gamma at the task's Re (complex array); one progress unit per solve.
 
-    A model with ``gamma_table`` (:class:`hydrofem.fem.FEMModel`) tabulates the whole chunk
-    from one reduced model (:mod:`hydrofem.fem.reduced`) instead of one factorisation per Re.
+    A model that asks for it (``tabulate = True`` and a ``gamma_table`` method, e.g.
+    :class:`hydrofem.fem.reduced.ReducedTableFEMModel`) tabulates the whole chunk from one
+    reduced model (:mod:`hydrofem.fem.reduced`) instead of one factorisation per Re.
     """
     model = task.factory(task.section, task.box, **task.discretisation)
-    if callable(getattr(model, "gamma_table", None)):
+    if getattr(model, "tabulate", False) and callable(getattr(model, "gamma_table", None)):
         out = np.asarray(model.gamma_table(task.reynolds), dtype=complex).ravel()
         if out.size != task.reynolds.size:
             raise ValueError(f"model.gamma_table returned {out.size} values for "
@@ -300,8 +301,8 @@ def _chunks_per_gap(n_gaps: int, workers: int, n_re: int) -> int:
 
 def _make_tasks(plan: _BuildPlan, gap_indices: list[int], workers: int) -> list[_Task]:
     n_re = plan.reynolds.size
-    # the default FEM model tabulates a whole gap from one reduced model: one task per gap
-    chunks = 1 if plan.factory is _fem_model_factory else _chunks_per_gap(
+    # a model that tabulates a whole gap from one reduced model: one task per gap
+    chunks = 1 if getattr(plan.factory, "tabulate", False) else _chunks_per_gap(
         len(gap_indices), workers, n_re)
     tasks = []
     for i in gap_indices:

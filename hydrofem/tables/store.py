@@ -64,10 +64,7 @@ __all__ = [
 
 #: Bump whenever the tabulated values or the file layout change meaning (new FEM formulation,
 #: new normalisation, new file schema): every existing cache entry then misses.
-#: 2: FEM tables from the reduced model (hydrofem.fem.reduced), whose Galerkin output removes
-#: the LDL^T round-off of the unrefined direct solves (measured up to 1.8e-5 at small
-#: Re in the paper's air box, P4).
-SOLVER_VERSION = 2
+SOLVER_VERSION = 1
 
 #: Environment variable overriding the cache directory.
 CACHE_DIR_ENV = "HYDROFEM_CACHE_DIR"
