@@ -1,4 +1,4 @@
-"""Reduced model of Gamma(Re) (hydrofem.fem.reduced) against direct solves on a coarse mesh."""
+"""Reduced model of Gamma(Re, kappa) (hydrofem.fem.reduced) against direct solves, coarse mesh."""
 
 import numpy as np
 import pytest
@@ -11,6 +11,7 @@ from hydrofem.fem.stokes import StokesSolver  # noqa: E402
 B = 1e-6
 COARSE = dict(order=3, max_reynolds=100.0, section_h=0.2, stokes_layer_resolution=2.0)
 RE = np.geomspace(1e-1, 1e2, 10)
+PROBE = np.sqrt(RE[1:] * RE[:-1])[::3]  # between the table points: not snapshots
 
 
 def _componentwise(a, b):
@@ -22,46 +23,70 @@ def model():
     return FEMModel(Rectangle(B, 0.1 * B), Box(2 * B, 1 * B), **COARSE)
 
 
-@pytest.mark.parametrize("kappa", [0.0, pytest.param(0.8, marks=pytest.mark.slow)])
+def _reference(model, kappa):
+    # kappa > 0: the unpinned 2.5D LDL^T with 2 refinement steps has residual ~1e-15 (measured),
+    # i.e. the exact discrete Gamma; kappa = 0: uncondensed umfpack (the pinned 2D LDL^T of this
+    # P3 mesh leaves a residual of 1.7e-3 that refinement does not reduce: 8.6e-5 in Gamma)
+    if kappa > 0:
+        return StokesSolver(model.mesh, model.half_width, order=3, refinement=2)
+    return StokesSolver(model.mesh, model.half_width, order=3, condense=False,
+                        inverse="umfpack", refinement=2)
+
+
+@pytest.mark.parametrize("kappa", [0.8, pytest.param(0.0, marks=pytest.mark.slow)])
 def test_reduced_matches_exact_discrete_solves(model, kappa):
-    # reference: uncondensed umfpack solves with refinement, the exact discrete Gamma to ~1e-12
-    ref_solver = StokesSolver(model.mesh, model.half_width, order=3, condense=False,
-                              inverse="umfpack", refinement=2)
-    probe = np.sqrt(RE[1:] * RE[:-1])[::3]  # between the table points: not snapshot shifts
-    ref = ref_solver.gamma(probe, kappa)
-    reduced = model.reduced_model(RE, axial_wavenumber=kappa)
+    ref = _reference(model, kappa).gamma(PROBE, kappa)
+    reduced = model.reduced_model(RE, axial_wavenumbers=kappa)
     # greedy tolerance 1e-8 on Gamma' and Gamma''; the reduced output error is quadratic in
     # the snapshot error, so 1e-7 (the tables' target) leaves a margin of 10 for the estimate
     # being a change between successive models and not a bound
-    assert _componentwise(reduced.gamma(probe), ref).max() < 1e-7
-    assert len(reduced.shifts) < RE.size  # fewer factorisations than table points
-    # the default (condensed LDL^T) direct solve agrees to its round-off
-    direct = model.gamma(probe, kappa)
-    assert _componentwise(model.gamma_table(probe, axial_wavenumber=kappa), direct).max() < 1e-5
+    assert _componentwise(reduced.gamma(PROBE, kappa), ref).max() < 1e-7
+    assert len(reduced.snapshots) < RE.size  # fewer factorisations than table points
+    assert reduced.final_check is not None and reduced.final_check[2] <= 1e-7
+    # each greedy step checked the model before the snapshot was added: the errors fall
+    assert reduced.history[-1][3] < reduced.history[0][3]
 
 
-def test_reduced_model_rejects_bad_input(model):
+def test_gamma_table_shapes_and_values(model):
+    kappas = np.array([0.8, 2.0, 0.8])
+    table = model.gamma_table(PROBE, axial_wavenumbers=kappas)
+    assert table.shape == (3, PROBE.size)
+    np.testing.assert_array_equal(table[0], table[2])
+    ref = _reference(model, 2.0).gamma(PROBE, 2.0)
+    assert _componentwise(table[1], ref).max() < 1e-7  # as above
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(reynolds=RE, axial_wavenumbers=[-1.0]), "axial_wavenumber"),
+    (dict(reynolds=RE, axial_wavenumbers=[np.nan]), "axial_wavenumber"),
+    (dict(reynolds=[-1.0, 1.0]), "reynolds"),
+    (dict(reynolds=[0.0, 1.0]), "reynolds"),
+    (dict(reynolds=[np.nan, 1.0]), "reynolds"),
+])
+def test_gamma_table_rejects_bad_input(model, kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        model.gamma_table(**kwargs)
+
+
+def test_reduced_model_rejects_mixed_spaces(model):
     with pytest.raises(ValueError, match="axial_wavenumber"):
-        model.reduced_model(RE, axial_wavenumber=[0.0, 1.0])
-    with pytest.raises(ValueError, match="axial_wavenumber"):
-        model.reduced_model(RE, axial_wavenumber=-1.0)
-    with pytest.raises(ValueError, match="reynolds"):
-        model.gamma_table([-1.0, 1.0])
+        model.reduced_model(RE, axial_wavenumbers=[0.0, 1.0])
 
 
+@pytest.mark.slow
 def test_opt_in_table_build_with_the_reduced_model(tmp_path, monkeypatch):
     # GammaTable.build(model_factory=ReducedTableFEMModel) tabulates each gap from one reduced
-    # model; it agrees with the default (direct) build to the direct solve's round-off (1e-5,
-    # as above), and its cache entries are its own (another factory identity in the key)
+    # model. Reference: the direct build with umfpack (the default pinned 2D LDL^T of this P3
+    # mesh is off by 8.6e-5 at Re 0.1: residual 1.7e-3, see _reference); tolerance as above.
     from hydrofem.fem.reduced import ReducedTableFEMModel
     from hydrofem.tables import GammaTable
 
     monkeypatch.setenv("HYDROFEM_CACHE_DIR", str(tmp_path))
     section, re = Rectangle(B, 0.1 * B), np.geomspace(1e-1, 1e2, 6)
-    common = dict(workers=1, progress=False, **COARSE)
+    common = dict(workers=1, progress=False, **COARSE, inverse="umfpack")
     reduced = GammaTable.build(section, 2 * B, [1 * B], re,
                                model_factory=ReducedTableFEMModel, **common)
     direct = GammaTable.build(section, 2 * B, [1 * B], re, **common)
-    assert _componentwise(reduced.values, direct.values).max() < 1e-5
+    assert _componentwise(reduced.values, direct.values).max() < 1e-7
     assert reduced.model.endswith("ReducedTableFEMModel") and direct.model == "hydrofem.fem.FEMModel"
     assert len(list(tmp_path.glob("gamma_*.nc"))) == 2
