@@ -88,5 +88,6 @@ def test_opt_in_table_build_with_the_reduced_model(tmp_path, monkeypatch):
                                model_factory=ReducedTableFEMModel, **common)
     direct = GammaTable.build(section, 2 * B, [1 * B], re, **common)
     assert _componentwise(reduced.values, direct.values).max() < 1e-7
-    assert reduced.model.endswith("ReducedTableFEMModel") and direct.model == "hydrofem.fem.FEMModel"
+    assert reduced.model.endswith("ReducedTableFEMModel")
+    assert direct.model == "hydrofem.fem.FEMModel"
     assert len(list(tmp_path.glob("gamma_*.nc"))) == 2

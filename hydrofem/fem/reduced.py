@@ -62,7 +62,7 @@ DEFAULT_TOL = 1e-8
 #: (measured: 3e-6, 3e-8, 9e-10, 2e-12 at Re 1e-3; 3e-5 ... 6e-8 in 3 steps at Re 10); the
 #: unpinned 2.5D factorisation starts at ~1e-14.
 REFINED_RESIDUAL = 1e-12
-MAX_REFINEMENT = 8
+MAX_REFINEMENT = 20
 #: Relative residual of a refined snapshot above which the LDL^T counts as broken down (then
 #: umfpack, as in StokesSolver.force): the Galerkin output error is quadratic in the snapshot
 #: error, so 1e-9 keeps it far below the tolerance; a factorisation whose refinement does not
@@ -211,7 +211,7 @@ class ReducedModel:
         for _ in range(1 + MAX_REFINEMENT):  # the solve, then refinement (full residual)
             r = -self._apply(re, kap, x)
             norm = np.linalg.norm(r[self._free]) / scale
-            if norm <= REFINED_RESIDUAL or not norm < 0.5 * residual:
+            if norm <= REFINED_RESIDUAL or not norm < 0.9 * residual:
                 break  # converged, or not contracting (a broken factorisation: see _good)
             residual = norm
             x = x + solve(r)
