@@ -29,6 +29,12 @@ TABLE_KINDS = ("chebyshev", "log")
 DEFAULT_N_MODES = 11
 DEFAULT_TEMPERATURE = 298.0
 DEFAULT_N_FREQUENCIES = 3000
+#: Allowed ``[spectrum] hydrodynamics`` values: ``"2d"`` one Gamma(Re) per floor gap (paper eq.
+#: ``eq:gx``), ``"diagonal"`` Gamma_nn = Gamma(omega, kappa_n), ``"full"`` the modal matrix
+#: Gamma_nm (:mod:`hydrofem.modal`, eqs. M3-M6).
+HYDRODYNAMICS_CHOICES = ("2d", "diagonal", "full")
+#: The hydrodynamics of a case that does not choose one.
+DEFAULT_HYDRODYNAMICS = "2d"
 #: ``Key.default`` of a key that must be given.
 REQUIRED = ...
 
@@ -185,6 +191,9 @@ SCHEMA: tuple[Key, ...] = (
     Key("spectrum", "f_min", "Hz", None, _POSITIVE, "log grid; default f_1,fluid / 10"),
     Key("spectrum", "f_max", "Hz", None, _POSITIVE, "default 1.5 f_N, N = n_modes"),
     Key("spectrum", "n_frequencies", "", DEFAULT_N_FREQUENCIES, _count(2), "grid points"),
+    Key("spectrum", "hydrodynamics", "", DEFAULT_HYDRODYNAMICS, _choice(HYDRODYNAMICS_CHOICES),
+        "2d, or axial flow: diagonal, full"),
+    Key("spectrum", "n_harmonics", "", None, _count(1), "J (full); >= n_modes; default 128"),
     Key("table", "re_min", "", REQUIRED, _POSITIVE, "lowest Re, re_min < re_max"),
     Key("table", "re_max", "", REQUIRED, _POSITIVE, "highest Re"),
     Key("table", "n", "", REQUIRED, _count(4), "grid points"),

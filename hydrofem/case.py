@@ -27,10 +27,12 @@ import numpy as np
 
 from ._case_file import (
     BUILTIN_CASES,
+    DEFAULT_HYDRODYNAMICS,
     DEFAULT_N_FREQUENCIES,
     DEFAULT_N_MODES,
     DEFAULT_TEMPERATURE,
     FLUID_PRESETS,
+    HYDRODYNAMICS_CHOICES,
     PAPER_AIR_TOML,
     PAPER_WATER_TOML,
     REQUIRED,
@@ -62,8 +64,9 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 __all__ = [
     "BOX_PARAMETERS", "BUILTIN_CASES", "Case", "CaseError", "Check", "DEFAULT_CASE",
-    "FLUID_PRESETS", "Key", "PAPER_AIR_TOML", "PAPER_WATER_TOML", "REQUIRED", "SCHEMA",
-    "SECTION_SHAPES", "SWEEPABLE", "TABLE_KINDS", "load_case", "parse_case",
+    "DEFAULT_HYDRODYNAMICS", "FLUID_PRESETS", "HYDRODYNAMICS_CHOICES", "Key", "PAPER_AIR_TOML",
+    "PAPER_WATER_TOML", "REQUIRED", "SCHEMA", "SECTION_SHAPES", "SWEEPABLE", "TABLE_KINDS",
+    "load_case", "parse_case",
 ]
 
 
@@ -125,6 +128,15 @@ class Case:
     reynolds : tuple of float or None
         Explicit Re grid of the Gamma tables (> 0, distinct, sorted); an array or a mapping
         ``{"re_min", "re_max", "n", "kind"}`` as ``[table]`` is accepted.
+    hydrodynamics : str
+        One of :data:`HYDRODYNAMICS_CHOICES`: ``"2d"`` (one Gamma(Re) per floor gap, paper eq.
+        ``eq:gx``), ``"diagonal"`` (axial flow, Gamma_nn = Gamma(omega, kappa_n)) or
+        ``"full"`` (the modal matrix Gamma_nm and the coupled spectrum, :mod:`hydrofem.modal`).
+        Default :data:`DEFAULT_HYDRODYNAMICS`.
+    n_harmonics : int or None
+        J, the axial harmonics of ``"full"`` (>= n_modes); ``None``: the package default
+        (:data:`hydrofem.modal.DEFAULT_HARMONICS`); ignored by ``"2d"`` and ``"diagonal"``
+        (see :meth:`harmonics`).
     """
 
     name: str
@@ -145,6 +157,8 @@ class Case:
     source: str = field(default="", compare=False)
     frequency_grid: tuple[float, ...] | None = field(default=None, repr=False)
     reynolds: tuple[float, ...] | None = field(default=None, repr=False)
+    hydrodynamics: str = DEFAULT_HYDRODYNAMICS
+    n_harmonics: int | None = None
 
     def __post_init__(self):
         def put(name, value):
@@ -177,7 +191,12 @@ class Case:
             if row.key == "x0" and self.beam.is_cantilever:  # the free tip x0 = 1 is legal
                 put("x0", _cantilever_positions(self.x0))
                 continue
+            if row.key == "n_harmonics" and self.n_harmonics is None:
+                continue
             put(row.key, row.validate(getattr(self, row.key)))
+        if self.n_harmonics is not None and self.n_harmonics < self.n_modes:
+            raise ValueError(f"n_harmonics (J) must be >= n_modes = {self.n_modes}, got "
+                             f"{self.n_harmonics}")
         if not self.f_min < self.f_max:
             raise ValueError(f"f_min must be < f_max, got f_min={self.f_min!r} Hz, "
                              f"f_max={self.f_max!r} Hz")
@@ -194,7 +213,9 @@ class Case:
                         f_max: float | None = None, n_frequencies: int = DEFAULT_N_FREQUENCIES,
                         n_modes: int = DEFAULT_N_MODES, temperature: float = DEFAULT_TEMPERATURE,
                         section=None, reynolds=None, fem: Mapping | None = None,
-                        name: str = "custom", source: str = "", description: str = "") -> Case:
+                        name: str = "custom", source: str = "", description: str = "",
+                        hydrodynamics: str = DEFAULT_HYDRODYNAMICS,
+                        n_harmonics: int | None = None) -> Case:
         """A case from plain SI parameters, without a file; floor gaps are optional.
 
         Parameters
@@ -217,6 +238,8 @@ class Case:
             As :attr:`section`; default ``"rectangle"``.
         n_modes, temperature, fem, name, source, description : optional
             As the attributes (defaults 11, 298 K, no options, ``"custom"``, ``""``, ``""``).
+        hydrodynamics, n_harmonics : optional
+            As the attributes (defaults :data:`DEFAULT_HYDRODYNAMICS`, None).
 
         Raises
         ------
@@ -232,7 +255,8 @@ class Case:
                    n_modes=n_modes, temperature=temperature,
                    section="rectangle" if section is None else section,
                    fem={} if fem is None else fem, description=description, source=source,
-                   frequency_grid=frequencies, reynolds=reynolds)
+                   frequency_grid=frequencies, reynolds=reynolds, hydrodynamics=hydrodynamics,
+                   n_harmonics=n_harmonics)
 
     def with_parameters(self, **values) -> Case:
         """A new, validated case with some parameters replaced (SI units).
@@ -265,6 +289,22 @@ class Case:
                                  f"{len(self.floor_gaps)}; use parameter('floor_gaps')")
             return self.floor_gaps[0]
         return getattr(self, name)
+
+    @property
+    def axial_flow(self) -> bool:
+        """True if the case's hydrodynamics has axial flow (``"diagonal"`` or ``"full"``)."""
+        return self.hydrodynamics != "2d"
+
+    def harmonics(self) -> int:
+        """J used by the case: ``n_harmonics`` or :data:`hydrofem.modal.DEFAULT_HARMONICS` for
+        ``"full"``; 0 (none) for ``"2d"`` and ``"diagonal"``, which use no harmonic sum."""
+        if self.hydrodynamics != "full":
+            return 0
+        if self.n_harmonics is not None:
+            return self.n_harmonics
+        from .modal import DEFAULT_HARMONICS
+
+        return max(DEFAULT_HARMONICS, self.n_modes)
 
     def frequencies(self) -> np.ndarray:
         """Frequency grid f in Hz: ``frequency_grid``, else ``n_frequencies`` log-spaced points
@@ -303,7 +343,8 @@ class Case:
 
     def as_dict(self) -> dict:
         """JSON-able description, SI units: name, source, beam, fluid, wall_gap, floor_gaps,
-        section (``{"kind", "params"}``), x0, n_modes, temperature, frequencies."""
+        section (``{"kind", "params"}``), x0, n_modes, temperature, hydrodynamics,
+        n_harmonics (:meth:`harmonics`), frequencies."""
         section = self.fem_section()
         described = {"kind": type(section).__name__}
         if dataclasses.is_dataclass(section):
@@ -314,7 +355,8 @@ class Case:
                 "beam": dataclasses.asdict(self.beam), "fluid": dataclasses.asdict(self.fluid),
                 "wall_gap": self.wall_gap, "floor_gaps": list(self.floor_gaps),
                 "section": described, "x0": list(self.x0), "n_modes": self.n_modes,
-                "temperature": self.temperature,
+                "temperature": self.temperature, "hydrodynamics": self.hydrodynamics,
+                "n_harmonics": self.harmonics(),
                 "frequencies": {"f_min": self.f_min, "f_max": self.f_max,
                                 "n": self.n_frequencies}}
 

@@ -445,3 +445,30 @@ def test_spectrum_range_defaults_from_the_beam(name):
     partial = Case.from_parameters(explicit.beam, explicit.fluid, wall_gap=5e-6, x0=0.5,
                                    f_min=2e5)
     assert partial.f_min == 2e5 and partial.f_max == case.f_max
+
+
+def test_hydrodynamics_choice_in_files_and_cases(tmp_path):
+    """[spectrum] hydrodynamics / n_harmonics: read, defaulted, replaceable, checked."""
+    from hydrofem.case import DEFAULT_HYDRODYNAMICS, HYDRODYNAMICS_CHOICES
+
+    assert DEFAULT_HYDRODYNAMICS == "2d" and HYDRODYNAMICS_CHOICES == ("2d", "diagonal", "full")
+    case = load_case("paper-air")
+    assert (case.hydrodynamics, case.n_harmonics, case.harmonics()) == ("2d", None, 0)
+    text = _body().replace("n_modes = 11", 'n_modes = 11\nhydrodynamics = "full"\nn_harmonics = 64')
+    full = load_case(_write(tmp_path, text))
+    assert (full.hydrodynamics, full.n_harmonics, full.harmonics()) == ("full", 64, 64)
+    assert full.as_dict()["hydrodynamics"] == "full" and full.as_dict()["n_harmonics"] == 64
+    assert dataclasses.replace(case, hydrodynamics="full").harmonics() == 128
+    assert dataclasses.replace(case, hydrodynamics="diagonal").axial_flow
+    bad = _body().replace("n_modes = 11", 'n_modes = 11\nhydrodynamics = "3d"')
+    with pytest.raises(CaseError, match=r"\[spectrum\] hydrodynamics must be one of 2d, "
+                                        r"diagonal, full, got '3d'"):
+        load_case(_write(tmp_path, bad))
+    few = _body().replace("n_modes = 11", 'n_modes = 11\nhydrodynamics = "full"\nn_harmonics = 5')
+    with pytest.raises(CaseError, match=r"\[spectrum\] n_harmonics \(J\) must be >= n_modes"):
+        load_case(_write(tmp_path, few))
+    with pytest.raises(ValueError, match="hydrodynamics must be one of"):
+        dataclasses.replace(case, hydrodynamics="3d")
+    with pytest.raises(ValueError, match="n_harmonics"):
+        Case.from_parameters(case.beam, case.fluid, wall_gap=1e-5, x0=0.25,
+                             hydrodynamics="full", n_harmonics=3)
