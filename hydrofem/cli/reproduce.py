@@ -1,8 +1,9 @@
-"""``hydrofem reproduce [--out DIR] [--workers N]``: the paper's cases beside its tables."""
+"""``hydrofem reproduce [--out DIR] [--workers N] [--no-axial]``: the paper's cases beside its
+tables."""
 
 from __future__ import annotations
 
-from ..report.reproduce import reproduce
+from ..report.reproduce import AXIAL_HYDRODYNAMICS, reproduce
 from . import add_out_argument, add_workers_argument, check_workers, progress_wanted
 
 
@@ -14,6 +15,9 @@ def register(subparsers):
                     "and write a Markdown + JSON report beside the paper's tables.")
     add_out_argument(p, "reproduce")
     add_workers_argument(p, "processes for the FEM tables (default: all cores)")
+    p.add_argument("--no-axial", action="store_true",
+                   help=f"skip the 'FEM + axial flow' column (default: add it, each case run "
+                        f"again with hydrodynamics = {AXIAL_HYDRODYNAMICS!r})")
     p.set_defaults(func=reproduce_command)
     return p
 
@@ -21,7 +25,9 @@ def register(subparsers):
 def reproduce_command(args) -> int:
     """Handler of ``hydrofem reproduce``."""
     check_workers(args.workers)
-    report = reproduce(args.out, progress=progress_wanted(args), workers=args.workers)
+    axial = None if args.no_axial else AXIAL_HYDRODYNAMICS
+    report = reproduce(args.out, progress=progress_wanted(args), workers=args.workers,
+                       axial=axial)
     print(report.summary_text())
     print(f"wrote the report to {args.out} (full tables in {args.out / 'report.md'})")
     return 0

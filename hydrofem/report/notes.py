@@ -12,8 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..hydrodynamics import SaderBlade
+from ..modal import mode_wavenumbers
 from ..spectrum import mass_loading
-from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM
+from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from . import paper
 from .summary import first_minimum, rel_percent
 
@@ -141,3 +142,127 @@ def _minimum(water) -> str:
             f"section in the closed box (l_f = {far * M_TO_UM:g} um) has more added mass and "
             f"damping, so its first minimum, {w_fem * M_TO_NM:.3f} nm, is "
             f"{100 * (1 - w_fem / w_blade):.0f} % shallower. " + TAIL)
+
+
+# --------------------------------------------------------------------------------------------
+# the "FEM + axial flow" column
+# --------------------------------------------------------------------------------------------
+#: Smallest |G_sim / G_theory - 1| of the paper for which a share is quoted: below 1 % the
+#: paper's difference is within its printed digits (0.116 is +-0.4 %) and its own noise.
+SHARE_THRESHOLD = 0.01
+#: A share in [1 - SHARE_BAND, 1 + SHARE_BAND] counts as "accounted for".
+SHARE_BAND = 0.5
+#: Modes with a near-node at x0 = 1/4 (k_4 = 534, k_8 = 1564 N/m in the paper's Table III).
+NEAR_NODE_MODES = (4, 8)
+#: The modes the paper's time step under-resolves (its f_p falls 0.5-1 % below theory).
+TIME_STEP_MODES = (9, 10, 11)
+
+
+def axial_share(fem, axial, sim, theory):
+    """share = (axial - fem) / (sim - theory), or None if |sim / theory - 1| < SHARE_THRESHOLD.
+
+    The part of the paper's simulation-vs-theory difference that axial flow accounts for: 1 if
+    the FEM + axial flow moves from the 2D FEM by exactly the paper's difference, 0 if not at
+    all, negative if the other way. Any consistent unit.
+    """
+    if abs(sim / theory - 1.0) < SHARE_THRESHOLD:
+        return None
+    return (axial - fem) / (sim - theory)
+
+
+def _modes(ns) -> str:
+    return ", ".join(str(n) for n in ns) if ns else "none"
+
+
+def axial_notes(air, axial, gap: float, quantity: str) -> list[str]:
+    """The notes of the FEM + axial flow column of Table IV (``"fn"``) or V (``"gwn"``).
+
+    Parameters
+    ----------
+    air, axial : Results
+        The air case at x0 = 1/4 in 2D and with axial flow.
+    gap : float
+        The floor gap l_f in m (10 or 2 um).
+    quantity : {"fn", "gwn"}
+
+    Every number is computed from the results and the paper's printed columns.
+    """
+    key = f"{gap * M_TO_UM:g}um"
+    case = axial.case
+    n_modes = paper.AIR_QUARTER_PEAK_MHZ[f"theory_{key}"].size
+    modes = range(1, n_modes + 1)
+
+    def gap_of(res):
+        return min(res.floor_gaps, key=lambda g: abs(g - gap))
+
+    fem = [air.peak(gap_of(air), 0.25, n) for n in modes]
+    ax = [axial.peak(gap_of(axial), 0.25, n) for n in modes]
+    d_f = [rel_percent(a.frequency, f.frequency) for a, f in zip(ax, fem, strict=True)]
+    d_g = [rel_percent(a.psd, f.psd) for a, f in zip(ax, fem, strict=True)]
+    head = (f"FEM + axial flow: the same section and box with Gamma(Re, kappa) from the 2.5D "
+            f"FEM and hydrodynamics \"{case.hydrodynamics}\" (J = {case.harmonics()} axial "
+            f"harmonics sin(j pi x); hydrofem.modal). Axial flow relieves added mass and "
+            f"damping, the more the higher the mode (kappa_n = beta_n b / L = "
+            f"{_span(mode_wavenumbers(case.beam, n_modes), '{:.3f}')}).")
+    if quantity == "fn":
+        ft = paper.AIR_QUARTER_PEAK_MHZ[f"theory_{key}"]
+        fs = paper.AIR_QUARTER_PEAK_MHZ[f"simulation_{key}"]
+        d_sim = [rel_percent(s, t) for s, t in zip(fs, ft, strict=True)]
+        late = [n - 1 for n in TIME_STEP_MODES]
+        steps = PAPER_STEPS_PER_TAU1 * fem[0].frequency / fem[-1].frequency
+        line = (f"l_f = {key}: axial flow moves f_p by {_span(d_f, '{:+.3f}')} % (modes 1-"
+                f"{n_modes}); the paper's simulation lies {_span(d_sim, '{:+.2f}')} % off its "
+                f"theory.")
+        opposite = all(d_sim[i] * d_f[i] < 0 and abs(d_sim[i]) > 3 * abs(d_f[i]) for i in late)
+        if opposite:
+            line += (f" At modes {_modes(TIME_STEP_MODES)} the simulation's "
+                     f"{_span([d_sim[i] for i in late], '{:+.2f}')} % is opposite to and more "
+                     f"than 3x the axial shift ({_span([d_f[i] for i in late], '{:+.3f}')} %): "
+                     f"what is left there points at its time step (tau_1/"
+                     f"{PAPER_STEPS_PER_TAU1}, {steps:.0f} steps per period of mode "
+                     f"{n_modes}).")
+        return [head, line]
+    gt = paper.AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ[f"theory_{key}"]
+    gs = paper.AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ[f"simulation_{key}"]
+    g_fem = [f.psd * PSD_TO_NM2_PER_GHZ for f in fem]
+    g_ax = [a.psd * PSD_TO_NM2_PER_GHZ for a in ax]
+    share = [axial_share(f, a, s, t) for f, a, s, t in zip(g_fem, g_ax, gs, gt, strict=True)]
+    left = [rel_percent(s, a) for s, a in zip(gs, g_ax, strict=True)]  # sim vs FEM + axial
+    groups = {"accounted for (share 0.5-1.5)": [], "over-accounted (share > 1.5)": [],
+              "partly (share 0-0.5)": [], "opposite sign (share < 0)": []}
+    names = list(groups)
+    for n, s in zip(modes, share, strict=True):
+        if s is None:
+            continue
+        i = (0 if abs(s - 1.0) <= SHARE_BAND else 1 if s > 1.0 + SHARE_BAND
+             else 2 if s >= 0.0 else 3)
+        groups[names[i]].append(n)
+    quiet = [n for n, s in zip(modes, share, strict=True) if s is None]
+    parts = "; ".join(f"{k} at modes {_modes(v)}" for k, v in groups.items() if v)
+    line = (f"l_f = {key}: axial flow raises G_W,p by {_span(d_g)} % (modes 1-{n_modes}); of "
+            f"the paper's simulation-vs-theory difference it is {parts}"
+            + (f" (modes {_modes(quiet)}: the paper's difference is below "
+               f"{100 * SHARE_THRESHOLD:g} %, no share)" if quiet else "")
+            + f". Left after it, sim vs FEM + axial: {_span(left)} %.")
+    suspects = []
+    if share[0] is not None and share[0] < 0:
+        suspects.append(f"mode 1 moves the other way (sim {rel_percent(gs[0], gt[0]):+.1f} % vs "
+                        f"theory, axial flow {d_g[0]:+.1f} %): the paper's 40 tau_1 window, "
+                        f"which it names for the first mode")
+    late = [n - 1 for n in TIME_STEP_MODES]
+    if all(share[i] is None or share[i] < 1.0 - SHARE_BAND for i in late):
+        suspects.append(f"modes {_modes(TIME_STEP_MODES)} are not accounted for (left "
+                        f"{_span([left[i] for i in late])} %), where the paper's f_p already "
+                        f"shows its time step")
+    near = [n - 1 for n in NEAR_NODE_MODES]
+    others = [abs(left[i]) for i in range(1, 8) if i + 1 not in NEAR_NODE_MODES]
+    if min(abs(left[i]) for i in near) > np.median(others):
+        k = case.beam.spring_constants(0.25, n_modes)
+        suspects.append(f"near-node modes {_modes(NEAR_NODE_MODES)} (k_n(1/4) = "
+                        f"{', '.join(f'{k[i]:.0f}' for i in near)} N/m) keep "
+                        f"{', '.join(f'{left[i]:+.1f}' for i in near)} % against a median "
+                        f"{np.median(others):.1f} % for the other modes 2-7: their peak "
+                        f"heights are the most sensitive to the measurement point")
+    if suspects:
+        line += " What is left points at: " + "; ".join(suspects) + "."
+    return [head, line]

@@ -7,7 +7,13 @@ real box, and Sader's zero-thickness blade in unbounded fluid).
 
 The report puts three columns side by side for every peak table: Sader-blade theory
 (unbounded, h = 0), our FEM table, and the paper's 3D simulation, plus the paper's theory
-column. For l_f = 2 um the paper's theory column used the near-wall fit of Tung et al. (2008),
+column. With ``axial`` (the command line's default, :data:`AXIAL_HYDRODYNAMICS`) a fourth, "FEM +
+axial flow", beside the 2D FEM: each case run again as ``run_case(dataclasses.replace(case,
+hydrodynamics=axial))`` (Gamma(Re, kappa) of the same section and box, expanded in the axial
+harmonics; :mod:`hydrofem.modal`), with the share of the paper's simulation-vs-theory
+difference in G_W,p that it accounts for (:func:`hydrofem.report.notes.axial_share`).
+
+For l_f = 2 um the paper's theory column used the near-wall fit of Tung et al. (2008),
 whose coefficients we do not have: it is shown as published, never recomputed.
 
 Published values, including those quoted only in the text, come from :mod:`hydrofem.report.paper`.
@@ -34,10 +40,17 @@ from ..results import Results, run_case
 from ..timedomain import static_compliance
 from ..units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from . import paper
-from .notes import Notes
+from .notes import Notes, axial_notes, axial_share
 from .summary import first_minimum, rel_percent
 
-__all__ = ["Report", "Table", "build_report", "paper_cases", "reproduce"]
+__all__ = ["AXIAL_HYDRODYNAMICS", "Report", "Table", "build_report", "paper_cases", "reproduce"]
+
+#: The hydrodynamics of the "FEM + axial flow" column (:attr:`hydrofem.Case.hydrodynamics`):
+#: ``"full"``, the modal hydrodynamic matrix Gamma_nm (eq. M3) and the coupled spectrum (eq. M5),
+#: the most complete of the axial models. ``hydrofem reproduce`` uses it unless ``--no-axial``.
+AXIAL_HYDRODYNAMICS = "full"
+#: The axial choices of ``Case.hydrodynamics`` the column accepts.
+AXIAL_CHOICES = ("diagonal", "full")
 
 @dataclass(frozen=True)
 class Table:
@@ -96,13 +109,16 @@ class Report:
         The :class:`~hydrofem.Results` of each case, by case name.
     timings : Mapping[str, float]
         Wall times of the computation in s (``<fluid>.<stage>``, ``<fluid>.total``,
-        ``compute``); read-only. Writing the files is not timed here (see
-        validation/benchmark_reproduce.py).
+        ``compute``; ``<fluid>-axial.*`` for the axial runs); read-only. Writing the files is
+        not timed here (see validation/benchmark_reproduce.py).
+    axial : str or None
+        The hydrodynamics of the "FEM + axial flow" column, None if the report has none.
     """
 
     tables: tuple[Table, ...]
     results: Mapping = field(repr=False)
     timings: Mapping = field(default_factory=dict)
+    axial: str | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "results", MappingProxyType(dict(self.results)))
@@ -122,6 +138,11 @@ class Report:
                  f"hydrofem {__version__}. Ours: Sader blade (unbounded, zero thickness) and FEM "
                  f"Gamma table (the real section in the real box). d% = 100 (ours / paper - 1).",
                  ""]
+        if self.axial is not None:
+            parts += [f"FEM + axial flow: the same section and box with Gamma(Re, kappa) "
+                      f"(hydrodynamics = \"{self.axial}\"). share = (G_axial - G_FEM) / "
+                      f"(G_sim - G_theory): the part of the paper's simulation-vs-theory "
+                      f"difference in G_W,p that axial flow accounts for.", ""]
         parts += [t.to_markdown() for t in self.tables]
         parts.append("### Timings (s)\n")
         parts += [f"- {k}: {v:.2f}" for k, v in self.timings.items()]
@@ -188,7 +209,9 @@ def _fn_kn_table(beam, notes: Notes) -> Table:
                  (notes.fn_kn,))
 
 
-def _fluid_table(air: Results, water: Results, notes: Notes) -> Table:
+def _fluid_table(air: Results, water: Results, notes: Notes, axial: Mapping | None = None
+                 ) -> Table:
+    """Table II; with ``axial`` ({"air": Results, "water": Results}) the FEM + axial flow f_p,1."""
     rows = []
     for res, x0, key in ((air, 0.25, "air"), (water, 0.25, "water")):
         ref = paper.FLUID_TABLE[key]
@@ -197,22 +220,34 @@ def _fluid_table(air: Results, water: Results, notes: Notes) -> Table:
         fem = res.peak(far, x0, 1).frequency
         delta = res.case.fluid.stokes_length(2 * np.pi * blade)
         blade, fem, delta = blade * HZ_TO_MHZ, fem * HZ_TO_MHZ, delta * M_TO_UM
-        rows.append((key, x0, blade, fem, ref["peak_frequency_mhz"],
-                     rel_percent(blade, ref["peak_frequency_mhz"]),
-                     rel_percent(fem, ref["peak_frequency_mhz"]),
-                     delta, ref["stokes_length_um"],
-                     rel_percent(delta, ref["stokes_length_um"]),
-                     res.case.wall_gap * M_TO_UM / delta))
+        row = [key, x0, blade, fem, ref["peak_frequency_mhz"],
+               rel_percent(blade, ref["peak_frequency_mhz"]),
+               rel_percent(fem, ref["peak_frequency_mhz"]),
+               delta, ref["stokes_length_um"],
+               rel_percent(delta, ref["stokes_length_um"]),
+               res.case.wall_gap * M_TO_UM / delta]
+        if axial is not None:
+            ax = axial[key].peak(_matching_gap(axial[key], far), x0, 1).frequency * HZ_TO_MHZ
+            row[4:4] = [ax]
+            row.insert(8, rel_percent(ax, ref["peak_frequency_mhz"]))
+        rows.append(tuple(row))
+    columns = ["fluid", "x0", "f_p,1 blade (MHz)", "f_p,1 FEM l_f=l_w (MHz)",
+               "f_p,1 paper (t)", "d% blade", "d% FEM", "delta_s,1 ours (um)",
+               "delta_s,1 paper", "d% delta", "l_w/delta_s,1"]
+    if axial is not None:
+        columns[4:4] = ["f_p,1 FEM + axial flow (MHz)"]
+        columns.insert(8, "d% FEM + axial")
     return Table("tab:fluid-prop", f"{paper.TABLE_NUMBERS['tab:fluid-prop']}: first peak and "
                                    f"Stokes length",
-                 ("fluid", "x0", "f_p,1 blade (MHz)", "f_p,1 FEM l_f=l_w (MHz)",
-                  "f_p,1 paper (t)", "d% blade", "d% FEM", "delta_s,1 ours (um)",
-                  "delta_s,1 paper", "d% delta", "l_w/delta_s,1"),
-                 tuple(rows),
+                 tuple(columns), tuple(rows),
                  (notes.fluid_peak, notes.fluid_fem))
 
 
-def _air_peak_table(air: Results, gap_um: int, quantity: str, notes: Notes) -> Table:
+def _air_peak_table(air: Results, gap_um: int, quantity: str, notes: Notes,
+                    axial: Results | None = None) -> Table:
+    """Table IV (``quantity="fn"``) or V (``"gwn"``) at l_f = ``gap_um``; with ``axial`` (the
+    air case run with axial flow) the FEM + axial flow column beside the FEM, its d% against
+    the simulation and the 2D FEM, and (G_W,p) the share of the paper's sim - theory."""
     gap = gap_um / M_TO_UM
     if quantity == "fn":
         ref = paper.AIR_QUARTER_PEAK_MHZ
@@ -230,17 +265,31 @@ def _air_peak_table(air: Results, gap_um: int, quantity: str, notes: Notes) -> T
         vb = (b.frequency if quantity == "fn" else b.psd) * scale
         vf = (f.frequency if quantity == "fn" else f.psd) * scale
         t, s = theory[n - 1], sim[n - 1]
-        rows.append((n, vb, vf, s, t, rel_percent(vb, t) if gap_um == 10 else None,
-                     rel_percent(vf, s), rel_percent(vf, t), rel_percent(s, t)))
+        row = [n, vb, vf, s, t, rel_percent(vb, t) if gap_um == 10 else None,
+               rel_percent(vf, s), rel_percent(vf, t), rel_percent(s, t)]
+        if axial is not None:
+            a = axial.peak(_matching_gap(axial, gap), 0.25, n)
+            va = (a.frequency if quantity == "fn" else a.psd) * scale
+            row.insert(3, va)
+            row[-1:-1] = [rel_percent(va, s), rel_percent(va, vf)]
+            if quantity != "fn":
+                row.append(axial_share(vf, va, s, t))
+        rows.append(tuple(row))
     theory_name = "paper theory" + (" (Tung fit)" if gap_um == 2 else " (blade)")
+    columns = ["n", f"Sader blade ({unit})", f"FEM table ({unit})", "paper 3D sim",
+               theory_name, "d% blade vs theory", "d% FEM vs sim", "d% FEM vs theory",
+               "d% paper sim vs theory"]
     lines = [notes.thickness, notes.high_modes if quantity == "fn" else notes.window]
     if gap_um == 2:
         lines += [notes.tung, notes.floor]
+    if axial is not None:
+        columns.insert(3, f"FEM + axial flow ({unit})")
+        columns[-1:-1] = ["d% axial vs sim", "d% axial vs FEM"]
+        if quantity != "fn":
+            columns.append("share of sim - theory")
+        lines += axial_notes(air, axial, gap, quantity)
     return Table(f"{key}/{gap_um}um", f"{paper.TABLE_NUMBERS[key]}: {title}",
-                 ("n", f"Sader blade ({unit})", f"FEM table ({unit})", "paper 3D sim",
-                  theory_name, "d% blade vs theory", "d% FEM vs sim", "d% FEM vs theory",
-                  "d% paper sim vs theory"),
-                 tuple(rows), tuple(lines))
+                 tuple(columns), tuple(rows), tuple(lines))
 
 
 def _matching_gap(results: Results, gap: float) -> float:
@@ -320,16 +369,42 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
                  tuple(rows))
 
 
-def build_report(air: Results, water: Results, timings: Mapping | None = None) -> Report:
-    """Assemble the :class:`Report` from the two cases' results."""
+def build_report(air: Results, water: Results, timings: Mapping | None = None,
+                 axial: Mapping | None = None) -> Report:
+    """Assemble the :class:`Report` from the two cases' results.
+
+    Parameters
+    ----------
+    air, water : Results
+        The paper's cases (2D hydrodynamics).
+    timings : Mapping, optional
+        Wall times in s.
+    axial : Mapping, optional
+        ``{"air": Results, "water": Results}`` of the same cases run with axial flow (one
+        ``Case.hydrodynamics`` for both): adds the "FEM + axial flow" columns and notes.
+    """
+    choice = None
+    if axial is not None:
+        if set(axial) != {"air", "water"}:
+            raise ValueError(f"axial must map 'air' and 'water' to Results, got {sorted(axial)}")
+        choices = {axial[k].case.hydrodynamics for k in axial}
+        if len(choices) != 1 or "2d" in choices:
+            raise ValueError(f"axial results must share one axial hydrodynamics (not '2d'), "
+                             f"got {sorted(choices)}")
+        choice = choices.pop()
+    ax_air = None if axial is None else axial["air"]
     notes = Notes.compute(air, water)
-    tables = (_fn_kn_table(air.case.beam, notes), _fluid_table(air, water, notes),
-              _air_peak_table(air, 10, "fn", notes), _air_peak_table(air, 2, "fn", notes),
-              _air_peak_table(air, 10, "gwn", notes), _air_peak_table(air, 2, "gwn", notes),
+    tables = (_fn_kn_table(air.case.beam, notes), _fluid_table(air, water, notes, axial),
+              _air_peak_table(air, 10, "fn", notes, ax_air),
+              _air_peak_table(air, 2, "fn", notes, ax_air),
+              _air_peak_table(air, 10, "gwn", notes, ax_air),
+              _air_peak_table(air, 2, "gwn", notes, ax_air),
               _quoted_table(air, water, notes))
-    return Report(tables=_notes_once(tables),
-                  results={air.case.name: air, water.case.name: water},
-                  timings=dict(timings or {}))
+    results = {air.case.name: air, water.case.name: water}
+    if axial is not None:
+        results.update({f"{axial[k].case.name}-axial": axial[k] for k in ("air", "water")})
+    return Report(tables=_notes_once(tables), results=results, timings=dict(timings or {}),
+                  axial=choice)
 
 
 def _notes_once(tables) -> tuple[Table, ...]:
@@ -362,7 +437,7 @@ def paper_cases(air="paper-air", water="paper-water"):
 
 
 def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cache=True,
-              air="paper-air", water="paper-water") -> Report:
+              air="paper-air", water="paper-water", axial: str | None = None) -> Report:
     """Run all the paper's cases and compare with its tables and quoted values.
 
     Parameters
@@ -380,23 +455,36 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
     air, water : str or Case
         Case names or files for the two fluids (default: the built-in paper cases); their
         floor gaps must include 10 and 2 um (air) and 5 and 2 um (water).
+    axial : {"diagonal", "full"} or None
+        Also run both cases with this ``Case.hydrodynamics`` and add the "FEM + axial flow"
+        column (``hydrofem reproduce`` passes :data:`AXIAL_HYDRODYNAMICS` unless
+        ``--no-axial``); None (the default here): the 2D report only. The model (FEM or
+        ``model_factory``) must then support axial flow, else ValueError.
 
     Returns
     -------
     Report
     """
     air_case, water_case = paper_cases(air, water)
+    if axial is not None and axial not in AXIAL_CHOICES:
+        raise ValueError(f"axial must be one of {AXIAL_CHOICES} or None, got {axial!r}")
     check_output_path(out)
     t0 = time.perf_counter()
-    timings, results = {}, {}
+    timings, results, axial_results = {}, {}, {}
     for key, case in (("water", water_case), ("air", air_case)):
-        t = time.perf_counter()
-        results[key] = run_case(case, progress=progress, workers=workers,
-                                model_factory=model_factory, cache=cache)
-        timings.update({f"{key}.{k}": v for k, v in results[key].timings.items()})
-        timings[f"{key}.total"] = time.perf_counter() - t
+        runs = [(key, case, results)]
+        if axial is not None:
+            runs.append((f"{key}-axial", dataclasses.replace(case, hydrodynamics=axial),
+                         axial_results))
+        for label, run, store in runs:
+            t = time.perf_counter()
+            store[key] = run_case(run, progress=progress, workers=workers,
+                                  model_factory=model_factory, cache=cache)
+            timings.update({f"{label}.{k}": v for k, v in store[key].timings.items()})
+            timings[f"{label}.total"] = time.perf_counter() - t
     timings["compute"] = time.perf_counter() - t0
-    report = build_report(results["air"], results["water"], timings)
+    report = build_report(results["air"], results["water"], timings,
+                          axial_results if axial is not None else None)
     if out is not None:
         report.write(out)
     return report
