@@ -25,6 +25,14 @@ is_node                   (..., x0, mode)                        bool        alw
 natural_frequency         (..., mode)                            Hz          always
 ========================  =====================================  ==========  ============
 
+With axial flow (``attrs["hydrodynamics"]`` ``"diagonal"`` or ``"full"``, ``attrs["n_harmonics"]``
+J, 0 when no harmonic sum is used) the variables keep their names and dims, with the meanings
+of :mod:`hydrofem.study_axial`; ``gamma_real``/``gamma_imag`` are the kappa = 0 slice (the 2D
+Gamma), and ``axial_gamma_real``/``axial_gamma_imag`` hold Gamma(Re, kappa) over an extra
+``axial_wavenumber`` dim (kappa = k b of the table nodes; only when every sweep point has the
+same nodes, i.e. no sweep of the length or width). The unbounded reference stays Sader's 2D
+blade (the paper's theory).
+
 ``frequency_shift``, ``psd_shift``, ``quality_factor_shift`` are (box - unbounded) /
 unbounded. The provenance (case, discretisation, Re grid, backend, timings, failures) is in
 ``attrs``. A new sweep coordinate is a new dimension: pass ``sweep={"wall_gap": [...]}``.
@@ -166,18 +174,7 @@ def assemble(study, box, builds, reference, timings, elapsed):
         "units": "Hz", "long_name": "natural frequency f_n in vacuum"})
 
     if "gamma" in study.outputs:
-        gamma = np.full((*point_shape, gaps.size, study.reynolds.size), np.nan + 0j)
-        for p, index in enumerate(points):
-            table = builds[p].table
-            for g, gap in enumerate(gaps):
-                if table is not None and not failed[(*index, g)]:
-                    gamma[(*index, g)] = table.at_floor_gap(float(gap)).values
-        dims = (*study.dims, "floor_gap", "reynolds")
-        variables["gamma_real"] = (dims, gamma.real, {"units": "1", "long_name":
-                                   "Gamma' (added mass) at the table nodes, Sader (1998)"})
-        variables["gamma_imag"] = (dims, gamma.imag, {"units": "1", "long_name":
-                                   "Gamma'' (damping) at the table nodes, Sader (1998)"})
-
+        variables.update(_gamma_variables(study, builds, points, failed))
     ds = xr.Dataset(variables, coords=_coords(study),
                     attrs=_provenance(study, box, builds, points, timings, elapsed))
     if "peaks" in study.outputs:
@@ -188,6 +185,40 @@ def assemble(study, box, builds, reference, timings, elapsed):
                                      f"from the unbounded fluid (Sader blade): (box - unbounded) "
                                      f"/ unbounded"})
     return ds
+
+
+def _gamma_variables(study, builds, points, failed) -> dict:
+    """gamma_real/imag over (..., floor_gap, reynolds): the 2D Gamma, or with axial flow its
+    kappa = 0 slice; with axial flow also axial_gamma_real/imag over (..., floor_gap,
+    axial_wavenumber, reynolds) (if every point has the same kappa nodes)."""
+    gaps, lead = study.gaps, (*study.dims, "floor_gap")
+    point_shape = tuple(len(v) for v in study.values)
+    axial = study.case.axial_flow
+    tables = [builds[p].table for p in range(len(points))]
+    kappas = study.kappas
+    gamma = np.full((*point_shape, gaps.size, study.reynolds.size), np.nan + 0j)
+    full = None if kappas is None else np.full(
+        (*point_shape, gaps.size, kappas.size, study.reynolds.size), np.nan + 0j)
+    for p, index in enumerate(points):
+        for g, gap in enumerate(gaps):
+            if tables[p] is None or failed[(*index, g)]:
+                continue
+            model = tables[p].at_floor_gap(float(gap))
+            gamma[(*index, g)] = model.at_wavenumber(0.0).values if axial else model.values
+            if full is not None:
+                full[(*index, g)] = model.values
+    what = " at kappa = 0" if axial else ""
+    out = {"gamma_real": ((*lead, "reynolds"), gamma.real, {"units": "1", "long_name":
+                          f"Gamma' (added mass) at the table nodes{what}, Sader (1998)"}),
+           "gamma_imag": ((*lead, "reynolds"), gamma.imag, {"units": "1", "long_name":
+                          f"Gamma'' (damping) at the table nodes{what}, Sader (1998)"})}
+    if full is not None:
+        dims = (*lead, "axial_wavenumber", "reynolds")
+        out["axial_gamma_real"] = (dims, full.real, {"units": "1", "long_name":
+                                   "Gamma'(Re, kappa) at the axial table nodes"})
+        out["axial_gamma_imag"] = (dims, full.imag, {"units": "1", "long_name":
+                                   "Gamma''(Re, kappa) at the axial table nodes"})
+    return out
 
 
 def _relative(values, reference) -> np.ndarray:
@@ -215,6 +246,9 @@ def _coords(study) -> dict:
         coords["frequency"] = ("frequency", case.frequencies(), {"units": "Hz"})
     if "timeseries" in study.outputs:
         coords["time"] = ("time", study.times, {"units": "s"})
+    if "gamma" in study.outputs and study.kappas is not None:
+        coords["axial_wavenumber"] = ("axial_wavenumber", study.kappas, {
+            "units": "1", "long_name": "kappa = k b of the axial table nodes"})
     if "gamma" in study.outputs:
         coords["reynolds"] = ("reynolds", study.reynolds, {
             "units": "1", "long_name": "frequency Reynolds number rho omega b^2 / (4 mu)"})
@@ -277,6 +311,8 @@ def _provenance(study, box, builds, points, timings, elapsed) -> dict:
         "discretisation_json": canonical_json(dict(case.fem)),
         "hydrodynamic_model": _factory_description(study.model_factory),
         "reference_model": REFERENCE_MODEL,
+        "hydrodynamics": case.hydrodynamics,
+        "n_harmonics": case.harmonics(),
         "reynolds_grid": np.asarray(study.reynolds, dtype=float),
         "temperature_K": case.temperature,
         "n_modes": case.n_modes,

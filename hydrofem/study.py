@@ -10,11 +10,15 @@ works in two stages:
    backend (:mod:`hydrofem.parallel`: in-process, local processes or Dask). A floor gap whose
    solve fails is recorded (NaN in the result, ``failed`` True, the error in
    ``attrs["failures"]``) and the study goes on.
+   With ``case.hydrodynamics`` ``"diagonal"`` or ``"full"`` the tables are over (floor gap,
+   kappa, Re) (:mod:`hydrofem.tables.axial`).
 2. **Spectra.** For every sweep point, floor gap and position x0: the multimode noise spectrum
    G_W(x0, f) (paper eq. ``eq:gx``) with the tabulated Gamma, its peaks, and the
    autocorrelation and ring-down (eqs. ``eq:auto``, ``eq:noise``), computed in this process
    (analytic modal sums, milliseconds each); and the same for the unbounded reference, Sader's
-   zero-thickness blade (the paper's theory).
+   zero-thickness blade (the paper's theory). With axial flow: the coupled spectrum of
+   :mod:`hydrofem.modal` and its cosine transform (:mod:`hydrofem.study_axial`, which says
+   what each variable means then).
 
 The result follows one schema, described (and assembled) in :mod:`hydrofem.schema`.
 """
@@ -38,6 +42,7 @@ from .io import canonical_json
 from .parallel import Backend, choose_backend, reissue_warnings
 from .schema import INITIAL_DEFLECTION, STAGES, assemble
 from .spectrum import Peak, Spectrum, noise_spectrum
+from .study_axial import axial_model_result, axial_wavenumbers_of, check_axial_factory
 from .timedomain import autocorrelation, ringdown_from_autocorrelation, ringdown_times
 from .units import M_TO_UM
 
@@ -227,6 +232,8 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     grid = list(itertools.product(*values))
     cases = [case.with_parameters(**dict(zip(dims, p, strict=True))) if dims else case
              for p in grid]  # every point validated before any work
+    if case.axial_flow:
+        check_axial_factory(case, gaps[0], model_factory)
     reynolds = case.reynolds_grid()
     times = ringdown_window(case) if "timeseries" in outputs else None
     timings = dict.fromkeys(STAGES, 0.0)
@@ -245,7 +252,7 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
                                        if ref_dims else case, times, outputs, timings)
                  for p in itertools.product(*ref_values)}
     study = _Study(case, gaps, dims, values, ref_dims, ref_values, outputs, reynolds, times,
-                   backend, model_factory)
+                   backend, model_factory, _common_kappas(cases))
     ds = assemble(study, box, builds, reference, timings, time.perf_counter() - t_start)
     continuum = gap_knudsen_warning(case.fluid, min(c.wall_gap for c in cases), gaps)
     ds.attrs["continuum_warning"] = continuum or ""
@@ -337,11 +344,13 @@ def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory
     by_geometry: dict[str, object] = {}
     out = []
     for case in cases:
-        key = _geometry_key(case)
+        kappas = axial_wavenumbers_of(case) if case.axial_flow else None
+        key = _geometry_key(case) + ("" if kappas is None else repr(kappas.tolist()))
         if key not in by_geometry:
             by_geometry[key] = GammaTable.build_gaps(
                 case.fem_section(), case.wall_gap, gaps, reynolds, backend=backend, cache=cache,
-                progress=progress, model_factory=model_factory, discretisation=dict(case.fem))
+                progress=progress, model_factory=model_factory, discretisation=dict(case.fem),
+                axial_wavenumbers=kappas)
         out.append(by_geometry[key])
     return out
 
@@ -386,9 +395,10 @@ def _box_results(cases, gaps, builds, times, outputs, progress, timings) -> _Box
             warnings.simplefilter("always")
             try:
                 model = build.table.at_floor_gap(gap)
+                compute = axial_model_result if cases[p].axial_flow else model_result
                 out.results[(p, g)] = [
-                    model_result(cases[p], model, x, times=times, timeseries=timeseries,
-                                 label=gap_label(gap), floor_gap=gap, timings=timings)
+                    compute(cases[p], model, x, times=times, timeseries=timeseries,
+                            label=gap_label(gap), floor_gap=gap, timings=timings)
                     for x in cases[p].x0]
             except Exception as exc:  # noqa: BLE001 - recorded per point, the study goes on
                 out.errors[(p, g)] = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
@@ -419,6 +429,16 @@ class _Study:
     times: np.ndarray | None
     backend: Backend
     model_factory: object
+    kappas: np.ndarray | None = None
+
+
+def _common_kappas(cases) -> np.ndarray | None:
+    """The kappa nodes shared by every point of an axial study (None: 2D, or they differ)."""
+    if not cases[0].axial_flow:
+        return None
+    grids = [axial_wavenumbers_of(c) for c in cases]
+    same = all(g.shape == grids[0].shape and np.array_equal(g, grids[0]) for g in grids)
+    return grids[0] if same else None
 
 
 def _warn_about(ds, recorded) -> None:

@@ -28,6 +28,14 @@ class SyntheticSqueezeFilmModel:
     (:func:`hydrofem.fem.squeeze_film_damping`). Gamma' and Gamma'' > 0, Gamma'' ~ 1/Re as
     Re -> 0 and ~ Re^-1/2 as Re -> inf, like the FEM in a bounded box.
 
+    Axial flow (``axial`` not None: ``axial_flow`` True, ``gamma(re, axial_wavenumber)``):
+    a deflection W e^{ikx} with kappa = k b turns the shear wave into
+    q^2 = (axial kappa / 2)^2 - i Re (the 2.5D vortical wavenumber s^2 = k^2 - i omega rho/mu
+    in units of b/2), the potential (added-mass) term 1 into 1 / sqrt(1 + (axial kappa / 2)^2),
+    and lets the squeeze film escape axially, 1 / (1 + (axial kappa H_f / 2)^2). Gamma is even
+    in kappa, equals the 2D value at kappa = 0, and ``axial = 0`` gives a kappa-independent
+    model with the capability (to test the wiring against the 2D path).
+
     Parameters
     ----------
     width, floor_gap, wall_gap : float
@@ -35,22 +43,41 @@ class SyntheticSqueezeFilmModel:
     cost : float, optional
         CPU time per Reynolds number in s, burnt in a busy loop (to benchmark parallel
         speed-ups).
+    axial : float or None, optional
+        Scale of the kappa dependence (None: a 2D-only model, the default).
     """
 
     width: float
     floor_gap: float
     wall_gap: float
     cost: float = 0.0
+    axial: float | None = None
 
-    def gamma(self, reynolds) -> np.ndarray:
-        re = np.atleast_1d(np.asarray(reynolds, dtype=float))
+    @property
+    def axial_flow(self) -> bool:
+        """The model contract's capability: True if ``axial`` is set."""
+        return self.axial is not None
+
+    def gamma(self, reynolds, axial_wavenumber=None) -> np.ndarray:
+        if axial_wavenumber is not None and self.axial is None:
+            from .hydrodynamics.base import no_axial_flow
+
+            no_axial_flow(self, axial_wavenumber)
+        if axial_wavenumber is None:
+            re, kappa = np.atleast_1d(np.asarray(reynolds, dtype=float)), 0.0
+        else:
+            from .hydrodynamics.base import broadcast_axial
+
+            re, kappa, shape = broadcast_axial(reynolds, axial_wavenumber)
+            re, kappa = re.reshape(shape), kappa.reshape(shape)
         _busy(self.cost * re.size)
-        q2 = -1j * re
+        k2 = (float(self.axial or 0.0) * np.asarray(kappa) / 2.0) ** 2
+        q2 = k2 - 1j * re
         q = np.sqrt(q2)
         h_floor, h_wall = 2 * self.floor_gap / self.width, 2 * self.wall_gap / self.width
-        squeeze = 8.0 / (np.pi * h_floor**3) / q2
-        return (1.0 + 0.3 * self.width / self.floor_gap + _coth_over_q(q, h_floor)
-                + _coth_over_q(q, h_wall) + squeeze)
+        squeeze = 8.0 / (np.pi * h_floor**3) / q2 / (1.0 + k2 * h_floor**2)
+        return (1.0 / np.sqrt(1.0 + k2) + 0.3 * self.width / self.floor_gap
+                + _coth_over_q(q, h_floor) + _coth_over_q(q, h_wall) + squeeze)
 
 
 @dataclass(frozen=True)
@@ -63,15 +90,19 @@ class SyntheticSqueezeFilmFactory:
         Busy CPU time per Reynolds number in s.
     fail_gaps : tuple of float, optional
         Floor gaps (m) for which the factory raises ``ValueError`` (to test failures).
+    axial : float or None, optional
+        As :class:`SyntheticSqueezeFilmModel` (None: 2D-only models).
     """
 
     cost: float = 0.0
     fail_gaps: tuple = ()
+    axial: float | None = None
 
     def __call__(self, section, box, **_discretisation) -> SyntheticSqueezeFilmModel:
         if any(math.isclose(box.floor_gap, g, rel_tol=1e-12) for g in self.fail_gaps):
             raise ValueError(f"synthetic failure at floor_gap={box.floor_gap!r} m")
-        return SyntheticSqueezeFilmModel(section.width, box.floor_gap, box.wall_gap, self.cost)
+        return SyntheticSqueezeFilmModel(section.width, box.floor_gap, box.wall_gap, self.cost,
+                                         self.axial)
 
 
 def _coth_over_q(q: np.ndarray, h: float) -> np.ndarray:

@@ -69,17 +69,28 @@ def quadrature_frequencies(spectrum, resolution: float = 1.0) -> np.ndarray:
     resolution : float
         Density multiplier (1: default; 2 halves every spacing).
     """
-    resolution = require_positive("resolution", resolution)
-    a, b = PEAK_DENSITY * resolution, LOG_DENSITY * resolution
     fn = spectrum.natural_frequencies
-    f_lo, f_hi = LOW_CUTOFF * fn[0], HIGH_CUTOFF * fn[-1]
     centres, widths = [], []
     for n in range(spectrum.n_modes):
         if np.isfinite(spectrum.spring_constants[n]):  # a node contributes nothing
             f_p, _ = spectrum._own_peak(n)
             centres.append(f_p)
             widths.append(f_p / (2.0 * max(float(spectrum.quality_factors(f_p)[0]), 0.5)))
-    centres, widths = np.array(centres)[:, None], np.array(widths)[:, None]
+    return peak_quadrature_frequencies(fn, centres, widths, resolution)
+
+
+def peak_quadrature_frequencies(natural_frequencies, centres, widths,
+                                resolution: float = 1.0) -> np.ndarray:
+    """The grid of :func:`quadrature_frequencies` from its ingredients (Hz): the natural
+    frequencies (for the band 1e-6 f_1 ... 100 f_N), the peak centres f_n and half-widths
+    w_n of the excited modes. For spectra that are not a :class:`hydrofem.spectrum.Spectrum`
+    (the coupled spectrum of :mod:`hydrofem.modal`): centres and widths from its peaks."""
+    resolution = require_positive("resolution", resolution)
+    a, b = PEAK_DENSITY * resolution, LOG_DENSITY * resolution
+    fn = np.asarray(natural_frequencies, dtype=float)
+    f_lo, f_hi = LOW_CUTOFF * fn[0], HIGH_CUTOFF * fn[-1]
+    centres = np.asarray(centres, dtype=float)[:, None]
+    widths = np.asarray(widths, dtype=float)[:, None]
 
     def phi(f):
         return a * np.arcsinh((f - centres) / widths).sum(axis=0) + b * np.log(f)

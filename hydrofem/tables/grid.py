@@ -13,7 +13,8 @@ import numpy as np
 
 from .._validation import require_count, require_positive, require_positive_array
 
-__all__ = ["check_floor_gaps", "check_reynolds_grid", "reynolds_grid", "reynolds_grid_for"]
+__all__ = ["KAPPA_SCALE", "axial_wavenumber_grid", "check_axial_wavenumbers", "check_floor_gaps",
+           "check_reynolds_grid", "reynolds_grid", "reynolds_grid_for"]
 
 #: Minimum number of Re grid points (a cubic spline with a meaningful end slope).
 _MIN_RE_POINTS = 4
@@ -110,3 +111,69 @@ def check_floor_gaps(floor_gaps) -> np.ndarray:
     if np.any(np.diff(gaps) <= 0):
         raise ValueError("floor_gaps must be strictly increasing (no duplicates)")
     return gaps
+
+
+#: kappa scale of the interpolation variable u = ln(1 + (kappa / KAPPA_SCALE)^2)
+#: (:mod:`hydrofem.tables.axial`, eq. A1).
+KAPPA_SCALE = 0.1
+#: Node spacing in u of :func:`axial_wavenumber_grid` (see its docstring for the measurement).
+KAPPA_SPACING = 0.25
+
+
+def axial_wavenumber_grid(beam, n_harmonics: int = 0, n_modes: int = 11,
+                          spacing: float = KAPPA_SPACING) -> np.ndarray:
+    """kappa nodes of an axial-flow Gamma table for ``beam``: 0 ... kappa_max, uniform in u.
+
+    kappa_max covers the axial harmonics kappa_j = j pi b / L, j <= J = ``n_harmonics``
+    (the full modal matrix, :mod:`hydrofem.modal` eq. M2) and the modes' own wavenumbers
+    kappa_n = beta_n b / L, n <= ``n_modes`` (the diagonal approximation, eq. M6). The nodes
+    are uniform in u = ln(1 + (kappa / KAPPA_SCALE)^2) (eq. A1 of
+    :mod:`hydrofem.tables.axial`) with at most ``spacing`` between them, and include kappa = 0
+    (the 2D Gamma) and kappa_max.
+
+    Accuracy (the quintic spline of :mod:`hydrofem.tables.axial`, against direct 2.5D solves
+    at the mid-nodes; paper section in the air box, l_f = 2 um, P3 coarse mesh, J = 128, 38
+    nodes): max relative error in Gamma' or Gamma'' <= 2e-7 for kappa >= pi b / L (every
+    kappa_j and kappa_n the modes use) at Re = 1e-3, 0.1, 10, 100; 1.5e-6 in the first
+    interval 0 < kappa < 0.05, which no mode queries. Spacing 0.5 (20 nodes): up to 1e-5;
+    a cubic spline at spacing 0.25: 3e-6. The error decays like spacing^6.
+
+    Parameters
+    ----------
+    beam : Beam
+    n_harmonics : int
+        J (0: no harmonic sum, only the modes' own wavenumbers).
+    n_modes : int
+        N (>= 1).
+    spacing : float
+        Largest node spacing in u (> 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        Strictly increasing kappa >= 0 (dimensionless).
+    """
+    from ..modal import harmonic_wavenumbers, mode_wavenumbers
+
+    n_modes = require_count("n_modes", n_modes)
+    spacing = require_positive("spacing", spacing)
+    top = float(mode_wavenumbers(beam, n_modes).max())
+    if n_harmonics:
+        top = max(top, float(harmonic_wavenumbers(beam, n_harmonics)[-1]))
+    u_max = math.log1p((top / KAPPA_SCALE) ** 2)
+    u = np.linspace(0.0, u_max, max(int(math.ceil(u_max / spacing)), 3) + 1)
+    kappa = KAPPA_SCALE * np.sqrt(np.expm1(u))
+    kappa[0], kappa[-1] = 0.0, top
+    return kappa
+
+
+def check_axial_wavenumbers(axial_wavenumbers) -> np.ndarray:
+    """kappa nodes as a float array if 1-D, finite, >= 0, strictly increasing, else
+    ``ValueError`` naming ``axial_wavenumbers``."""
+    k = np.atleast_1d(np.asarray(axial_wavenumbers, dtype=float))
+    if k.ndim != 1 or k.size == 0 or not np.all(np.isfinite(k)) or np.any(k < 0):
+        raise ValueError(f"axial_wavenumbers must be a non-empty 1-D array of finite kappa >= 0 "
+                         f"(dimensionless), got {np.asarray(axial_wavenumbers).tolist()!r}")
+    if np.any(np.diff(k) <= 0):
+        raise ValueError("axial_wavenumbers must be strictly increasing (no duplicates)")
+    return k

@@ -238,7 +238,8 @@ class GammaTable:
     # ---- construction ------------------------------------------------------------------
     @classmethod
     def build(cls, section, wall_gap, floor_gaps, reynolds, *, workers=None, backend=None,
-              cache=True, progress=True, model_factory=None, **discretisation) -> GammaTable:
+              cache=True, progress=True, model_factory=None, axial_wavenumbers=None,
+              **discretisation) -> GammaTable:
         """Solve Gamma on the grid (in parallel), or load it from the disk cache.
 
         Parameters
@@ -271,12 +272,16 @@ class GammaTable:
             module-level function or class, or an instance of a module-level class) when
             solving in other processes. It is part of the cache key (by import path, plus
             ``repr`` for instances of classes defining ``__repr__``).
+        axial_wavenumbers : array_like, optional
+            kappa nodes (>= 0, increasing; :func:`hydrofem.tables.grid.axial_wavenumber_grid`):
+            tabulate Gamma(Re, kappa) with axial flow; the result is then an
+            :class:`hydrofem.tables.axial.AxialGammaTable` (its own cache files).
         **discretisation
             Passed verbatim to the model factory (e.g. ``order``, mesh sizes) and recorded.
 
         Returns
         -------
-        GammaTable
+        GammaTable (or AxialGammaTable)
 
         Raises
         ------
@@ -288,7 +293,8 @@ class GammaTable:
         """
         result = cls.build_gaps(section, wall_gap, floor_gaps, reynolds, backend=backend,
                                 workers=workers, cache=cache, progress=progress,
-                                model_factory=model_factory, discretisation=discretisation)
+                                model_factory=model_factory, discretisation=discretisation,
+                                axial_wavenumbers=axial_wavenumbers)
         label = SectionInfo.from_section(section).label()
         for gap, error in result.failures.items():
             exc = result.exceptions.get(gap)
@@ -301,16 +307,24 @@ class GammaTable:
 
     @classmethod
     def build_gaps(cls, section, wall_gap, floor_gaps, reynolds, *, workers=None, backend=None,
-                   cache=True, progress=True, model_factory=None, discretisation=None
-                   ) -> build.BuildResult:
+                   cache=True, progress=True, model_factory=None, discretisation=None,
+                   axial_wavenumbers=None) -> build.BuildResult:
         """As :meth:`build`, but failed floor gaps are recorded instead of raised.
 
         Returns
         -------
         hydrofem.tables.BuildResult
             The table of the gaps that succeeded, and the failures, warnings and timings per
-            floor gap (what :func:`hydrofem.study.solve` records per point of a study).
+            floor gap (what :func:`hydrofem.study.solve` records per point of a study). With
+            ``axial_wavenumbers``, its table is an ``AxialGammaTable``.
         """
+        if axial_wavenumbers is not None:
+            from .axial import build_axial_gaps
+
+            return build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
+                                    backend=backend, workers=workers, cache=cache,
+                                    progress=progress, model_factory=model_factory,
+                                    discretisation=discretisation)
         return build.build_gaps(cls, section, wall_gap, floor_gaps, reynolds, backend=backend,
                                 workers=workers, cache=cache, progress=progress,
                                 model_factory=model_factory, discretisation=discretisation)

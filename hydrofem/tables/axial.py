@@ -1,0 +1,471 @@
+"""Gamma tables over (floor gap, axial wavenumber kappa, Re): the axial-flow counterpart of
+:class:`~hydrofem.tables.GammaTable`.
+
+:class:`AxialGammaTable` holds Gamma(Re, kappa) of one section and wall gap at every floor gap,
+``values[gap, kappa, Re]``, solved with the 2.5D FEM (``model.gamma(re, axial_wavenumber)``, or
+one ``model.gamma_table(re, kappas)`` call per floor gap when the model has it: a reduced model
+serves all kappa at once). :meth:`AxialGammaTable.at_floor_gap` gives an
+:class:`AxialGammaTableModel`, a hydrodynamic model with ``axial_flow = True``.
+
+Interpolation
+-------------
+In Re, at every kappa node, exactly as the 2D table (:class:`GammaTableModel`: cubic splines
+of ln Gamma', ln Gamma'' against ln Re, physical asymptotes outside the grid); in floor gap,
+node by node in ln(gap), as the 2D table. In kappa, Gamma is even (the section problem is
+symmetric under x -> -x), so it is a smooth function of kappa^2; we interpolate ln Gamma' and
+ln Gamma'' with a not-a-knot quintic spline in the mapped variable
+
+    u = ln(1 + (kappa / KAPPA_SCALE)^2),                                             (A1)
+
+which is ~ (kappa/KAPPA_SCALE)^2 near 0 (even, so no spurious kink at kappa = 0) and
+~ 2 ln kappa for large kappa, where Gamma varies like a power of kappa (the viscous term
+grows like kappa^2). The nodes (:func:`hydrofem.tables.grid.axial_wavenumber_grid`) are
+uniform in u. The interpolation is linear in the nodal logarithms, so a query at many
+(Re, kappa) costs one spline evaluation per kappa node plus one small matrix product.
+kappa outside the tabulated range is a ``ValueError`` naming ``axial_wavenumber`` (never a
+2D fallback).
+
+Cache: one file per floor gap, holding every kappa node, keyed (SHA-256) by everything the
+values depend on: the 2D key (:func:`hydrofem.tables.store.gap_payload`) plus the kappa nodes
+and its own schema name, so 2D cache keys and names are unchanged.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.interpolate import make_interp_spline
+
+from .. import parallel
+from .._validation import require_positive
+from ..hydrodynamics.base import broadcast_axial
+from ..io import atomic_write, canonical_json, load_dataset, netcdf_engine
+from . import build, store
+from .asymptotes import ExtrapolationRange
+from .grid import KAPPA_SCALE, check_axial_wavenumbers
+from .store import SectionInfo
+from .table import GammaTable, GammaTableModel
+
+__all__ = ["AxialGammaTable", "AxialGammaTableModel", "kappa_map"]
+
+_KAPPA_RTOL = 1e-12
+#: Degree of the spline in u (quintic: measured 10-40x more accurate than cubic on the
+#: 2.5D FEM data of hydrofem.tables.grid.axial_wavenumber_grid, see there).
+_KAPPA_DEGREE = 5
+
+
+def kappa_map(kappa) -> np.ndarray:
+    """The interpolation variable u = ln(1 + (kappa / KAPPA_SCALE)^2) of eq. (A1)."""
+    return np.log1p((np.asarray(kappa, dtype=float) / KAPPA_SCALE) ** 2)
+
+
+def _kappa_weights(nodes: np.ndarray, kappa: np.ndarray) -> np.ndarray:
+    """Weights W (len(kappa), len(nodes)) of the spline in u: f(kappa) = W @ f(nodes)."""
+    u = kappa_map(nodes)
+    if nodes.size == 1:
+        return np.ones((kappa.size, 1))
+    k = min(_KAPPA_DEGREE, nodes.size - 1)
+    basis = make_interp_spline(u, np.eye(nodes.size), k=k, axis=0)
+    return np.asarray(basis(kappa_map(kappa)))
+
+
+# --------------------------------------------------------------------------------------------
+# one floor gap: the hydrodynamic model
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False, repr=False)
+class AxialGammaTableModel:
+    """Interpolated Gamma(Re, kappa) of one geometry (one floor gap); ``axial_flow = True``.
+
+    Parameters
+    ----------
+    floor_gap, wall_gap : float
+        Gaps in m.
+    reynolds : array_like
+        Strictly increasing Re grid (>= 4 points).
+    axial_wavenumbers : array_like
+        Strictly increasing kappa = k b nodes (>= 0, dimensionless).
+    values : array_like of complex, shape (len(axial_wavenumbers), len(reynolds))
+        Gamma at the nodes (Gamma', Gamma'' > 0).
+    section : SectionInfo
+    extrapolation : ExtrapolationRange, optional
+        Allowed Re range beyond the grid (as the 2D table; not in kappa).
+    """
+
+    floor_gap: float
+    reynolds: np.ndarray
+    axial_wavenumbers: np.ndarray
+    values: np.ndarray
+    wall_gap: float
+    section: SectionInfo
+    extrapolation: ExtrapolationRange = ExtrapolationRange()
+    #: the model contract's capability (hydrofem.hydrodynamics.base)
+    axial_flow = True
+
+    def __post_init__(self):
+        kappas = check_axial_wavenumbers(self.axial_wavenumbers)
+        vals = np.asarray(self.values, dtype=complex)
+        if vals.shape != (kappas.size, np.size(self.reynolds)):
+            raise ValueError(f"values must have shape (len(axial_wavenumbers), len(reynolds)) "
+                             f"= ({kappas.size}, {np.size(self.reynolds)}), got {vals.shape}")
+        slices = tuple(GammaTableModel(self.floor_gap, self.reynolds, v, self.wall_gap,
+                                       self.section, self.extrapolation) for v in vals)
+        object.__setattr__(self, "axial_wavenumbers", kappas)
+        object.__setattr__(self, "reynolds", slices[0].reynolds)
+        object.__setattr__(self, "values", slices[0].values[None, :] if kappas.size == 1 else
+                           np.array([s.values for s in slices]))
+        object.__setattr__(self, "_slices", slices)
+
+    @property
+    def width(self) -> float:
+        """Width b in m that defines Re and kappa = k b."""
+        return self.section.width
+
+    @property
+    def reynolds_range(self) -> tuple[float, float]:
+        """Allowed (smallest, largest) Re, as the 2D table."""
+        return self._slices[0].reynolds_range
+
+    @property
+    def axial_wavenumber_range(self) -> tuple[float, float]:
+        """Tabulated (smallest, largest) kappa."""
+        return float(self.axial_wavenumbers[0]), float(self.axial_wavenumbers[-1])
+
+    def at_wavenumber(self, kappa: float) -> GammaTableModel:
+        """The 2D model (``gamma(reynolds)``) of a tabulated kappa node (e.g. 0)."""
+        hit = np.flatnonzero(np.isclose(self.axial_wavenumbers, kappa, rtol=_KAPPA_RTOL,
+                                        atol=0.0))
+        if hit.size == 0:
+            raise ValueError(f"axial_wavenumber={kappa!r} is not a node of the table "
+                             f"({self.axial_wavenumbers.tolist()})")
+        return self._slices[int(hit[0])]
+
+    def gamma(self, reynolds, axial_wavenumber=0.0):
+        """Gamma(Re, kappa), complex, of the broadcast shape of the two arguments.
+
+        Raises
+        ------
+        ValueError
+            Re outside :attr:`reynolds_range` (naming ``reynolds``), kappa outside
+            :attr:`axial_wavenumber_range` (naming ``axial_wavenumber`` and the range).
+        """
+        re, kappa, shape = broadcast_axial(reynolds, axial_wavenumber)
+        lo, hi = self.axial_wavenumber_range
+        out_of_range = (kappa < lo * (1 - _KAPPA_RTOL)) | (kappa > hi * (1 + _KAPPA_RTOL))
+        if out_of_range.any():
+            raise ValueError(f"axial_wavenumber must lie in the table's range [{lo:.6g}, "
+                             f"{hi:.6g}] (kappa = k b); got {kappa[out_of_range][0]!r} - build "
+                             f"the table with a larger kappa_max (more harmonics)")
+        ur, ir = np.unique(re, return_inverse=True)
+        uk, ik = np.unique(kappa, return_inverse=True)
+        if ur.size * uk.size <= 4 * re.size:  # an outer product (the modal sums): on the grid
+            logs = self._node_logs(ur)                          # (2, n_nodes, n_re)
+            grid = np.exp(np.einsum("qn,pnr->pqr", _kappa_weights(self.axial_wavenumbers, uk),
+                                    logs, optimize=True))
+            out = grid[0, ik, ir] + 1j * grid[1, ik, ir]
+        else:
+            logs = self._node_logs(ur)[:, :, ir]                 # (2, n_nodes, n_points)
+            w = _kappa_weights(self.axial_wavenumbers, uk)[ik]   # (n_points, n_nodes)
+            parts = np.exp(np.einsum("in,pni->pi", w, logs, optimize=True))
+            out = parts[0] + 1j * parts[1]
+        return out.reshape(shape)[()] if shape == () else out.reshape(shape)
+
+    def _node_logs(self, re: np.ndarray) -> np.ndarray:
+        """(ln Gamma', ln Gamma'') at every kappa node and Re, shape (2, n_nodes, len(re))."""
+        g = np.array([s.gamma(re) for s in self._slices])
+        return np.stack([np.log(g.real), np.log(g.imag)])
+
+    def __repr__(self) -> str:
+        lo, hi = self.axial_wavenumber_range
+        return (f"AxialGammaTableModel(floor_gap={self.floor_gap:.6g} m, wall_gap="
+                f"{self.wall_gap:.6g} m, section={self.section.label()}, Re "
+                f"{self.reynolds[0]:.3g}..{self.reynolds[-1]:.3g} x {self.reynolds.size}, "
+                f"kappa {lo:.3g}..{hi:.3g} x {self.axial_wavenumbers.size})")
+
+
+# --------------------------------------------------------------------------------------------
+# the table
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False, repr=False)
+class AxialGammaTable:
+    """Gamma on a grid of floor gaps, kappa and Re, ``values[gap, kappa, Re]``.
+
+    Parameters as :class:`GammaTable`, plus ``axial_wavenumbers`` (kappa nodes, strictly
+    increasing, >= 0); build with ``GammaTable.build(..., axial_wavenumbers=...)``.
+    """
+
+    reynolds: np.ndarray
+    axial_wavenumbers: np.ndarray
+    floor_gaps: np.ndarray
+    values: np.ndarray
+    wall_gap: float
+    section: SectionInfo
+    discretisation: dict = field(default_factory=dict)
+    model: str = ""
+    hydrofem_version: str = field(default_factory=store.hydrofem_version)
+    created: str = ""
+    solver_version: int = store.SOLVER_VERSION
+    extrapolation: ExtrapolationRange = ExtrapolationRange()
+
+    def __post_init__(self):
+        kappas = check_axial_wavenumbers(self.axial_wavenumbers)
+        vals = np.asarray(self.values, dtype=complex)
+        gaps = np.atleast_1d(np.asarray(self.floor_gaps, dtype=float))
+        if vals.shape != (gaps.size, kappas.size, np.size(self.reynolds)):
+            raise ValueError(f"values must have shape (len(floor_gaps), len(axial_wavenumbers), "
+                             f"len(reynolds)) = ({gaps.size}, {kappas.size}, "
+                             f"{np.size(self.reynolds)}), got {vals.shape}")
+        slices = tuple(GammaTable(self.reynolds, gaps, vals[:, k, :], self.wall_gap,
+                                  self.section, self.discretisation, self.model,
+                                  self.hydrofem_version, self.created or "-",
+                                  self.solver_version, self.extrapolation)
+                       for k in range(kappas.size))
+        first = slices[0]
+        for name, value in (("axial_wavenumbers", kappas), ("reynolds", first.reynolds),
+                            ("floor_gaps", first.floor_gaps), ("section", first.section),
+                            ("discretisation", first.discretisation), ("values", vals),
+                            ("_slices", slices)):
+            object.__setattr__(self, name, value)
+        if not self.created:
+            object.__setattr__(self, "created", first.created)
+
+    def at_floor_gap(self, floor_gap: float) -> AxialGammaTableModel:
+        """Hydrodynamic model with ``axial_flow`` for one floor gap in m inside the table."""
+        g = require_positive("floor_gap", floor_gap, "m")
+        return AxialGammaTableModel(g, self.reynolds, self.axial_wavenumbers,
+                                    np.array([s._nodal_values(g) for s in self._slices]),
+                                    self.wall_gap, self.section, self.extrapolation)
+
+    def at_wavenumber(self, kappa: float) -> GammaTable:
+        """The 2D :class:`GammaTable` of one tabulated kappa node (e.g. 0)."""
+        hit = np.flatnonzero(np.isclose(self.axial_wavenumbers, kappa, rtol=_KAPPA_RTOL,
+                                        atol=0.0))
+        if hit.size == 0:
+            raise ValueError(f"axial_wavenumber={kappa!r} is not a node of the table")
+        return self._slices[int(hit[0])]
+
+    @property
+    def metadata(self) -> dict:
+        """Everything except the arrays (JSON-able)."""
+        return {**self._slices[0].metadata, "created": self.created}
+
+    def save(self, path):
+        """Write the table (netCDF ``.nc`` or ``.npz``); :meth:`load` reads it back exactly."""
+        return _save(self, path)
+
+    @classmethod
+    def load(cls, path) -> AxialGammaTable:
+        """Read a table written by :meth:`save`."""
+        arrays, meta = _load(path)
+        return cls(reynolds=arrays["reynolds"], axial_wavenumbers=arrays["axial_wavenumber"],
+                   floor_gaps=arrays["floor_gap"],
+                   values=arrays["gamma_real"] + 1j * arrays["gamma_imag"],
+                   wall_gap=float(meta["wall_gap"]), section=SectionInfo.from_dict(
+                       meta["section"]), discretisation=dict(meta["discretisation"]),
+                   model=str(meta["model"]), hydrofem_version=str(meta["hydrofem_version"]),
+                   created=str(meta["created"]), solver_version=int(meta["solver_version"]),
+                   extrapolation=ExtrapolationRange(**meta["extrapolation"]))
+
+    def __repr__(self) -> str:
+        gaps = ", ".join(f"{g:.4g}" for g in self.floor_gaps)
+        return (f"AxialGammaTable({self.section.label()}, wall_gap={self.wall_gap:.6g} m, "
+                f"floor_gaps=[{gaps}] m, kappa {self.axial_wavenumbers[0]:.3g}.."
+                f"{self.axial_wavenumbers[-1]:.3g} x {self.axial_wavenumbers.size}, Re "
+                f"{self.reynolds[0]:.3g}..{self.reynolds[-1]:.3g} x {self.reynolds.size})")
+
+
+_ARRAYS = ("reynolds", "axial_wavenumber", "floor_gap", "gamma_real", "gamma_imag")
+
+
+def _save(table: AxialGammaTable, path):
+    from pathlib import Path
+
+    path = Path(path)
+    meta = canonical_json(table.metadata)
+    arrays = {"reynolds": table.reynolds, "axial_wavenumber": table.axial_wavenumbers,
+              "floor_gap": table.floor_gaps, "gamma_real": table.values.real,
+              "gamma_imag": table.values.imag}
+    if store.format_of(path) == "npz":
+        with open(path, "wb") as fh:
+            np.savez(fh, metadata_json=np.array(meta), **arrays)
+        return path
+    import xarray as xr
+
+    dims = ("floor_gap", "axial_wavenumber", "reynolds")
+    ds = xr.Dataset({"gamma_real": (dims, arrays["gamma_real"]),
+                     "gamma_imag": (dims, arrays["gamma_imag"])},
+                    coords={d: (d, arrays[d]) for d in dims},
+                    attrs={"title": "hydrofem Gamma table with axial flow",
+                           "description": "Gamma(Re, kappa = k b) of a 2.5D cross-section "
+                                          "solve (Sader's convention)", "metadata_json": meta})
+    ds.to_netcdf(path, engine=netcdf_engine())
+    return path
+
+
+def _load(path):
+    from pathlib import Path
+
+    path = Path(path)
+    if store.format_of(path) == "npz":
+        with np.load(path, allow_pickle=False) as data:
+            return ({n: np.array(data[n], dtype=float) for n in _ARRAYS},
+                    json.loads(str(data["metadata_json"])))
+    ds = load_dataset(path)
+    return ({n: np.array(ds[n].values, dtype=float) for n in _ARRAYS},
+            json.loads(ds.attrs["metadata_json"]))
+
+
+# --------------------------------------------------------------------------------------------
+# building and caching
+# --------------------------------------------------------------------------------------------
+def _payload(plan, i: int, kappas: np.ndarray) -> dict:
+    return {**plan.cache_payload(i), "schema": "hydrofem.GammaTable/gap-axial",
+            "axial_wavenumbers": kappas}
+
+
+def _path(payload: dict, label: str):
+    fn, re_grid, k = store.format_number, payload["reynolds"], payload["axial_wavenumbers"]
+    parts = ["gamma", label, f"wall{store.format_length(payload['wall_gap'])}",
+             f"floor{store.format_length(payload['floor_gap'])}",
+             f"re{fn(re_grid[0])}-{fn(re_grid[-1])}x{re_grid.size}",
+             f"kappa{fn(k[0])}-{fn(k[-1])}x{k.size}",
+             store.discretisation_label(payload["discretisation"])]
+    return store.cache_dir() / store.cache_filename(parts, store.cache_key(payload), ".nc")
+
+
+def _read_cached(payload: dict, label: str):
+    import warnings
+
+    try:
+        path = _path(payload, label)
+        if not path.exists():
+            return None
+        table = AxialGammaTable.load(path)
+        found = {**payload, "hydrofem_version": table.hydrofem_version, "model": table.model,
+                 "section": table.section.as_dict(), "wall_gap": table.wall_gap,
+                 "floor_gap": float(table.floor_gaps[0]), "reynolds": table.reynolds,
+                 "discretisation": table.discretisation, "solver_version": table.solver_version,
+                 "axial_wavenumbers": table.axial_wavenumbers}
+        if table.floor_gaps.size != 1 or canonical_json(found) != canonical_json(payload):
+            raise ValueError("contents do not match the cache key")
+        return np.array(table.values[0])
+    except Exception as exc:  # noqa: BLE001 - any unreadable cache file is rebuilt
+        warnings.warn(f"ignoring unreadable hydrofem cache file ({type(exc).__name__}: {exc}); "
+                      f"rebuilding it", stacklevel=4)
+        return None
+
+
+@dataclass(frozen=True)
+class _AxialTask:
+    """Gamma of one floor gap at every Re of the grid and a chunk of kappa nodes."""
+
+    gap_index: int
+    kappa_indices: np.ndarray
+    kappas: np.ndarray
+    reynolds: np.ndarray
+    factory: object
+    section: object
+    box: object
+    discretisation: dict
+
+
+def _solve_axial_chunk(task: _AxialTask) -> np.ndarray:
+    """Gamma (len(kappas), len(reynolds)): one ``gamma_table`` call (Contract 1) if the model
+    has it, else one ``gamma(re, kappa)`` solve per point; one progress unit per point."""
+    from ..hydrodynamics.base import supports_axial_flow
+
+    model = task.factory(task.section, task.box, **task.discretisation)
+    if not supports_axial_flow(model):
+        raise ValueError(f"axial_wavenumber: the model {type(model).__name__} of the model "
+                         f"factory has no axial flow (axial_flow = True is needed for "
+                         f"hydrodynamics 'diagonal' or 'full')")
+    shape = (task.kappas.size, task.reynolds.size)
+    if callable(getattr(model, "gamma_table", None)):
+        out = np.asarray(model.gamma_table(task.reynolds, task.kappas), dtype=complex)
+        if out.shape != shape:
+            raise ValueError(f"model.gamma_table returned shape {out.shape}, expected {shape}")
+        parallel.report_progress(out.size)
+        return out
+    out = np.empty(shape, dtype=complex)
+    for a, kappa in enumerate(task.kappas):
+        for j, re in enumerate(task.reynolds):
+            out[a, j] = np.asarray(model.gamma(np.array([re]), axial_wavenumber=kappa)).ravel()[0]
+            parallel.report_progress(1)
+    return out
+
+
+def build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers, *,
+                     backend=None, workers=None, cache=True, progress=True, model_factory=None,
+                     discretisation=None) -> build.BuildResult:
+    """As :func:`hydrofem.tables.build.build_gaps`, over (floor gap, kappa, Re).
+
+    The result's table is an :class:`AxialGammaTable`; failures, warnings and timings are per
+    floor gap, as in 2D.
+    """
+    plan = build._BuildPlan.create(section, wall_gap, floor_gaps, reynolds, model_factory,
+                                   discretisation or {}, GammaTable)
+    kappas = check_axial_wavenumbers(axial_wavenumbers)
+    if backend is not None and workers is not None:
+        raise ValueError("give at most one of workers, backend; got both")
+    n_gaps, label = plan.floor_gaps.size, plan.info.label()
+    rows, failures, recorded = {}, {}, []
+    seconds, cpu = dict.fromkeys(range(n_gaps), 0.0), dict.fromkeys(range(n_gaps), 0.0)
+    if cache:
+        for i in range(n_gaps):
+            hit = _read_cached(_payload(plan, i, kappas), label)
+            if hit is not None and hit.shape == (kappas.size, plan.reynolds.size):
+                rows[i] = hit
+    missing = [i for i in range(n_gaps) if i not in rows]
+    if missing:
+        n_points = kappas.size * plan.reynolds.size
+        if backend is None:
+            backend = parallel.choose_backend(workers=workers, n_tasks=len(missing) * n_points)
+        chunks = build._chunks_per_gap(len(missing), backend.workers, kappas.size)
+        tasks = [_AxialTask(i, idx, kappas[idx], plan.reynolds, plan.factory, plan.section,
+                            plan.box(i), plan.discretisation)
+                 for i in missing for idx in np.array_split(np.arange(kappas.size), chunks)]
+        outcomes = parallel.run(_solve_axial_chunk, tasks, backend, progress=progress,
+                                desc=f"Gamma(kappa) {label}", unit="solve",
+                                weights=[t.kappas.size * t.reynolds.size for t in tasks])
+        solved = {i: np.empty((kappas.size, plan.reynolds.size), dtype=complex) for i in missing}
+        for task, outcome in zip(tasks, outcomes, strict=True):
+            recorded.extend(outcome.warnings)
+            seconds[task.gap_index] += outcome.seconds
+            cpu[task.gap_index] += outcome.cpu_seconds
+            if outcome.error is not None:
+                failures.setdefault(task.gap_index, outcome)
+            else:
+                solved[task.gap_index][task.kappa_indices] = outcome.value
+        for i in missing:
+            if i in failures:
+                continue
+            try:
+                one = _table(plan, kappas, [plan.floor_gaps[i]], solved[i][None])
+            except Exception as exc:  # noqa: BLE001 - e.g. Gamma'' <= 0: this gap failed
+                failures[i] = parallel.Outcome(error=parallel.format_error(exc), exception=exc)
+                continue
+            rows[i] = one.values[0]
+            if cache:
+                try:
+                    atomic_write(_path(_payload(plan, i, kappas), label), one.save)
+                except OSError:
+                    pass  # an unwritable cache is not an error
+    ok = sorted(rows)
+    table = _table(plan, kappas, plan.floor_gaps[ok], np.stack([rows[i] for i in ok])) \
+        if ok else None
+    gap = {i: float(g) for i, g in enumerate(plan.floor_gaps)}
+    return build.BuildResult(
+        table=table, failures={gap[i]: failures[i].error for i in sorted(failures)},
+        exceptions={gap[i]: failures[i].exception for i in sorted(failures)
+                    if failures[i].exception is not None},
+        warnings=tuple(recorded), seconds={gap[i]: s for i, s in seconds.items()},
+        cpu_seconds={gap[i]: s for i, s in cpu.items()})
+
+
+def _table(plan, kappas, floor_gaps, values) -> AxialGammaTable:
+    return AxialGammaTable(reynolds=plan.reynolds, axial_wavenumbers=kappas,
+                           floor_gaps=np.asarray(floor_gaps, dtype=float), values=values,
+                           wall_gap=plan.wall_gap, section=plan.info,
+                           discretisation=plan.discretisation, model=plan.model)
+
