@@ -118,8 +118,7 @@ def test_axial_column_beside_the_fem_in_every_peak_table(flat):
 
 def test_share_is_the_axial_part_of_the_papers_difference(relieved):
     two_d, axial = relieved
-    if "hydrodynamics" not in axial["air"].dataset.attrs:  # TEMPORARY until the solve path
-        pytest.xfail("hydrofem.solve does not carry Case.hydrodynamics yet")
+    assert axial["air"].dataset.attrs["hydrodynamics"] == AXIAL_HYDRODYNAMICS
     report = build_report(two_d["air"], two_d["water"], axial=axial)
     for gap in ("10um", "2um"):
         t = report.table(f"tab:air-x0p25-gwn/{gap}")
