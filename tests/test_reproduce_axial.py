@@ -1,9 +1,9 @@
 """The "FEM + axial flow" column of the reproduce report (hydrofem.report.reproduce, notes).
 
-The pipeline, not the FEM: two cheap synthetic box models with the ``axial_flow`` capability
-stand in for the 2.5D FEM (~1 ms per Gamma). One does not depend on kappa, so the axial runs
-must give the 2D FEM's peaks (eq. M3 with Gamma(kappa) = Gamma reduces to eq. gx); the other
-relieves Gamma with kappa like van Eysden & Sader's blade, so the higher modes' peaks rise.
+The pipeline, not the FEM: hydrofem.testing's synthetic box model with the ``axial_flow``
+capability stands in for the 2.5D FEM. With ``axial=0`` it does not depend on kappa, so the
+axial runs must give the 2D FEM's peaks (eq. M3 with Gamma(kappa) = Gamma reduces to eq. gx);
+with ``axial=1`` Gamma falls with kappa like van Eysden & Sader's blade, so the peaks rise.
 """
 
 from __future__ import annotations
@@ -21,48 +21,10 @@ from hydrofem.report.notes import SHARE_THRESHOLD, axial_share
 from hydrofem.report.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ as PSD
 from hydrofem.report.reproduce import AXIAL_HYDRODYNAMICS, build_report, paper_cases, reproduce
 from hydrofem.results import run_case
+from hydrofem.testing import SyntheticSqueezeFilmFactory
 
-
-class FlatAxialChannel:
-    """Synthetic plate-between-walls Gamma(Re) (tests/test_run.py's ChannelModel), declared
-    axial but independent of kappa."""
-
-    axial_flow = True
-
-    def __init__(self, section, box, **_):
-        self.h = (2 * box.floor_gap / section.width, 2 * box.wall_gap / section.width)
-
-    def _channel(self, reynolds):
-        q2 = -1j * np.asarray(reynolds, dtype=float)
-        q = np.sqrt(q2)
-        out = 1.0 + 0.8 / (q2 + 3.0)
-        for h in self.h:
-            e = np.exp(-2 * q * h)
-            out = out + (1 + e) / (1 - e) / q
-        return out
-
-    def gamma(self, reynolds, axial_wavenumber=0.0):
-        re, kap = np.broadcast_arrays(np.atleast_1d(np.asarray(reynolds, dtype=float)),
-                                      np.asarray(axial_wavenumber, dtype=float))
-        return self._channel(re) * np.ones_like(kap)
-
-
-class RelievedAxialChannel(FlatAxialChannel):
-    """As :class:`FlatAxialChannel`, with Gamma / (1 + kappa / 2): axial flow lowers added mass
-    and damping, the more the larger kappa (qualitatively van Eysden & Sader's blade)."""
-
-    def gamma(self, reynolds, axial_wavenumber=0.0):
-        return super().gamma(reynolds, axial_wavenumber) / (1.0 + 0.5 * np.asarray(
-            axial_wavenumber, dtype=float))
-
-
-@pytest.fixture(scope="module")
-def cache_dir(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    path = tmp_path_factory.mktemp("cache")
-    mp.setenv("HYDROFEM_CACHE_DIR", str(path))
-    yield path
-    mp.undo()
+FLAT = SyntheticSqueezeFilmFactory(axial=0.0)  # declared axial, independent of kappa
+RELIEVED = SyntheticSqueezeFilmFactory(axial=1.0)  # Gamma falls with kappa, as the blade's
 
 
 def _runs(factory, hydrodynamics=AXIAL_HYDRODYNAMICS):
@@ -75,13 +37,13 @@ def _runs(factory, hydrodynamics=AXIAL_HYDRODYNAMICS):
 
 
 @pytest.fixture(scope="module")
-def flat(cache_dir):
-    return _runs(FlatAxialChannel)
+def flat():
+    return _runs(FLAT)
 
 
 @pytest.fixture(scope="module")
-def relieved(cache_dir):
-    return _runs(RelievedAxialChannel)
+def relieved():
+    return _runs(RELIEVED)
 
 
 def _column(table, name):
@@ -89,8 +51,8 @@ def _column(table, name):
     return np.array([np.nan if row[i] is None else row[i] for row in table.rows], dtype=float)
 
 
-def test_axial_column_beside_the_fem_in_every_peak_table(flat):
-    two_d, axial = flat
+def test_axial_column_beside_the_fem_in_every_peak_table(relieved):
+    two_d, axial = relieved
     report = build_report(two_d["air"], two_d["water"], axial=axial)
     assert report.axial == AXIAL_HYDRODYNAMICS
     for key in ("tab:air-x0p25-fn/10um", "tab:air-x0p25-fn/2um", "tab:air-x0p25-gwn/10um",
@@ -100,20 +62,28 @@ def test_axial_column_beside_the_fem_in_every_peak_table(flat):
             "FEM + axial flow")
         assert "d% axial vs sim" in t.columns and "d% axial vs FEM" in t.columns
         assert ("share of sim - theory" in t.columns) == ("gwn" in key)
-        assert any(n.startswith("FEM + axial flow:") or "FEM + axial flow: the same" in n
-                   for n in t.notes)
-        # Gamma independent of kappa: the modal matrix is Gamma delta_nm, eq. M5 is eq. gx
-        fem, ax = _column(t, t.columns[2]), _column(t, t.columns[3])
-        np.testing.assert_allclose(ax, fem, rtol=1e-6)
+        assert any("FEM + axial flow: the same" in n for n in t.notes)
     fluid = report.table("tab:fluid-prop")
     assert "f_p,1 FEM + axial flow (MHz)" in fluid.columns and "d% FEM + axial" in fluid.columns
     assert [r[0] for r in fluid.rows] == ["air", "water"]
-    np.testing.assert_allclose(_column(fluid, "f_p,1 FEM + axial flow (MHz)"),
-                               _column(fluid, "f_p,1 FEM l_f=l_w (MHz)"), rtol=1e-6)
     md = report.to_markdown()
     assert "FEM + axial flow" in md and f'hydrodynamics = "{AXIAL_HYDRODYNAMICS}"' in md
     data = json.loads(report.to_json())
     assert "FEM + axial flow (nm^2/GHz)" in data["tables"]["tab:air-x0p25-gwn/10um"]["columns"]
+
+
+@pytest.mark.slow
+def test_kappa_independent_model_gives_the_2d_columns(flat):
+    two_d, axial = flat
+    report = build_report(two_d["air"], two_d["water"], axial=axial)
+    for key in ("tab:air-x0p25-fn/10um", "tab:air-x0p25-gwn/2um"):
+        t = report.table(key)
+        # Gamma independent of kappa: the modal matrix is Gamma delta_nm, eq. M5 is eq. gx
+        np.testing.assert_allclose(_column(t, t.columns[3]), _column(t, t.columns[2]),
+                                   rtol=1e-6)
+    fluid = report.table("tab:fluid-prop")
+    np.testing.assert_allclose(_column(fluid, "f_p,1 FEM + axial flow (MHz)"),
+                               _column(fluid, "f_p,1 FEM l_f=l_w (MHz)"), rtol=1e-6)
 
 
 def test_share_is_the_axial_part_of_the_papers_difference(relieved):
@@ -143,8 +113,8 @@ def test_axial_share_definition():
     assert axial_share(1.0, 1.05, 1.005, 1.0) is None  # paper's difference below 1 %
 
 
-def test_no_axial_report_and_bad_choices(flat, tmp_path):
-    two_d, axial = flat
+def test_no_axial_report_and_bad_choices(relieved, tmp_path):
+    two_d, axial = relieved
     plain = build_report(two_d["air"], two_d["water"])
     assert plain.axial is None
     assert not any("axial" in c for t in plain.tables for c in t.columns)
@@ -153,7 +123,7 @@ def test_no_axial_report_and_bad_choices(flat, tmp_path):
     with pytest.raises(ValueError, match="axial"):
         build_report(two_d["air"], two_d["water"], axial=two_d)  # 2D results are not axial
     with pytest.raises(ValueError, match="axial"):
-        reproduce(tmp_path / "x", progress=False, workers=1, model_factory=FlatAxialChannel,
+        reproduce(tmp_path / "x", progress=False, workers=1, model_factory=FLAT,
                   axial="2d")
 
 
