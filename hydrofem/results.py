@@ -88,6 +88,25 @@ class Results:
             model=ds.attrs["hydrodynamic_model"])
 
     @cached_property
+    def axial_table(self):
+        """The :class:`~hydrofem.tables.axial.AxialGammaTable` of an axial-flow run (``None``
+        for 2D), from the Dataset's ``axial_gamma_*`` variables."""
+        from .tables import SectionInfo
+        from .tables.axial import AxialGammaTable
+
+        ds = self.dataset
+        if "axial_gamma_real" not in ds:
+            return None
+        return AxialGammaTable(
+            reynolds=ds["reynolds"].values, axial_wavenumbers=ds["axial_wavenumber"].values,
+            floor_gaps=ds["floor_gap"].values,
+            values=ds["axial_gamma_real"].values + 1j * ds["axial_gamma_imag"].values,
+            wall_gap=float(ds.attrs["wall_gap_m"]),
+            section=SectionInfo.from_dict(json.loads(ds.attrs["section_json"])),
+            discretisation=json.loads(ds.attrs["discretisation_json"]),
+            model=ds.attrs["hydrodynamic_model"])
+
+    @cached_property
     def fem(self) -> Mapping[tuple[float, float], ModelResult]:
         """FEM results per (floor gap in m, x0)."""
         return _Views([(g, x) for g in self.floor_gaps for x in self.x0],
@@ -112,12 +131,29 @@ class Results:
         else:
             model, label = SaderBlade(), REFERENCE_LABEL
         case = self.case
-        spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
-                                  case.n_modes, case.temperature)
+        if floor_gap is not None and case.axial_flow:
+            spectrum = self._axial_spectrum(floor_gap, x0)
+        else:
+            spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
+                                      case.n_modes, case.temperature)
         return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=spectrum,
                            peaks=peaks_of(self.dataset, x0, floor_gap), times=self.times,
                            ringdown=ds[f"{prefix}ringdown"].values,
                            autocorrelation=ds[f"{prefix}autocorrelation"].values)
+
+    def _axial_spectrum(self, floor_gap, x0):
+        """The coupled spectrum of an axial-flow run at (floor gap, x0), from its table."""
+        from .modal import coupled_spectrum
+        from .study_axial import AxialSpectrum
+
+        case, table = self.case, self.axial_table
+        if table is None:
+            raise ValueError("this axial-flow Dataset has no axial_gamma_* variables (the "
+                             "'gamma' output): the spectra cannot be re-evaluated")
+        return AxialSpectrum(coupled_spectrum(
+            case.beam, case.fluid, table.at_floor_gap(floor_gap), x0, case.frequencies(),
+            case.n_modes, max(case.harmonics(), case.n_modes), case.hydrodynamics,
+            temperature=case.temperature))
 
     # ---- text ----------------------------------------------------------------------------
     def summary_table(self) -> str:

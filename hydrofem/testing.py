@@ -29,10 +29,11 @@ class SyntheticSqueezeFilmModel:
     Re -> 0 and ~ Re^-1/2 as Re -> inf, like the FEM in a bounded box.
 
     Axial flow (``axial`` not None: ``axial_flow`` True, ``gamma(re, axial_wavenumber)``):
-    a deflection W e^{ikx} with kappa = k b turns the shear wave into
-    q^2 = (axial kappa / 2)^2 - i Re (the 2.5D vortical wavenumber s^2 = k^2 - i omega rho/mu
-    in units of b/2), the potential (added-mass) term 1 into 1 / sqrt(1 + (axial kappa / 2)^2),
-    and lets the squeeze film escape axially, 1 / (1 + (axial kappa H_f / 2)^2). Gamma is even
+    for a deflection W e^{ikx} (kappa = k b, K^2 = (axial kappa / 2)^2) the potential
+    (added-mass) term 1 becomes 1 / sqrt(1 + K^2) (the fluid escapes axially), the shear terms
+    grow by sqrt(1 + K^2) (the axial shear) and the squeeze film escapes axially,
+    / (1 + K^2 H_f^2): the trends of the 2.5D FEM (Gamma' falls, Gamma'' first falls, then
+    grows ~ kappa), smooth in kappa^2 on the scales 1 and 1/H_f as the FEM's. Gamma is even
     in kappa, equals the 2D value at kappa = 0, and ``axial = 0`` gives a kappa-independent
     model with the capability (to test the wiring against the 2D path).
 
@@ -72,12 +73,12 @@ class SyntheticSqueezeFilmModel:
             re, kappa = re.reshape(shape), kappa.reshape(shape)
         _busy(self.cost * re.size)
         k2 = (float(self.axial or 0.0) * np.asarray(kappa) / 2.0) ** 2
-        q2 = k2 - 1j * re
+        q2 = -1j * re
         q = np.sqrt(q2)
         h_floor, h_wall = 2 * self.floor_gap / self.width, 2 * self.wall_gap / self.width
         squeeze = 8.0 / (np.pi * h_floor**3) / q2 / (1.0 + k2 * h_floor**2)
-        return (1.0 / np.sqrt(1.0 + k2) + 0.3 * self.width / self.floor_gap
-                + _coth_over_q(q, h_floor) + _coth_over_q(q, h_wall) + squeeze)
+        shear = (_coth_over_q(q, h_floor) + _coth_over_q(q, h_wall)) * np.sqrt(1.0 + k2)
+        return 1.0 / np.sqrt(1.0 + k2) + 0.3 * self.width / self.floor_gap + shear + squeeze
 
 
 @dataclass(frozen=True)

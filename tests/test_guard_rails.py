@@ -228,6 +228,7 @@ def test_overdamped_mode_says_so_and_gives_no_percentage(water_ds):
     row = _mode_row(summary_text(ds), 1)
     assert "overdamped" in row and "no maximum" in row and "%" not in row
     assert not re.search(r"[+-]\d+\.\d+", row), row  # no d% (before: "d% -85.86")
+    assert row.split()[-2] == "-", row  # no Q either (before: 0.0303, the search range's end)
 
 
 def test_masked_peaks_compare_like_with_like(water_ds):

@@ -131,6 +131,38 @@ def add_workers_argument(parser, help_text="processes for the FEM table (default
     parser.add_argument("--workers", type=int, default=None, metavar="N", help=help_text)
 
 
+def add_hydrodynamics_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--hydrodynamics {2d,diagonal,full}`` and ``--harmonics J`` (override the case's
+    ``[spectrum] hydrodynamics`` and ``n_harmonics``)."""
+    from ..case import HYDRODYNAMICS_CHOICES
+
+    parser.add_argument("--hydrodynamics", choices=HYDRODYNAMICS_CHOICES, default=None,
+                        help="2d: one Gamma(Re) per floor gap; diagonal: axial flow, "
+                             "Gamma(omega, kappa_n) per mode; full: the modal matrix "
+                             "Gamma_nm and the coupled spectrum (default: the case's)")
+    parser.add_argument("--harmonics", type=int, default=None, metavar="J",
+                        help="axial harmonics J of --hydrodynamics full (>= the number of "
+                             "modes; default: the case's, else 128)")
+
+
+def with_hydrodynamics(case, args):
+    """The case with the ``--hydrodynamics`` / ``--harmonics`` options applied (validated)."""
+    import dataclasses
+
+    changes = {}
+    if getattr(args, "hydrodynamics", None) is not None:
+        changes["hydrodynamics"] = args.hydrodynamics
+    if getattr(args, "harmonics", None) is not None:
+        changes["n_harmonics"] = args.harmonics
+    if not changes:
+        return case
+    try:
+        return dataclasses.replace(case, **changes)
+    except ValueError as exc:
+        text = str(exc).replace("n_harmonics (J)", "--harmonics J")
+        raise CommandError(text) from None
+
+
 def check_workers(workers) -> None:
     """``--workers`` must be >= 1 (checked before any work)."""
     if workers is not None and workers < 1:

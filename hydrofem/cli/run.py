@@ -1,4 +1,6 @@
-"""``hydrofem run [CASE] [--out DIR] [--workers N]``: the main job (:func:`hydrofem.run_case`).
+"""``hydrofem run [CASE] [--out DIR] [--workers N] [--hydrodynamics KIND] [--harmonics J]``.
+
+The main job (:func:`hydrofem.run_case`).
 
 All or nothing: ``run`` compares floor gaps with each other and with the theory, so a floor
 gap whose mesh or solve fails stops the command with a message naming the geometry (exit
@@ -12,10 +14,12 @@ from ..io import check_output_path
 from ..results import run_case
 from . import (
     add_case_argument,
+    add_hydrodynamics_arguments,
     add_out_argument,
     add_workers_argument,
     check_workers,
     progress_wanted,
+    with_hydrodynamics,
 )
 
 
@@ -30,6 +34,7 @@ def register(subparsers):
     add_case_argument(p)
     add_out_argument(p, "run")
     add_workers_argument(p)
+    add_hydrodynamics_arguments(p)
     p.set_defaults(func=run_command)
     return p
 
@@ -37,7 +42,7 @@ def register(subparsers):
 def run_command(args) -> int:
     """Handler of ``hydrofem run``: validate everything, compute, write, print the summary."""
     check_workers(args.workers)
-    case = load_case(args.case)
+    case = with_hydrodynamics(load_case(args.case), args)
     check_output_path(args.out)
     results = run_case(case, progress=progress_wanted(args), workers=args.workers)
     written = results.write(args.out)

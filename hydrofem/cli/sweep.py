@@ -1,4 +1,5 @@
-"""``hydrofem sweep CASE --floor-gaps START:STOP:N [--log] [--x0 X ...] [backend] [--out DIR]``.
+"""``hydrofem sweep CASE --floor-gaps START:STOP:N [--log] [--x0 X ...] [backend] [--out DIR]
+[--hydrodynamics KIND] [--harmonics J]``.
 
 The peaks of every mode against the floor gap (:func:`hydrofem.sweep_floor_gaps`), written as
 ``sweep.nc`` and ``sweep.png``. Floor gaps that failed are NaN in sweep.nc (``failed`` True):
@@ -21,7 +22,15 @@ from ..report import sweep_summary
 from ..results import sweep_floor_gaps
 from ..study import SweepWarning
 from ..units import to_si
-from . import ComputationFailed, add_case_argument, add_out_argument, progress_wanted, warn
+from . import (
+    ComputationFailed,
+    add_case_argument,
+    add_hydrodynamics_arguments,
+    add_out_argument,
+    progress_wanted,
+    warn,
+    with_hydrodynamics,
+)
 
 #: Names of the files written by ``hydrofem sweep``.
 SWEEP_FILENAME = "sweep.nc"
@@ -104,6 +113,7 @@ def register(subparsers) -> None:
     backend.add_argument("--dask-local", type=int, metavar="N",
                          help="start a dask LocalCluster of N worker processes")
     p.add_argument("--no-cache", action="store_true", help="do not use the Gamma-table cache")
+    add_hydrodynamics_arguments(p)
     add_out_argument(p, "sweep")
     p.set_defaults(func=sweep_command)
 
@@ -116,7 +126,7 @@ def sweep_command(args, model_factory=None) -> int:
     from ..plotting_sweep import plot_sweep
 
     gaps = floor_gap_grid(args.floor_gaps, log=args.log)
-    case = load_case(args.case)
+    case = with_hydrodynamics(load_case(args.case), args)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SweepWarning)  # reported below, as the exit status
         ds = sweep_floor_gaps(case, gaps, x0=args.x0, workers=args.workers,

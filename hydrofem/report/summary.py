@@ -16,8 +16,8 @@ from ..schema import INITIAL_DEFLECTION, STAGES, peaks_of
 from ..spectrum import Peak, is_overdamped
 from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 
-__all__ = ["first_minimum", "rel_percent", "summary_dict", "summary_markdown", "summary_text",
-           "sweep_summary"]
+__all__ = ["first_minimum", "hydrodynamics_line", "rel_percent", "summary_dict",
+           "summary_markdown", "summary_text", "sweep_summary"]
 
 
 def rel_percent(ours, reference) -> float | None:
@@ -79,7 +79,8 @@ NOTES = {
 def _comparison(ds, p: Peak, q: Peak, gap) -> dict:
     """How a FEM peak ``p`` compares with the blade's ``q``: the cells and the markers used."""
     f_n = float(ds["natural_frequency"].sel(mode=p.mode))
-    c = {"overdamped": is_overdamped(p, f_n), "node": p.is_node,
+    c = {"overdamped": is_overdamped(p, f_n), "blade_overdamped": is_overdamped(q, f_n),
+         "node": p.is_node,
          "like": p.is_maximum == q.is_maximum, "extrapolated": _extrapolated(ds, p.frequency),
          "marks": set()}
     if c["overdamped"]:
@@ -104,12 +105,15 @@ def _extrapolated(ds, frequency: float) -> bool:
 
 
 def _cells(p: Peak, q: Peak, c: dict) -> list[str]:
-    """n, f FEM, f blade, d%, G FEM, G blade, d%, Q FEM, Q blade (display units)."""
+    """n, f FEM, f blade, d%, G FEM, G blade, d%, Q FEM, Q blade (display units).
+
+    An overdamped peak has no Q (its "peak" is the end of the search range): "-"."""
     blade = [f"{q.frequency * HZ_TO_MHZ:.4f}" + ("" if q.is_maximum else "*"),
-             f"{q.psd * PSD_TO_NM2_PER_GHZ:.4g}", f"{q.quality_factor:.3g}"]
+             f"{q.psd * PSD_TO_NM2_PER_GHZ:.4g}",
+             "-" if c["blade_overdamped"] else f"{q.quality_factor:.3g}"]
     if c["overdamped"]:
-        return [str(p.mode), "overdamped", blade[0], "", "no maximum", blade[1], "",
-                f"{p.quality_factor:.3g}", blade[2]]
+        return [str(p.mode), "overdamped", blade[0], "", "no maximum", blade[1], "", "-",
+                blade[2]]
     mark = ("" if p.is_maximum else "*") + ("x" if c["extrapolated"] else "")
     like = c["like"]
     return [str(p.mode), f"{p.frequency * HZ_TO_MHZ:.4f}{mark}", blade[0],
@@ -135,6 +139,17 @@ def _footnotes(marks: set) -> list[str]:
     return [NOTES[m] for m in ("*", "o", "x") if m in marks]
 
 
+def hydrodynamics_line(ds) -> str:
+    """Which hydrodynamics the study used (``attrs["hydrodynamics"]``, J), one line."""
+    kind = ds.attrs.get("hydrodynamics", "2d")
+    if kind == "full":
+        return (f"hydrodynamics: full (axial flow, modal matrix Gamma_nm, J = "
+                f"{int(ds.attrs.get('n_harmonics', 0))} harmonics)")
+    if kind == "diagonal":
+        return "hydrodynamics: diagonal (axial flow, Gamma_nn = Gamma(omega, kappa_n))"
+    return "hydrodynamics: 2d (one Gamma(Re) per floor gap, paper eq. gx)"
+
+
 def _section(ds) -> str:
     kind = json.loads(ds.attrs["section_json"])["kind"]
     return (f"{kind} {ds.attrs['width_m'] * M_TO_UM:g} um x "
@@ -150,6 +165,7 @@ def summary_text(ds) -> str:
     a = ds.attrs
     lines = [f"hydrofem run: {a['case_name']} ({a['fluid'] or 'fluid'}), wall gap "
              f"{a['wall_gap_m'] * M_TO_UM:g} um, section {_section(ds)}",
+             hydrodynamics_line(ds),
              "FEM table vs Sader blade (unbounded, h = 0); d% = FEM / blade - 1, like with "
              "like only"]
     widths = (3, 11, 10, 6, 10, 10, 6, 6, 6)
@@ -185,7 +201,8 @@ def summary_markdown(ds) -> str:
              f"Fluid {a['fluid']}, wall gap {a['wall_gap_m'] * M_TO_UM:g} um, floor gaps {gaps} "
              f"um, section {_section(ds)}, T = {a['temperature_K']:g} K.", "",
              f"FEM Gamma table: Re {re[0]:.3g} .. {re[-1]:.3g}, {re.size} points, "
-             f"discretisation {json.loads(a['discretisation_json'])}.", ""]
+             f"discretisation {json.loads(a['discretisation_json'])}.", "",
+             hydrodynamics_line(ds)[0].upper() + hydrodynamics_line(ds)[1:] + ".", ""]
     for gap in _gaps(ds):
         for x0 in ds["x0"].values:
             lines += [f"## l_f = {gap * M_TO_UM:g} um, x0 = {x0:g}", "",
@@ -234,6 +251,8 @@ def summary_dict(ds) -> dict:
         "temperature_K": a["temperature_K"],
         "n_modes": int(a["n_modes"]),
         "fem": json.loads(a["discretisation_json"]),
+        "hydrodynamics": a.get("hydrodynamics", "2d"),
+        "n_harmonics": int(a.get("n_harmonics", 0)),
         "table": {"reynolds_min": float(re[0]), "reynolds_max": float(re[-1]), "n": int(re.size),
                   "model": a["hydrodynamic_model"]},
         "units": "SI (Hz, m^2/Hz, m, s); null = infinite or undefined",
@@ -270,7 +289,7 @@ def sweep_summary(ds, max_modes: int = 3) -> str:
     gaps = ds["floor_gap"].values
     lines = [f"floor-gap sweep of case {ds.attrs['case_name']}: {gaps.size} gaps "
              f"{gaps[0]:.4g} .. {gaps[-1]:.4g} m, {ds.attrs['execution_backend']}, "
-             f"{ds.attrs['elapsed_s']:.1f} s"]
+             f"{ds.attrs['elapsed_s']:.1f} s", f"  {hydrodynamics_line(ds)}"]
     for x0 in ds["x0"].values:
         sel = ds.sel(x0=x0)
         lines.append(f"  x0 = {x0:g}: mode, f_p/MHz and Q at the smallest / largest gap "
