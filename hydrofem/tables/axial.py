@@ -36,11 +36,11 @@ import json
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
+from scipy.interpolate import CubicSpline, make_interp_spline
 
 from .. import parallel
-from .._validation import require_positive
-from ..hydrodynamics.base import broadcast_axial
+from .._validation import require_positive, require_positive_array
+from ..hydrodynamics.base import as_axial_wavenumber
 from ..io import atomic_write, canonical_json, load_dataset, netcdf_engine
 from . import build, store
 from .asymptotes import ExtrapolationRange
@@ -69,6 +69,19 @@ def _kappa_weights(nodes: np.ndarray, kappa: np.ndarray) -> np.ndarray:
     k = min(_KAPPA_DEGREE, nodes.size - 1)
     basis = make_interp_spline(u, np.eye(nodes.size), k=k, axis=0)
     return np.asarray(basis(kappa_map(kappa)))
+
+
+def _as_axial_arguments(reynolds, axial_wavenumber):
+    """Validated Re and kappa arrays (not broadcast: an outer product stays cheap) and the
+    broadcast shape; ValueError naming the parameter."""
+    re = np.asarray(require_positive_array("reynolds", reynolds)).reshape(np.shape(reynolds))
+    kappa = as_axial_wavenumber(axial_wavenumber)
+    try:
+        shape = np.broadcast_shapes(re.shape, kappa.shape)
+    except ValueError:
+        raise ValueError(f"reynolds (shape {re.shape}) and axial_wavenumber (shape "
+                         f"{kappa.shape}) do not broadcast") from None
+    return re, kappa, shape
 
 
 # --------------------------------------------------------------------------------------------
@@ -150,31 +163,66 @@ class AxialGammaTableModel:
             Re outside :attr:`reynolds_range` (naming ``reynolds``), kappa outside
             :attr:`axial_wavenumber_range` (naming ``axial_wavenumber`` and the range).
         """
-        re, kappa, shape = broadcast_axial(reynolds, axial_wavenumber)
+        re, kappa, shape = _as_axial_arguments(reynolds, axial_wavenumber)
         lo, hi = self.axial_wavenumber_range
         out_of_range = (kappa < lo * (1 - _KAPPA_RTOL)) | (kappa > hi * (1 + _KAPPA_RTOL))
         if out_of_range.any():
             raise ValueError(f"axial_wavenumber must lie in the table's range [{lo:.6g}, "
-                             f"{hi:.6g}] (kappa = k b); got {kappa[out_of_range][0]!r} - build "
-                             f"the table with a larger kappa_max (more harmonics)")
-        ur, ir = np.unique(re, return_inverse=True)
-        uk, ik = np.unique(kappa, return_inverse=True)
-        if ur.size * uk.size <= 4 * re.size:  # an outer product (the modal sums): on the grid
-            logs = self._node_logs(ur)                          # (2, n_nodes, n_re)
-            grid = np.exp(np.einsum("qn,pnr->pqr", _kappa_weights(self.axial_wavenumbers, uk),
-                                    logs, optimize=True))
-            out = grid[0, ik, ir] + 1j * grid[1, ik, ir]
+                             f"{hi:.6g}] (kappa = k b); got {kappa[out_of_range].flat[0]!r} - "
+                             f"build the table with a larger kappa_max (more harmonics)")
+        size = int(np.prod(shape))
+        ur, ir = np.unique(re.ravel(), return_inverse=True)
+        uk, ik = np.unique(kappa.ravel(), return_inverse=True)
+        logs = self._node_logs(ur)                                   # (2, n_nodes, n_re)
+        w = self._weights(uk)                                        # (n_kappa, n_nodes)
+        if ur.size * uk.size <= 4 * size:  # an outer product (the modal sums): on the grid
+            grid = np.exp(np.einsum("qn,pnr->pqr", w, logs, optimize=True))
+            if (re.shape == (ur.size, 1) and kappa.shape in ((uk.size,), (1, uk.size))
+                    and np.array_equal(ur, re[:, 0]) and np.array_equal(uk, kappa.ravel())):
+                return (grid[0] + 1j * grid[1]).T  # sorted Re[:, None] x kappa[None, :]
+            i_re = np.broadcast_to(ir.reshape(re.shape), shape)
+            i_k = np.broadcast_to(ik.reshape(kappa.shape), shape)
+            out = grid[0, i_k, i_re] + 1j * grid[1, i_k, i_re]
         else:
-            logs = self._node_logs(ur)[:, :, ir]                 # (2, n_nodes, n_points)
-            w = _kappa_weights(self.axial_wavenumbers, uk)[ik]   # (n_points, n_nodes)
-            parts = np.exp(np.einsum("in,pni->pi", w, logs, optimize=True))
-            out = parts[0] + 1j * parts[1]
-        return out.reshape(shape)[()] if shape == () else out.reshape(shape)
+            i_re = np.broadcast_to(ir.reshape(re.shape), shape).ravel()
+            i_k = np.broadcast_to(ik.reshape(kappa.shape), shape).ravel()
+            parts = np.exp(np.einsum("in,pni->pi", w[i_k], logs[:, :, i_re], optimize=True))
+            out = (parts[0] + 1j * parts[1]).reshape(shape)
+        return out[()] if shape == () else out
+
+    def _weights(self, kappa: np.ndarray) -> np.ndarray:
+        """Spline weights of the kappa nodes at ``kappa`` (cached per query set)."""
+        memo = self.__dict__.setdefault("_weight_memo", {})
+        key = kappa.tobytes()
+        if key not in memo:
+            if len(memo) > 64:
+                memo.clear()
+            memo[key] = _kappa_weights(self.axial_wavenumbers, kappa)
+        return memo[key]
 
     def _node_logs(self, re: np.ndarray) -> np.ndarray:
-        """(ln Gamma', ln Gamma'') at every kappa node and Re, shape (2, n_nodes, len(re))."""
-        g = np.array([s.gamma(re) for s in self._slices])
-        return np.stack([np.log(g.real), np.log(g.imag)])
+        """(ln Gamma', ln Gamma'') at every kappa node and Re, shape (2, n_nodes, len(re)).
+
+        Inside the Re grid one stacked cubic spline in ln Re (the same not-a-knot splines as
+        every node's :class:`GammaTableModel`, evaluated at once); outside it, each node's own
+        asymptotes."""
+        out = np.empty((2, len(self._slices), re.size))
+        grid = self.reynolds
+        inside = (re >= grid[0]) & (re <= grid[-1])
+        if inside.any():
+            out[:, :, inside] = np.moveaxis(self._stacked_spline()(np.log(re[inside])), 0, -1)
+        if not inside.all():
+            g = np.array([s.gamma(re[~inside]) for s in self._slices])
+            out[0][:, ~inside], out[1][:, ~inside] = np.log(g.real), np.log(g.imag)
+        return out
+
+    def _stacked_spline(self):
+        spline = self.__dict__.get("_spline")
+        if spline is None:
+            logs = np.stack([np.log(self.values.real), np.log(self.values.imag)])  # (2, n, re)
+            spline = CubicSpline(np.log(self.reynolds), np.moveaxis(logs, -1, 0), axis=0)
+            object.__setattr__(self, "_spline", spline)
+        return spline
 
     def __repr__(self) -> str:
         lo, hi = self.axial_wavenumber_range
