@@ -43,6 +43,10 @@ from ._case_file import (
     TABLE_KINDS,
     Check,
     Key,
+    _table_grid,
+    _validated_reynolds,
+    _validated_section,
+    _validated_table,
     default_frequency_range,
     distinct_positives,
     read_section,
@@ -51,7 +55,6 @@ from ._validation import (
     require_plausible_beam,
     require_plausible_gap,
     require_position,
-    require_positive,
     require_positive_array,
 )
 from .beam import Beam
@@ -387,53 +390,6 @@ def _check_parameters(values: Mapping) -> None:
     for name in values:
         if name not in allowed:
             raise ValueError(f"unknown parameter {name!r}; allowed: {', '.join(allowed)}")
-
-
-def _validated_section(section):
-    if isinstance(section, str):
-        return ROWS["section"]["shape"].validate(section, name="section shape")
-    try:
-        hash(section)
-        require_positive("width", section.width, "m")
-    except (AttributeError, TypeError, ValueError):
-        raise ValueError(f"section must be one of {', '.join(SECTION_SHAPES)} or a hashable "
-                         f"cross-section with a width in m (hydrofem.fem Rectangle, Circle, "
-                         f"Polygon), got {section!r}") from None
-    return section
-
-
-def _validated_table(table: Mapping) -> dict:
-    if not isinstance(table, Mapping):
-        raise ValueError(f"table must be a mapping, got {type(table).__name__}")
-    if not table:
-        return {}
-    table = read_section("table", table, toml=False)
-    if not table["re_min"] < table["re_max"]:
-        raise ValueError(f"re_min must be < re_max, got re_min={table['re_min']!r}, "
-                         f"re_max={table['re_max']!r}")
-    return table
-
-
-def _table_grid(table: Mapping) -> np.ndarray:
-    from .tables import reynolds_grid
-
-    return reynolds_grid(table["re_min"], table["re_max"], table["n"], table["kind"])
-
-
-def _validated_reynolds(spec) -> tuple[float, ...] | None:
-    if spec is None:
-        return None
-    if isinstance(spec, Mapping):
-        needed = [k for k, r in ROWS["table"].items() if r.default is REQUIRED]
-        if set(spec) - set(ROWS["table"]) or not set(needed) <= set(spec):
-            optional = [k for k in ROWS["table"] if k not in needed]
-            raise ValueError(f"reynolds mapping needs {', '.join(needed)} (and optional "
-                             f"{', '.join(optional)}), got keys {sorted(spec)}")
-        spec = _table_grid(_validated_table(spec))
-    grid = np.sort(require_positive_array("reynolds", spec).ravel())
-    if np.unique(grid).size != grid.size:
-        raise ValueError("reynolds must be distinct")
-    return tuple(grid.tolist())
 
 
 # --------------------------------------------------------------------------------------------

@@ -42,7 +42,12 @@ from .io import canonical_json
 from .parallel import Backend, choose_backend, reissue_warnings
 from .schema import INITIAL_DEFLECTION, STAGES, assemble
 from .spectrum import Peak, Spectrum, noise_spectrum
-from .study_axial import axial_model_result, axial_wavenumbers_of, check_axial_factory
+from .study_axial import (
+    axial_model_result,
+    axial_wavenumbers_of,
+    check_axial_factory,
+    record_timings,
+)
 from .timedomain import autocorrelation, ringdown_from_autocorrelation, ringdown_times
 from .units import M_TO_UM
 
@@ -138,10 +143,7 @@ def model_result(case: Case, model, x0: float, *, times=None, timeseries: bool =
                             case.temperature)
         w = ringdown_from_autocorrelation(case.beam, x0, c, INITIAL_DEFLECTION, case.n_modes,
                                           case.temperature)
-    t2 = time.perf_counter()
-    if timings is not None:
-        timings["spectra"] = timings.get("spectra", 0.0) + t1 - t0
-        timings["transforms"] = timings.get("transforms", 0.0) + t2 - t1
+    record_timings(timings, t0, t1, time.perf_counter())
     return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=spectrum, peaks=peaks,
                        times=times if timeseries else None, ringdown=w, autocorrelation=c)
 

@@ -32,7 +32,8 @@ from .timedomain import (
     ringdown_times,
 )
 
-__all__ = ["AxialSpectrum", "axial_model_result", "axial_wavenumbers_of", "check_axial_factory"]
+__all__ = ["AxialSpectrum", "axial_model_result", "axial_wavenumbers_of", "check_axial_factory",
+           "record_timings"]
 
 
 @dataclass(frozen=True)
@@ -49,29 +50,10 @@ class AxialSpectrum:
 
     coupled: object = field(repr=False)
 
-    @property
-    def frequencies(self):
-        return self.coupled.frequencies
-
-    @property
-    def psd(self):
-        return self.coupled.psd
-
-    @property
-    def modal_psd(self):
-        return self.coupled.modal_psd
-
-    @property
-    def cross_psd(self):
-        return self.coupled.cross_psd
-
-    @property
-    def x0(self) -> float:
-        return self.coupled.x0
-
-    @property
-    def n_modes(self) -> int:
-        return self.coupled.n_modes
+    def __getattr__(self, name):
+        if name in ("frequencies", "psd", "modal_psd", "cross_psd", "x0", "n_modes"):
+            return getattr(self.coupled, name)
+        raise AttributeError(name)
 
     @property
     def natural_frequencies(self) -> np.ndarray:
@@ -92,6 +74,13 @@ class AxialSpectrum:
 
     def peaks(self):
         return self.coupled.peaks()
+
+
+def record_timings(timings: dict | None, t0: float, t1: float, t2: float) -> None:
+    """Add t1 - t0 to ``timings["spectra"]`` and t2 - t1 to ``timings["transforms"]`` (s)."""
+    if timings is not None:
+        timings["spectra"] = timings.get("spectra", 0.0) + t1 - t0
+        timings["transforms"] = timings.get("transforms", 0.0) + t2 - t1
 
 
 def axial_wavenumbers_of(case) -> np.ndarray:
@@ -139,16 +128,14 @@ def axial_model_result(case, model, x0: float, *, times=None, timeseries: bool =
         if times is None:
             times = ringdown_times(float(fn[0]), peaks[0].quality_factor)
         seen = [p for p in peaks if not p.is_node]
+        q = [p.quality_factor if np.isfinite(p.quality_factor) else 0.5 for p in seen]
         f = peak_quadrature_frequencies(fn, [p.frequency for p in seen],
-                                        [p.frequency / (2.0 * max(p.quality_factor, 0.5))
-                                         for p in seen])
+                                        [p.frequency / (2.0 * max(qn, 0.5))
+                                         for p, qn in zip(seen, q, strict=True)])
         c = cosine_transform(f, spec.evaluate(f)[0], times)
         w = ringdown_from_autocorrelation(case.beam, x0, c, INITIAL_DEFLECTION, case.n_modes,
                                           case.temperature)
-    t2 = time.perf_counter()
-    if timings is not None:
-        timings["spectra"] = timings.get("spectra", 0.0) + t1 - t0
-        timings["transforms"] = timings.get("transforms", 0.0) + t2 - t1
+    record_timings(timings, t0, t1, time.perf_counter())
     return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=AxialSpectrum(spec),
                        peaks=peaks, times=times if timeseries else None, ringdown=w,
                        autocorrelation=c)

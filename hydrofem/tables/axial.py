@@ -33,7 +33,7 @@ and its own schema name, so 2D cache keys and names are unchanged.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
@@ -41,7 +41,7 @@ from scipy.interpolate import CubicSpline, make_interp_spline
 from .. import parallel
 from .._validation import require_positive, require_positive_array
 from ..hydrodynamics.base import as_axial_wavenumber
-from ..io import atomic_write, canonical_json, load_dataset, netcdf_engine
+from ..io import canonical_json, load_dataset, netcdf_engine
 from . import build, store
 from .asymptotes import ExtrapolationRange
 from .grid import KAPPA_SCALE, check_axial_wavenumbers
@@ -235,54 +235,50 @@ class AxialGammaTableModel:
 # --------------------------------------------------------------------------------------------
 # the table
 # --------------------------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False, repr=False)
+#: What every kappa node's 2D table shares (read from the first one).
+_SHARED = ("reynolds", "floor_gaps", "wall_gap", "section", "discretisation", "model",
+           "hydrofem_version", "created", "solver_version", "extrapolation")
+
+
 class AxialGammaTable:
     """Gamma on a grid of floor gaps, kappa and Re, ``values[gap, kappa, Re]``.
 
-    Parameters as :class:`GammaTable`, plus ``axial_wavenumbers`` (kappa nodes, strictly
-    increasing, >= 0); build with ``GammaTable.build(..., axial_wavenumbers=...)``.
+    Parameters
+    ----------
+    axial_wavenumbers : array_like
+        kappa nodes (strictly increasing, >= 0, dimensionless).
+    values : array_like of complex, shape (len(floor_gaps), len(axial_wavenumbers),
+        len(reynolds))
+    **table
+        The other parameters of :class:`GammaTable` (``reynolds``, ``floor_gaps``,
+        ``wall_gap``, ``section``, ``discretisation``, ``model``, provenance): one 2D
+        ``GammaTable`` per kappa node (:attr:`slices`) holds and checks them.
+
+    Build it with ``GammaTable.build(..., axial_wavenumbers=...)``.
     """
 
-    reynolds: np.ndarray
-    axial_wavenumbers: np.ndarray
-    floor_gaps: np.ndarray
-    values: np.ndarray
-    wall_gap: float
-    section: SectionInfo
-    discretisation: dict = field(default_factory=dict)
-    model: str = ""
-    hydrofem_version: str = field(default_factory=store.hydrofem_version)
-    created: str = ""
-    solver_version: int = store.SOLVER_VERSION
-    extrapolation: ExtrapolationRange = ExtrapolationRange()
+    def __init__(self, axial_wavenumbers, values, **table):
+        kappas = check_axial_wavenumbers(axial_wavenumbers)
+        vals = np.asarray(values, dtype=complex)
+        if vals.ndim != 3 or vals.shape[1] != kappas.size:
+            raise ValueError(f"values must have shape (len(floor_gaps), len(axial_wavenumbers) "
+                             f"= {kappas.size}, len(reynolds)), got {vals.shape}")
+        table.setdefault("created", GammaTable(values=vals[:, 0], **table).created)
+        self.axial_wavenumbers = kappas
+        self.slices = tuple(GammaTable(values=vals[:, k], **table) for k in range(kappas.size))
+        self.values = np.stack([t.values for t in self.slices], axis=1)
+        self.values.setflags(write=False)
 
-    def __post_init__(self):
-        kappas = check_axial_wavenumbers(self.axial_wavenumbers)
-        vals = np.asarray(self.values, dtype=complex)
-        gaps = np.atleast_1d(np.asarray(self.floor_gaps, dtype=float))
-        if vals.shape != (gaps.size, kappas.size, np.size(self.reynolds)):
-            raise ValueError(f"values must have shape (len(floor_gaps), len(axial_wavenumbers), "
-                             f"len(reynolds)) = ({gaps.size}, {kappas.size}, "
-                             f"{np.size(self.reynolds)}), got {vals.shape}")
-        slices = tuple(GammaTable(self.reynolds, gaps, vals[:, k, :], self.wall_gap,
-                                  self.section, self.discretisation, self.model,
-                                  self.hydrofem_version, self.created or "-",
-                                  self.solver_version, self.extrapolation)
-                       for k in range(kappas.size))
-        first = slices[0]
-        for name, value in (("axial_wavenumbers", kappas), ("reynolds", first.reynolds),
-                            ("floor_gaps", first.floor_gaps), ("section", first.section),
-                            ("discretisation", first.discretisation), ("values", vals),
-                            ("_slices", slices)):
-            object.__setattr__(self, name, value)
-        if not self.created:
-            object.__setattr__(self, "created", first.created)
+    def __getattr__(self, name):
+        if name in _SHARED:
+            return getattr(self.__dict__["slices"][0], name)
+        raise AttributeError(name)
 
     def at_floor_gap(self, floor_gap: float) -> AxialGammaTableModel:
         """Hydrodynamic model with ``axial_flow`` for one floor gap in m inside the table."""
         g = require_positive("floor_gap", floor_gap, "m")
         return AxialGammaTableModel(g, self.reynolds, self.axial_wavenumbers,
-                                    np.array([s._nodal_values(g) for s in self._slices]),
+                                    np.array([s._nodal_values(g) for s in self.slices]),
                                     self.wall_gap, self.section, self.extrapolation)
 
     def at_wavenumber(self, kappa: float) -> GammaTable:
@@ -291,12 +287,12 @@ class AxialGammaTable:
                                         atol=0.0))
         if hit.size == 0:
             raise ValueError(f"axial_wavenumber={kappa!r} is not a node of the table")
-        return self._slices[int(hit[0])]
+        return self.slices[int(hit[0])]
 
     @property
     def metadata(self) -> dict:
         """Everything except the arrays (JSON-able)."""
-        return {**self._slices[0].metadata, "created": self.created}
+        return self.slices[0].metadata
 
     def save(self, path):
         """Write the table (netCDF ``.nc`` or ``.npz``); :meth:`load` reads it back exactly."""
@@ -372,38 +368,6 @@ def _payload(plan, i: int, kappas: np.ndarray) -> dict:
             "axial_wavenumbers": kappas}
 
 
-def _path(payload: dict, label: str):
-    fn, re_grid, k = store.format_number, payload["reynolds"], payload["axial_wavenumbers"]
-    parts = ["gamma", label, f"wall{store.format_length(payload['wall_gap'])}",
-             f"floor{store.format_length(payload['floor_gap'])}",
-             f"re{fn(re_grid[0])}-{fn(re_grid[-1])}x{re_grid.size}",
-             f"kappa{fn(k[0])}-{fn(k[-1])}x{k.size}",
-             store.discretisation_label(payload["discretisation"])]
-    return store.cache_dir() / store.cache_filename(parts, store.cache_key(payload), ".nc")
-
-
-def _read_cached(payload: dict, label: str):
-    import warnings
-
-    try:
-        path = _path(payload, label)
-        if not path.exists():
-            return None
-        table = AxialGammaTable.load(path)
-        found = {**payload, "hydrofem_version": table.hydrofem_version, "model": table.model,
-                 "section": table.section.as_dict(), "wall_gap": table.wall_gap,
-                 "floor_gap": float(table.floor_gaps[0]), "reynolds": table.reynolds,
-                 "discretisation": table.discretisation, "solver_version": table.solver_version,
-                 "axial_wavenumbers": table.axial_wavenumbers}
-        if table.floor_gaps.size != 1 or canonical_json(found) != canonical_json(payload):
-            raise ValueError("contents do not match the cache key")
-        return np.array(table.values[0])
-    except Exception as exc:  # noqa: BLE001 - any unreadable cache file is rebuilt
-        warnings.warn(f"ignoring unreadable hydrofem cache file ({type(exc).__name__}: {exc}); "
-                      f"rebuilding it", stacklevel=4)
-        return None
-
-
 @dataclass(frozen=True)
 class _AxialTask:
     """Gamma of one floor gap at every Re of the grid and a chunk of kappa nodes."""
@@ -461,7 +425,7 @@ def build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
     seconds, cpu = dict.fromkeys(range(n_gaps), 0.0), dict.fromkeys(range(n_gaps), 0.0)
     if cache:
         for i in range(n_gaps):
-            hit = _read_cached(_payload(plan, i, kappas), label)
+            hit = store.read_cached_gap(_payload(plan, i, kappas), label, AxialGammaTable.load)
             if hit is not None and hit.shape == (kappas.size, plan.reynolds.size):
                 rows[i] = hit
     missing = [i for i in range(n_gaps) if i not in rows]
@@ -495,10 +459,7 @@ def build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
                 continue
             rows[i] = one.values[0]
             if cache:
-                try:
-                    atomic_write(_path(_payload(plan, i, kappas), label), one.save)
-                except OSError:
-                    pass  # an unwritable cache is not an error
+                store.write_cached_gap(_payload(plan, i, kappas), label, one)
     ok = sorted(rows)
     table = _table(plan, kappas, plan.floor_gaps[ok], np.stack([rows[i] for i in ok])) \
         if ok else None

@@ -301,6 +301,9 @@ def gap_path(payload: Mapping, label: str) -> Path:
         f"re{fn(re_grid[0])}-{fn(re_grid[-1])}x{re_grid.size}",
         discretisation_label(payload["discretisation"]),
     ]
+    kappa = payload.get("axial_wavenumbers")  # axial tables (hydrofem.tables.axial) only
+    if kappa is not None:
+        parts.insert(-1, f"kappa{fn(kappa[0])}-{fn(kappa[-1])}x{len(kappa)}")
     return cache_dir() / cache_filename(parts, key, ".nc")
 
 
@@ -319,7 +322,8 @@ def read_cached_gap(payload: Mapping, label: str, load: Callable):
     Returns
     -------
     numpy.ndarray of complex or None
-        Gamma over the Re grid; None if there is no (usable) file. An unreadable file, or one
+        Gamma over the Re grid (over (kappa, Re) for an axial payload, one with
+        ``axial_wavenumbers``); None if there is no (usable) file. An unreadable file, or one
         whose contents do not match ``payload``, gives a warning and None (it is rebuilt).
     """
     try:
@@ -336,6 +340,8 @@ def read_cached_gap(payload: Mapping, label: str, load: Callable):
                  "wall_gap": table.wall_gap, "floor_gap": float(table.floor_gaps[0]),
                  "reynolds": table.reynolds, "discretisation": table.discretisation,
                  "solver_version": table.solver_version}
+        if "axial_wavenumbers" in payload:
+            found["axial_wavenumbers"] = table.axial_wavenumbers
         if table.floor_gaps.size != 1 or canonical_json(found) != canonical_json(payload):
             raise ValueError("contents do not match the cache key")
         return np.array(table.values[0])

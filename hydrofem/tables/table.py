@@ -273,9 +273,8 @@ class GammaTable:
             solving in other processes. It is part of the cache key (by import path, plus
             ``repr`` for instances of classes defining ``__repr__``).
         axial_wavenumbers : array_like, optional
-            kappa nodes (>= 0, increasing; :func:`hydrofem.tables.grid.axial_wavenumber_grid`):
-            tabulate Gamma(Re, kappa) with axial flow; the result is then an
-            :class:`hydrofem.tables.axial.AxialGammaTable` (its own cache files).
+            kappa nodes (:func:`~hydrofem.tables.grid.axial_wavenumber_grid`): Gamma(Re, kappa),
+            an :class:`~hydrofem.tables.axial.AxialGammaTable` (own cache files).
         **discretisation
             Passed verbatim to the model factory (e.g. ``order``, mesh sizes) and recorded.
 
@@ -315,8 +314,7 @@ class GammaTable:
         -------
         hydrofem.tables.BuildResult
             The table of the gaps that succeeded, and the failures, warnings and timings per
-            floor gap (what :func:`hydrofem.study.solve` records per point of a study). With
-            ``axial_wavenumbers``, its table is an ``AxialGammaTable``.
+            floor gap (what :func:`hydrofem.study.solve` records per point of a study).
         """
         if axial_wavenumbers is not None:
             from .axial import build_axial_gaps
