@@ -276,9 +276,17 @@ class CoupledSpectrum:
     def evaluate(self, frequencies) -> tuple[np.ndarray, np.ndarray]:
         """(total psd (len(f),), diagonal contributions (N, len(f))) at f in Hz, m^2/Hz."""
         f = require_positive_array("frequencies", frequencies, "Hz")
-        h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
         phi = _phi_at(self.beam, self.x0, self.n_modes)
         scale = 4.0 * BOLTZMANN * self.temperature / (2.0 * np.pi * f)
+        if self.hydrodynamics == "diagonal":  # H is diagonal: no matrix inverse
+            d = diagonal_gamma(self.beam, self.fluid, self.model, f, self.n_modes,
+                               self.own_wavenumber)
+            omega2 = (2.0 * np.pi * f[:, None]) ** 2
+            h = 1.0 / (self.beam.mass * (self.beam.angular_frequencies(self.n_modes) ** 2
+                       - omega2 * (1.0 + mass_loading(self.beam, self.fluid) * d)))
+            diag = scale[None, :] * (phi[:, None] ** 2 * h.T.imag)
+            return diag.sum(axis=0), diag
+        h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
         total = scale * np.einsum("n,fnm,m->f", phi, h, phi).imag
         diag = scale[None, :] * (phi[:, None] ** 2 * np.diagonal(h, axis1=1, axis2=2).T.imag)
         return total, diag
