@@ -33,15 +33,15 @@ and its own schema name, so 2D cache keys and names are unchanged.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
+from scipy.interpolate import CubicSpline, make_interp_spline
 
 from .. import parallel
-from .._validation import require_positive
-from ..hydrodynamics.base import broadcast_axial
-from ..io import atomic_write, canonical_json, load_dataset, netcdf_engine
+from .._validation import require_positive, require_positive_array
+from ..hydrodynamics.base import as_axial_wavenumber
+from ..io import canonical_json, load_dataset, netcdf_engine
 from . import build, store
 from .asymptotes import ExtrapolationRange
 from .grid import KAPPA_SCALE, check_axial_wavenumbers
@@ -69,6 +69,19 @@ def _kappa_weights(nodes: np.ndarray, kappa: np.ndarray) -> np.ndarray:
     k = min(_KAPPA_DEGREE, nodes.size - 1)
     basis = make_interp_spline(u, np.eye(nodes.size), k=k, axis=0)
     return np.asarray(basis(kappa_map(kappa)))
+
+
+def _as_axial_arguments(reynolds, axial_wavenumber):
+    """Validated Re and kappa arrays (not broadcast: an outer product stays cheap) and the
+    broadcast shape; ValueError naming the parameter."""
+    re = np.asarray(require_positive_array("reynolds", reynolds)).reshape(np.shape(reynolds))
+    kappa = as_axial_wavenumber(axial_wavenumber)
+    try:
+        shape = np.broadcast_shapes(re.shape, kappa.shape)
+    except ValueError:
+        raise ValueError(f"reynolds (shape {re.shape}) and axial_wavenumber (shape "
+                         f"{kappa.shape}) do not broadcast") from None
+    return re, kappa, shape
 
 
 # --------------------------------------------------------------------------------------------
@@ -150,31 +163,66 @@ class AxialGammaTableModel:
             Re outside :attr:`reynolds_range` (naming ``reynolds``), kappa outside
             :attr:`axial_wavenumber_range` (naming ``axial_wavenumber`` and the range).
         """
-        re, kappa, shape = broadcast_axial(reynolds, axial_wavenumber)
+        re, kappa, shape = _as_axial_arguments(reynolds, axial_wavenumber)
         lo, hi = self.axial_wavenumber_range
         out_of_range = (kappa < lo * (1 - _KAPPA_RTOL)) | (kappa > hi * (1 + _KAPPA_RTOL))
         if out_of_range.any():
             raise ValueError(f"axial_wavenumber must lie in the table's range [{lo:.6g}, "
-                             f"{hi:.6g}] (kappa = k b); got {kappa[out_of_range][0]!r} - build "
-                             f"the table with a larger kappa_max (more harmonics)")
-        ur, ir = np.unique(re, return_inverse=True)
-        uk, ik = np.unique(kappa, return_inverse=True)
-        if ur.size * uk.size <= 4 * re.size:  # an outer product (the modal sums): on the grid
-            logs = self._node_logs(ur)                          # (2, n_nodes, n_re)
-            grid = np.exp(np.einsum("qn,pnr->pqr", _kappa_weights(self.axial_wavenumbers, uk),
-                                    logs, optimize=True))
-            out = grid[0, ik, ir] + 1j * grid[1, ik, ir]
+                             f"{hi:.6g}] (kappa = k b); got {kappa[out_of_range].flat[0]!r} - "
+                             f"build the table with a larger kappa_max (more harmonics)")
+        size = int(np.prod(shape))
+        ur, ir = np.unique(re.ravel(), return_inverse=True)
+        uk, ik = np.unique(kappa.ravel(), return_inverse=True)
+        logs = self._node_logs(ur)                                   # (2, n_nodes, n_re)
+        w = self._weights(uk)                                        # (n_kappa, n_nodes)
+        if ur.size * uk.size <= 4 * size:  # an outer product (the modal sums): on the grid
+            grid = np.exp(np.einsum("qn,pnr->pqr", w, logs, optimize=True))
+            if (re.shape == (ur.size, 1) and kappa.shape in ((uk.size,), (1, uk.size))
+                    and np.array_equal(ur, re[:, 0]) and np.array_equal(uk, kappa.ravel())):
+                return (grid[0] + 1j * grid[1]).T  # sorted Re[:, None] x kappa[None, :]
+            i_re = np.broadcast_to(ir.reshape(re.shape), shape)
+            i_k = np.broadcast_to(ik.reshape(kappa.shape), shape)
+            out = grid[0, i_k, i_re] + 1j * grid[1, i_k, i_re]
         else:
-            logs = self._node_logs(ur)[:, :, ir]                 # (2, n_nodes, n_points)
-            w = _kappa_weights(self.axial_wavenumbers, uk)[ik]   # (n_points, n_nodes)
-            parts = np.exp(np.einsum("in,pni->pi", w, logs, optimize=True))
-            out = parts[0] + 1j * parts[1]
-        return out.reshape(shape)[()] if shape == () else out.reshape(shape)
+            i_re = np.broadcast_to(ir.reshape(re.shape), shape).ravel()
+            i_k = np.broadcast_to(ik.reshape(kappa.shape), shape).ravel()
+            parts = np.exp(np.einsum("in,pni->pi", w[i_k], logs[:, :, i_re], optimize=True))
+            out = (parts[0] + 1j * parts[1]).reshape(shape)
+        return out[()] if shape == () else out
+
+    def _weights(self, kappa: np.ndarray) -> np.ndarray:
+        """Spline weights of the kappa nodes at ``kappa`` (cached per query set)."""
+        memo = self.__dict__.setdefault("_weight_memo", {})
+        key = kappa.tobytes()
+        if key not in memo:
+            if len(memo) > 64:
+                memo.clear()
+            memo[key] = _kappa_weights(self.axial_wavenumbers, kappa)
+        return memo[key]
 
     def _node_logs(self, re: np.ndarray) -> np.ndarray:
-        """(ln Gamma', ln Gamma'') at every kappa node and Re, shape (2, n_nodes, len(re))."""
-        g = np.array([s.gamma(re) for s in self._slices])
-        return np.stack([np.log(g.real), np.log(g.imag)])
+        """(ln Gamma', ln Gamma'') at every kappa node and Re, shape (2, n_nodes, len(re)).
+
+        Inside the Re grid one stacked cubic spline in ln Re (the same not-a-knot splines as
+        every node's :class:`GammaTableModel`, evaluated at once); outside it, each node's own
+        asymptotes."""
+        out = np.empty((2, len(self._slices), re.size))
+        grid = self.reynolds
+        inside = (re >= grid[0]) & (re <= grid[-1])
+        if inside.any():
+            out[:, :, inside] = np.moveaxis(self._stacked_spline()(np.log(re[inside])), 0, -1)
+        if not inside.all():
+            g = np.array([s.gamma(re[~inside]) for s in self._slices])
+            out[0][:, ~inside], out[1][:, ~inside] = np.log(g.real), np.log(g.imag)
+        return out
+
+    def _stacked_spline(self):
+        spline = self.__dict__.get("_spline")
+        if spline is None:
+            logs = np.stack([np.log(self.values.real), np.log(self.values.imag)])  # (2, n, re)
+            spline = CubicSpline(np.log(self.reynolds), np.moveaxis(logs, -1, 0), axis=0)
+            object.__setattr__(self, "_spline", spline)
+        return spline
 
     def __repr__(self) -> str:
         lo, hi = self.axial_wavenumber_range
@@ -187,54 +235,50 @@ class AxialGammaTableModel:
 # --------------------------------------------------------------------------------------------
 # the table
 # --------------------------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False, repr=False)
+#: What every kappa node's 2D table shares (read from the first one).
+_SHARED = ("reynolds", "floor_gaps", "wall_gap", "section", "discretisation", "model",
+           "hydrofem_version", "created", "solver_version", "extrapolation")
+
+
 class AxialGammaTable:
     """Gamma on a grid of floor gaps, kappa and Re, ``values[gap, kappa, Re]``.
 
-    Parameters as :class:`GammaTable`, plus ``axial_wavenumbers`` (kappa nodes, strictly
-    increasing, >= 0); build with ``GammaTable.build(..., axial_wavenumbers=...)``.
+    Parameters
+    ----------
+    axial_wavenumbers : array_like
+        kappa nodes (strictly increasing, >= 0, dimensionless).
+    values : array_like of complex, shape (len(floor_gaps), len(axial_wavenumbers),
+        len(reynolds))
+    **table
+        The other parameters of :class:`GammaTable` (``reynolds``, ``floor_gaps``,
+        ``wall_gap``, ``section``, ``discretisation``, ``model``, provenance): one 2D
+        ``GammaTable`` per kappa node (:attr:`slices`) holds and checks them.
+
+    Build it with ``GammaTable.build(..., axial_wavenumbers=...)``.
     """
 
-    reynolds: np.ndarray
-    axial_wavenumbers: np.ndarray
-    floor_gaps: np.ndarray
-    values: np.ndarray
-    wall_gap: float
-    section: SectionInfo
-    discretisation: dict = field(default_factory=dict)
-    model: str = ""
-    hydrofem_version: str = field(default_factory=store.hydrofem_version)
-    created: str = ""
-    solver_version: int = store.SOLVER_VERSION
-    extrapolation: ExtrapolationRange = ExtrapolationRange()
+    def __init__(self, axial_wavenumbers, values, **table):
+        kappas = check_axial_wavenumbers(axial_wavenumbers)
+        vals = np.asarray(values, dtype=complex)
+        if vals.ndim != 3 or vals.shape[1] != kappas.size:
+            raise ValueError(f"values must have shape (len(floor_gaps), len(axial_wavenumbers) "
+                             f"= {kappas.size}, len(reynolds)), got {vals.shape}")
+        table.setdefault("created", GammaTable(values=vals[:, 0], **table).created)
+        self.axial_wavenumbers = kappas
+        self.slices = tuple(GammaTable(values=vals[:, k], **table) for k in range(kappas.size))
+        self.values = np.stack([t.values for t in self.slices], axis=1)
+        self.values.setflags(write=False)
 
-    def __post_init__(self):
-        kappas = check_axial_wavenumbers(self.axial_wavenumbers)
-        vals = np.asarray(self.values, dtype=complex)
-        gaps = np.atleast_1d(np.asarray(self.floor_gaps, dtype=float))
-        if vals.shape != (gaps.size, kappas.size, np.size(self.reynolds)):
-            raise ValueError(f"values must have shape (len(floor_gaps), len(axial_wavenumbers), "
-                             f"len(reynolds)) = ({gaps.size}, {kappas.size}, "
-                             f"{np.size(self.reynolds)}), got {vals.shape}")
-        slices = tuple(GammaTable(self.reynolds, gaps, vals[:, k, :], self.wall_gap,
-                                  self.section, self.discretisation, self.model,
-                                  self.hydrofem_version, self.created or "-",
-                                  self.solver_version, self.extrapolation)
-                       for k in range(kappas.size))
-        first = slices[0]
-        for name, value in (("axial_wavenumbers", kappas), ("reynolds", first.reynolds),
-                            ("floor_gaps", first.floor_gaps), ("section", first.section),
-                            ("discretisation", first.discretisation), ("values", vals),
-                            ("_slices", slices)):
-            object.__setattr__(self, name, value)
-        if not self.created:
-            object.__setattr__(self, "created", first.created)
+    def __getattr__(self, name):
+        if name in _SHARED:
+            return getattr(self.__dict__["slices"][0], name)
+        raise AttributeError(name)
 
     def at_floor_gap(self, floor_gap: float) -> AxialGammaTableModel:
         """Hydrodynamic model with ``axial_flow`` for one floor gap in m inside the table."""
         g = require_positive("floor_gap", floor_gap, "m")
         return AxialGammaTableModel(g, self.reynolds, self.axial_wavenumbers,
-                                    np.array([s._nodal_values(g) for s in self._slices]),
+                                    np.array([s._nodal_values(g) for s in self.slices]),
                                     self.wall_gap, self.section, self.extrapolation)
 
     def at_wavenumber(self, kappa: float) -> GammaTable:
@@ -243,12 +287,12 @@ class AxialGammaTable:
                                         atol=0.0))
         if hit.size == 0:
             raise ValueError(f"axial_wavenumber={kappa!r} is not a node of the table")
-        return self._slices[int(hit[0])]
+        return self.slices[int(hit[0])]
 
     @property
     def metadata(self) -> dict:
         """Everything except the arrays (JSON-able)."""
-        return {**self._slices[0].metadata, "created": self.created}
+        return self.slices[0].metadata
 
     def save(self, path):
         """Write the table (netCDF ``.nc`` or ``.npz``); :meth:`load` reads it back exactly."""
@@ -324,38 +368,6 @@ def _payload(plan, i: int, kappas: np.ndarray) -> dict:
             "axial_wavenumbers": kappas}
 
 
-def _path(payload: dict, label: str):
-    fn, re_grid, k = store.format_number, payload["reynolds"], payload["axial_wavenumbers"]
-    parts = ["gamma", label, f"wall{store.format_length(payload['wall_gap'])}",
-             f"floor{store.format_length(payload['floor_gap'])}",
-             f"re{fn(re_grid[0])}-{fn(re_grid[-1])}x{re_grid.size}",
-             f"kappa{fn(k[0])}-{fn(k[-1])}x{k.size}",
-             store.discretisation_label(payload["discretisation"])]
-    return store.cache_dir() / store.cache_filename(parts, store.cache_key(payload), ".nc")
-
-
-def _read_cached(payload: dict, label: str):
-    import warnings
-
-    try:
-        path = _path(payload, label)
-        if not path.exists():
-            return None
-        table = AxialGammaTable.load(path)
-        found = {**payload, "hydrofem_version": table.hydrofem_version, "model": table.model,
-                 "section": table.section.as_dict(), "wall_gap": table.wall_gap,
-                 "floor_gap": float(table.floor_gaps[0]), "reynolds": table.reynolds,
-                 "discretisation": table.discretisation, "solver_version": table.solver_version,
-                 "axial_wavenumbers": table.axial_wavenumbers}
-        if table.floor_gaps.size != 1 or canonical_json(found) != canonical_json(payload):
-            raise ValueError("contents do not match the cache key")
-        return np.array(table.values[0])
-    except Exception as exc:  # noqa: BLE001 - any unreadable cache file is rebuilt
-        warnings.warn(f"ignoring unreadable hydrofem cache file ({type(exc).__name__}: {exc}); "
-                      f"rebuilding it", stacklevel=4)
-        return None
-
-
 @dataclass(frozen=True)
 class _AxialTask:
     """Gamma of one floor gap at every Re of the grid and a chunk of kappa nodes."""
@@ -413,7 +425,7 @@ def build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
     seconds, cpu = dict.fromkeys(range(n_gaps), 0.0), dict.fromkeys(range(n_gaps), 0.0)
     if cache:
         for i in range(n_gaps):
-            hit = _read_cached(_payload(plan, i, kappas), label)
+            hit = store.read_cached_gap(_payload(plan, i, kappas), label, AxialGammaTable.load)
             if hit is not None and hit.shape == (kappas.size, plan.reynolds.size):
                 rows[i] = hit
     missing = [i for i in range(n_gaps) if i not in rows]
@@ -447,10 +459,7 @@ def build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
                 continue
             rows[i] = one.values[0]
             if cache:
-                try:
-                    atomic_write(_path(_payload(plan, i, kappas), label), one.save)
-                except OSError:
-                    pass  # an unwritable cache is not an error
+                store.write_cached_gap(_payload(plan, i, kappas), label, one)
     ok = sorted(rows)
     table = _table(plan, kappas, plan.floor_gaps[ok], np.stack([rows[i] for i in ok])) \
         if ok else None
