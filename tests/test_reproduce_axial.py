@@ -100,9 +100,10 @@ def test_share_is_the_axial_part_of_the_papers_difference(relieved):
         # recomputed from the printed columns: (axial - FEM) / (sim - theory)
         np.testing.assert_allclose(share[quoted], ((ax - fem) / (sim - theory))[quoted],
                                    rtol=1e-3)
-        # the relief lowers Gamma'' and Gamma': every peak rises, higher modes more
+        # the synthetic model's kappa dependence (hydrofem.testing: less added mass, more
+        # axial shear) moves the higher modes (larger kappa_n) much more than mode 1
         rise = ax / fem - 1
-        assert np.all(rise > 0) and rise[10] > rise[0]
+        assert np.all(rise != 0) and abs(rise[10]) > 10 * abs(rise[0])
         line = next(n for n in t.notes if n.startswith(f"l_f = {gap}: axial flow raises"))
         assert "Left after it" in line
 

@@ -102,7 +102,8 @@ def test_axial_table_interpolates_in_kappa_and_refuses_outside():
     from hydrofem.report.paper import PAPER_BEAM
 
     re = np.geomspace(1e-3, 1e2, 41)
-    kappa = axial_wavenumber_grid(PAPER_BEAM, 128, 11)
+    # spacing 0.25 (38 nodes) for the accuracy claim; the default 0.5 (20 nodes) gives 1.9e-5
+    kappa = axial_wavenumber_grid(PAPER_BEAM, 128, 11, spacing=0.25)
     table = GammaTable.build(Rectangle(0.9e-6, 93e-9), 10e-6, [2e-6, 10e-6], re,
                              axial_wavenumbers=kappa, model_factory=AXIAL, **QUIET)
     assert isinstance(table, AxialGammaTable) and table.values.shape == (2, kappa.size, 41)

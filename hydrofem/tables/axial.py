@@ -365,7 +365,19 @@ def _load(path):
 # --------------------------------------------------------------------------------------------
 def _payload(plan, i: int, kappas: np.ndarray) -> dict:
     return {**plan.cache_payload(i), "schema": "hydrofem.GammaTable/gap-axial",
-            "axial_wavenumbers": kappas}
+            "axial_wavenumbers": kappas, "tabulation": _tabulation(plan.factory)}
+
+
+def _tabulation(factory) -> str:
+    """How a factory's values are computed (part of the cache key): the FEM's reduced model
+    (:mod:`hydrofem.fem.reduced`, with its tolerance) or one solve per point."""
+    from .build import _fem_model_factory
+
+    if factory is _fem_model_factory or callable(getattr(factory, "gamma_table", None)):
+        from ..fem.reduced import DEFAULT_TOL
+
+        return f"reduced model, tol {DEFAULT_TOL:g}"
+    return "one solve per point"
 
 
 @dataclass(frozen=True)

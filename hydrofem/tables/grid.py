@@ -116,8 +116,10 @@ def check_floor_gaps(floor_gaps) -> np.ndarray:
 #: kappa scale of the interpolation variable u = ln(1 + (kappa / KAPPA_SCALE)^2)
 #: (:mod:`hydrofem.tables.axial`, eq. A1).
 KAPPA_SCALE = 0.1
-#: Node spacing in u of :func:`axial_wavenumber_grid` (see its docstring for the measurement).
-KAPPA_SPACING = 0.25
+#: Node spacing in u of :func:`axial_wavenumber_grid` (see its docstring for the measurement):
+#: 0.5, 20 nodes for the paper's beam with J = 128 (interpolation error <= 5e-5, half the cost
+#: of 0.25, which gives 2e-7 with 38 nodes; the axial tables cost one reduced model per node).
+KAPPA_SPACING = 0.5
 
 
 def axial_wavenumber_grid(beam, n_harmonics: int = 0, n_modes: int = 11,
