@@ -408,9 +408,9 @@ class ReducedTableFEMModel:
         """Direct solves, as :meth:`hydrofem.fem.FEMModel.gamma`."""
         return self._model.gamma(reynolds, axial_wavenumber)
 
-    def gamma_table(self, reynolds, axial_wavenumbers=None):
+    def gamma_table(self, reynolds, axial_wavenumbers=None, tol=None):
         """Gamma on the (kappa x) Re grid from reduced models (:meth:`FEMModel.gamma_table`)."""
-        return self._model.gamma_table(reynolds, axial_wavenumbers)
+        return self._model.gamma_table(reynolds, axial_wavenumbers, tol)
 
     @property
     def width(self) -> float:

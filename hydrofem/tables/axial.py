@@ -32,6 +32,7 @@ and its own schema name, so 2D cache keys and names are unchanged.
 
 from __future__ import annotations
 
+import inspect
 import json
 from dataclasses import dataclass
 
@@ -363,6 +364,14 @@ def _load(path):
 # --------------------------------------------------------------------------------------------
 # building and caching
 # --------------------------------------------------------------------------------------------
+#: Greedy tolerance of the FEM's reduced model (:mod:`hydrofem.fem.reduced`) for axial tables:
+#: 1e-6 on Gamma' and Gamma'' separately, below the interpolation error in kappa (<= 5e-5 at
+#: the default node spacing) and the P4 discretisation error (~1e-5). The 2D default, 1e-8,
+#: stalled at the round-off floor (estimate 1.3e-7 after 60 snapshots) at one kappa node of
+#: the paper's section in the water box, and costs more snapshots everywhere.
+AXIAL_TABLE_TOL = 1e-6
+
+
 def _payload(plan, i: int, kappas: np.ndarray) -> dict:
     return {**plan.cache_payload(i), "schema": "hydrofem.GammaTable/gap-axial",
             "axial_wavenumbers": kappas, "tabulation": _tabulation(plan.factory)}
@@ -374,9 +383,7 @@ def _tabulation(factory) -> str:
     from .build import _fem_model_factory
 
     if factory is _fem_model_factory or callable(getattr(factory, "gamma_table", None)):
-        from ..fem.reduced import DEFAULT_TOL
-
-        return f"reduced model, tol {DEFAULT_TOL:g}"
+        return f"reduced model, tol {AXIAL_TABLE_TOL:g}"
     return "one solve per point"
 
 
@@ -406,7 +413,9 @@ def _solve_axial_chunk(task: _AxialTask) -> np.ndarray:
                          f"hydrodynamics 'diagonal' or 'full')")
     shape = (task.kappas.size, task.reynolds.size)
     if callable(getattr(model, "gamma_table", None)):
-        out = np.asarray(model.gamma_table(task.reynolds, task.kappas), dtype=complex)
+        extra = {"tol": AXIAL_TABLE_TOL} if "tol" in inspect.signature(
+            model.gamma_table).parameters else {}
+        out = np.asarray(model.gamma_table(task.reynolds, task.kappas, **extra), dtype=complex)
         if out.shape != shape:
             raise ValueError(f"model.gamma_table returned shape {out.shape}, expected {shape}")
         parallel.report_progress(out.size)
