@@ -44,18 +44,53 @@ import datetime as _dt
 import itertools
 import json
 import platform
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .io import canonical_json
-from .spectrum import Peak
+from .spectrum import Peak, Spectrum
 from .timedomain import DEFAULT_INITIAL_DEFLECTION
 
-__all__ = ["INITIAL_DEFLECTION", "REFERENCE_MODEL", "STAGES", "VARIABLES", "assemble",
-           "peaks_of"]
+__all__ = ["INITIAL_DEFLECTION", "REFERENCE_MODEL", "STAGES", "VARIABLES", "ModelResult",
+           "assemble", "peaks_of"]
 
 #: W(x0, 0) of the ring-downs in m (the paper's 1 nm).
 INITIAL_DEFLECTION = DEFAULT_INITIAL_DEFLECTION
+
+
+@dataclass(frozen=True)
+class ModelResult:
+    """Spectrum, peaks and time series of one hydrodynamic model at one position x0.
+
+    Attributes
+    ----------
+    label : str
+        Human-readable model name (e.g. ``"FEM l_f = 2 um"``).
+    x0 : float
+        Normalised position in (0, 1).
+    floor_gap : float or None
+        Floor gap in m (None for the unbounded reference).
+    spectrum : Spectrum
+        G_W(x0, f) on the case's frequency grid (m^2/Hz).
+    peaks : tuple of Peak
+        One per mode (see :meth:`hydrofem.spectrum.Spectrum.peaks`).
+    times : ndarray or None
+        t in s (None if the time series were not asked for).
+    ringdown : ndarray or None
+        W(x0, t) in m, W(x0, 0) = :data:`INITIAL_DEFLECTION`.
+    autocorrelation : ndarray or None
+        C(t) = <w(x0, 0) w(x0, t)> in m^2.
+    """
+
+    label: str
+    x0: float
+    floor_gap: float | None
+    spectrum: Spectrum = field(repr=False)
+    peaks: tuple[Peak, ...] = field(repr=False)
+    times: np.ndarray | None = field(repr=False, default=None)
+    ringdown: np.ndarray | None = field(repr=False, default=None)
+    autocorrelation: np.ndarray | None = field(repr=False, default=None)
 #: The unbounded-fluid reference model.
 REFERENCE_MODEL = "hydrofem.hydrodynamics.SaderBlade (unbounded fluid)"
 #: Stages reported in ``attrs["timings_json"]`` (seconds).

@@ -40,8 +40,8 @@ from .diagnostics import ContinuumWarning, gap_knudsen_warning
 from .hydrodynamics import SaderBlade
 from .io import canonical_json
 from .parallel import Backend, choose_backend, reissue_warnings
-from .schema import INITIAL_DEFLECTION, STAGES, assemble
-from .spectrum import Peak, Spectrum, noise_spectrum
+from .schema import INITIAL_DEFLECTION, STAGES, ModelResult, assemble
+from .spectrum import noise_spectrum
 from .study_axial import (
     axial_model_result,
     axial_wavenumbers_of,
@@ -73,40 +73,6 @@ class SweepWarning(UserWarning):
 # ============================================================================================
 # one model at one position: the compute path shared by every command
 # ============================================================================================
-@dataclass(frozen=True)
-class ModelResult:
-    """Spectrum, peaks and time series of one hydrodynamic model at one position x0.
-
-    Attributes
-    ----------
-    label : str
-        Human-readable model name (e.g. ``"FEM l_f = 2 um"``).
-    x0 : float
-        Normalised position in (0, 1).
-    floor_gap : float or None
-        Floor gap in m (None for the unbounded reference).
-    spectrum : Spectrum
-        G_W(x0, f) on the case's frequency grid (m^2/Hz).
-    peaks : tuple of Peak
-        One per mode (see :meth:`hydrofem.spectrum.Spectrum.peaks`).
-    times : ndarray or None
-        t in s (None if the time series were not asked for).
-    ringdown : ndarray or None
-        W(x0, t) in m, W(x0, 0) = :data:`INITIAL_DEFLECTION`.
-    autocorrelation : ndarray or None
-        C(t) = <w(x0, 0) w(x0, t)> in m^2.
-    """
-
-    label: str
-    x0: float
-    floor_gap: float | None
-    spectrum: Spectrum = field(repr=False)
-    peaks: tuple[Peak, ...] = field(repr=False)
-    times: np.ndarray | None = field(repr=False, default=None)
-    ringdown: np.ndarray | None = field(repr=False, default=None)
-    autocorrelation: np.ndarray | None = field(repr=False, default=None)
-
-
 def model_result(case: Case, model, x0: float, *, times=None, timeseries: bool = True,
                  label: str = "", floor_gap=None, timings: dict | None = None) -> ModelResult:
     """Spectrum, peaks and (optionally) autocorrelation and ring-down of one model at one x0.
@@ -341,7 +307,7 @@ def _geometry_key(case: Case) -> str:
 
 def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory) -> list:
     """One :class:`hydrofem.tables.BuildResult` per point (points of one geometry share it)."""
-    from .tables import GammaTable
+    from .tables import AxialGammaTable, GammaTable
 
     by_geometry: dict[str, object] = {}
     out = []
@@ -349,10 +315,11 @@ def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory
         kappas = axial_wavenumbers_of(case) if case.axial_flow else None
         key = _geometry_key(case) + ("" if kappas is None else repr(kappas.tolist()))
         if key not in by_geometry:
-            by_geometry[key] = GammaTable.build_gaps(
-                case.fem_section(), case.wall_gap, gaps, reynolds, backend=backend, cache=cache,
-                progress=progress, model_factory=model_factory, discretisation=dict(case.fem),
-                axial_wavenumbers=kappas)
+            common = dict(backend=backend, cache=cache, progress=progress,
+                          model_factory=model_factory, discretisation=dict(case.fem))
+            args = (case.fem_section(), case.wall_gap, gaps, reynolds)
+            by_geometry[key] = (GammaTable.build_gaps(*args, **common) if kappas is None
+                                else AxialGammaTable.build_gaps(*args, kappas, **common))
         out.append(by_geometry[key])
     return out
 

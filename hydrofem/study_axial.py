@@ -113,7 +113,7 @@ def axial_model_result(case, model, x0: float, *, times=None, timeseries: bool =
     Parameters as there; ``model`` has ``axial_flow`` (an ``AxialGammaTableModel``).
     """
     from .modal import coupled_spectrum
-    from .study import INITIAL_DEFLECTION, ModelResult
+    from .schema import INITIAL_DEFLECTION, ModelResult
 
     t0 = time.perf_counter()
     kind = case.hydrodynamics

@@ -78,7 +78,7 @@ def test_opt_in_table_build_with_the_reduced_model(tmp_path, monkeypatch):
     # GammaTable.build(model_factory=ReducedTableFEMModel) tabulates each gap from one reduced
     # model. Reference: the direct build with umfpack (the default pinned 2D LDL^T of this P3
     # mesh is off by 8.6e-5 at Re 0.1: residual 1.7e-3, see _reference); tolerance as above.
-    from hydrofem.fem.reduced import ReducedTableFEMModel
+    from hydrofem.fem import ReducedTableFEMModel
     from hydrofem.tables import GammaTable
 
     monkeypatch.setenv("HYDROFEM_CACHE_DIR", str(tmp_path))

@@ -104,8 +104,8 @@ def test_axial_table_interpolates_in_kappa_and_refuses_outside():
     re = np.geomspace(1e-3, 1e2, 41)
     # spacing 0.25 (38 nodes) for the accuracy claim; the default 0.5 (20 nodes) gives 1.9e-5
     kappa = axial_wavenumber_grid(PAPER_BEAM, 128, 11, spacing=0.25)
-    table = GammaTable.build(Rectangle(0.9e-6, 93e-9), 10e-6, [2e-6, 10e-6], re,
-                             axial_wavenumbers=kappa, model_factory=AXIAL, **QUIET)
+    table = AxialGammaTable.build(Rectangle(0.9e-6, 93e-9), 10e-6, [2e-6, 10e-6], re, kappa,
+                                  model_factory=AXIAL, **QUIET)
     assert isinstance(table, AxialGammaTable) and table.values.shape == (2, kappa.size, 41)
     model = table.at_floor_gap(2e-6)
     assert model.axial_flow
@@ -127,11 +127,11 @@ def test_axial_cache_round_trip(tmp_path, monkeypatch):
     monkeypatch.setenv("HYDROFEM_CACHE_DIR", str(tmp_path))
     re, kappa = np.geomspace(1e-2, 1e2, 8), np.array([0.0, 0.1, 0.5, 1.0])
     args = (Rectangle(0.9e-6, 93e-9), 10e-6, [2e-6], re)
-    first = GammaTable.build(*args, axial_wavenumbers=kappa, model_factory=AXIAL, workers=1,
+    first = AxialGammaTable.build(*args, kappa, model_factory=AXIAL, workers=1,
                              progress=False)
     names = sorted(p.name for p in tmp_path.iterdir())
     assert len(names) == 1 and "kappa0-1x4" in names[0]
-    again = GammaTable.build(*args, axial_wavenumbers=kappa, model_factory=AXIAL, workers=1,
+    again = AxialGammaTable.build(*args, kappa, model_factory=AXIAL, workers=1,
                              progress=False)
     np.testing.assert_array_equal(again.values, first.values)
     GammaTable.build(*args, model_factory=AXIAL, workers=1, progress=False)  # 2D: own file

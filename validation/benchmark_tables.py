@@ -12,7 +12,7 @@ directory: the first build solves (cold), the second loads the cache (warm).
 
 ``--method`` selects how the FEM table is solved: ``direct`` (the default build: one
 factorisation per Re, the Re split into chunks over the workers), ``reduced`` (one reduced model
-of Gamma(Re) per floor gap, ``model_factory=hydrofem.fem.reduced.ReducedTableFEMModel``) or
+of Gamma(Re) per floor gap, ``model_factory=hydrofem.fem.ReducedTableFEMModel``) or
 ``both``: two cold builds, each in its own fresh cache, with their time ratio and the largest
 difference between the two tables. A third, warm, build runs in a fresh interpreter to
 include the import cost. Then the interpolated table is compared with direct solves at a few
@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 from _common import fem_available, script_parser
 
-from hydrofem.fem.reduced import ReducedTableFEMModel
+from hydrofem.fem import ReducedTableFEMModel
 from hydrofem.tables import GammaTable, reynolds_grid
 
 WIDTH, THICKNESS, WALL = 0.9e-6, 93e-9, 10e-6

@@ -10,6 +10,7 @@ FEMModel : ``FEMModel(section, box, **discretisation).gamma(re, axial_wavenumber
     (kappa = k b > 0: 2.5D, with axial flow),
     ``FEMModel.from_mesh(mesh, width, length_unit=1.0)`` (mesh coordinates x length_unit = m)
 Discretisation : mesh/solver parameters
+ReducedTableFEMModel : opt-in model factory tabulating 2D tables from the reduced model
 box_sensitivity : relative change of Gamma when the box is enlarged
 concentric_cylinder_gamma, concentric_cylinder_axial_gamma, unbounded_cylinder_gamma,
     squeeze_film_damping : exact references
@@ -22,7 +23,13 @@ from .exact import (
     unbounded_cylinder_gamma,
 )
 from .geometry import Box, Circle, Polygon, Rectangle, concentric_annulus_mesh
-from .model import BoxSensitivity, Discretisation, FEMModel, box_sensitivity
+from .model import (
+    BoxSensitivity,
+    Discretisation,
+    FEMModel,
+    ReducedTableFEMModel,
+    box_sensitivity,
+)
 
 __all__ = [
     "Box",
@@ -32,6 +39,7 @@ __all__ = [
     "FEMModel",
     "Polygon",
     "Rectangle",
+    "ReducedTableFEMModel",
     "box_sensitivity",
     "concentric_annulus_mesh",
     "concentric_cylinder_axial_gamma",

@@ -386,34 +386,3 @@ class ReducedModel:
             kappa = 0.0
         re = np.asarray(reynolds, dtype=float)
         return self.gamma_grid(re.ravel(), [float(kappa)])[0].reshape(re.shape)
-
-
-class ReducedTableFEMModel:
-    """``model_factory`` for :meth:`hydrofem.tables.GammaTable.build` that tabulates every
-    floor gap from one reduced model (:meth:`hydrofem.fem.FEMModel.gamma_table`) instead of
-    one factorisation per Re (opt-in; the default build keeps the direct solves).
-
-    Its import path is part of the cache key, so its tables never mix with direct ones.
-    """
-
-    #: the table build calls :meth:`gamma_table` once per floor gap (one task per gap)
-    tabulate = True
-
-    def __init__(self, section, box, **discretisation):
-        from .model import FEMModel
-
-        self._model = FEMModel(section, box, **discretisation)
-
-    def gamma(self, reynolds, axial_wavenumber=0.0):
-        """Direct solves, as :meth:`hydrofem.fem.FEMModel.gamma`."""
-        return self._model.gamma(reynolds, axial_wavenumber)
-
-    def gamma_table(self, reynolds, axial_wavenumbers=None, tol=None):
-        """Gamma on the (kappa x) Re grid from reduced models (:meth:`FEMModel.gamma_table`)."""
-        return self._model.gamma_table(reynolds, axial_wavenumbers, tol)
-
-    @property
-    def width(self) -> float:
-        """The section width b in m (the model contract)."""
-        return self._model.width
-

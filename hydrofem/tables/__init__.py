@@ -22,16 +22,21 @@ Modules
 * :mod:`~hydrofem.tables.asymptotes` -- the physical extrapolation beyond the Re grid;
 * :mod:`~hydrofem.tables.build` -- solving a table in parallel (behind :meth:`GammaTable.build`
   and :meth:`GammaTable.build_gaps`);
+* :mod:`~hydrofem.tables.axial` -- Gamma(Re, kappa) over axial wavenumbers
+  (:class:`AxialGammaTable`, :meth:`AxialGammaTable.build`) for axial flow;
 * :mod:`~hydrofem.tables.store` -- the stored section description (:class:`SectionInfo`),
   file formats and the per-gap disk cache.
 """
 
 from .asymptotes import ExtrapolationRange, HighReAsymptote, LowReAsymptote
+from .axial import AxialGammaTable, AxialGammaTableModel
 from .build import BuildResult
 from .grid import reynolds_grid, reynolds_grid_for
 from .table import GammaTable, GammaTableModel, SectionInfo
 
 __all__ = [
+    "AxialGammaTable",
+    "AxialGammaTableModel",
     "BuildResult",
     "ExtrapolationRange",
     "GammaTable",

@@ -255,7 +255,8 @@ class AxialGammaTable:
         ``wall_gap``, ``section``, ``discretisation``, ``model``, provenance): one 2D
         ``GammaTable`` per kappa node (:attr:`slices`) holds and checks them.
 
-    Build it with ``GammaTable.build(..., axial_wavenumbers=...)``.
+    Build it with :meth:`AxialGammaTable.build` (the arguments of
+    :meth:`hydrofem.tables.GammaTable.build` plus the kappa nodes).
     """
 
     def __init__(self, axial_wavenumbers, values, **table):
@@ -298,6 +299,34 @@ class AxialGammaTable:
     def save(self, path):
         """Write the table (netCDF ``.nc`` or ``.npz``); :meth:`load` reads it back exactly."""
         return _save(self, path)
+
+    @classmethod
+    def build(cls, section, wall_gap, floor_gaps, reynolds, axial_wavenumbers, *, workers=None,
+              backend=None, cache=True, progress=True, model_factory=None,
+              **discretisation) -> AxialGammaTable:
+        """Gamma(Re, kappa) on the grid (in parallel), or from the disk cache.
+
+        As :meth:`hydrofem.tables.GammaTable.build`, plus ``axial_wavenumbers``: the kappa = k b
+        nodes (>= 0, increasing; :func:`~hydrofem.tables.grid.axial_wavenumber_grid`). The
+        model factory's models must have ``axial_flow`` (ValueError naming
+        ``axial_wavenumber`` otherwise); with ``gamma_table`` (the FEM's reduced model) one
+        call per task, else one ``gamma(re, kappa)`` per point. One cache file per floor gap.
+        """
+        result = cls.build_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
+                                workers=workers, backend=backend, cache=cache,
+                                progress=progress, model_factory=model_factory,
+                                discretisation=discretisation)
+        return build.table_or_raise(result, section)
+
+    @classmethod
+    def build_gaps(cls, section, wall_gap, floor_gaps, reynolds, axial_wavenumbers, *,
+                   workers=None, backend=None, cache=True, progress=True, model_factory=None,
+                   discretisation=None) -> build.BuildResult:
+        """As :meth:`build`, but failed floor gaps are recorded instead of raised."""
+        return build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
+                                backend=backend, workers=workers, cache=cache,
+                                progress=progress, model_factory=model_factory,
+                                discretisation=discretisation)
 
     @classmethod
     def load(cls, path) -> AxialGammaTable:

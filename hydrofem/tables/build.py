@@ -148,6 +148,20 @@ def build_gaps(table_type, section, wall_gap, floor_gaps, reynolds, *, backend=N
     )
 
 
+def table_or_raise(result: BuildResult, section):
+    """The table of a :class:`BuildResult`, or the first failure (of the smallest failed gap)
+    raised with its original type; the solver warnings once per category for the table."""
+    label = SectionInfo.from_section(section).label()
+    for gap, error in result.failures.items():
+        exc = result.exceptions.get(gap)
+        if exc is not None:
+            raise exc
+        raise RuntimeError(f"building the Gamma table {label} failed at "
+                           f"floor_gap={gap!r} m: {error}")
+    parallel.reissue_warnings(result.warnings, f"table {label}")
+    return result.table
+
+
 def _checked_row(plan: _BuildPlan, i: int, row: np.ndarray, cache: bool, failures: dict):
     """The solved row of gap ``i`` as validated by a one-gap table (cached), or None with the
     validation error put into ``failures``."""
@@ -268,7 +282,7 @@ def _solve_chunk(task: _Task) -> np.ndarray:
     """Gamma at the task's Re (complex array); one progress unit per solve.
 
     A model that asks for it (``tabulate = True`` and a ``gamma_table`` method, e.g.
-    :class:`hydrofem.fem.reduced.ReducedTableFEMModel`) tabulates the whole chunk from one
+    :class:`hydrofem.fem.ReducedTableFEMModel`) tabulates the whole chunk from one
     reduced model (:mod:`hydrofem.fem.reduced`) instead of one factorisation per Re.
     """
     model = task.factory(task.section, task.box, **task.discretisation)

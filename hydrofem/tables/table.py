@@ -40,7 +40,6 @@ from scipy.interpolate import CubicSpline, make_interp_spline
 from .._validation import require_positive, require_positive_array
 from ..hydrodynamics.base import as_reynolds
 from ..io import canonical_json
-from ..parallel import reissue_warnings
 from . import build, store
 from .asymptotes import (
     ExtrapolationRange,
@@ -238,8 +237,7 @@ class GammaTable:
     # ---- construction ------------------------------------------------------------------
     @classmethod
     def build(cls, section, wall_gap, floor_gaps, reynolds, *, workers=None, backend=None,
-              cache=True, progress=True, model_factory=None, axial_wavenumbers=None,
-              **discretisation) -> GammaTable:
+              cache=True, progress=True, model_factory=None, **discretisation) -> GammaTable:
         """Solve Gamma on the grid (in parallel), or load it from the disk cache.
 
         Parameters
@@ -272,15 +270,13 @@ class GammaTable:
             module-level function or class, or an instance of a module-level class) when
             solving in other processes. It is part of the cache key (by import path, plus
             ``repr`` for instances of classes defining ``__repr__``).
-        axial_wavenumbers : array_like, optional
-            kappa nodes (:func:`~hydrofem.tables.grid.axial_wavenumber_grid`): Gamma(Re, kappa),
-            an :class:`~hydrofem.tables.axial.AxialGammaTable` (own cache files).
         **discretisation
             Passed verbatim to the model factory (e.g. ``order``, mesh sizes) and recorded.
 
         Returns
         -------
-        GammaTable (or AxialGammaTable)
+        GammaTable
+            (Gamma(Re, kappa) over kappa nodes: :meth:`hydrofem.tables.AxialGammaTable.build`.)
 
         Raises
         ------
@@ -292,22 +288,13 @@ class GammaTable:
         """
         result = cls.build_gaps(section, wall_gap, floor_gaps, reynolds, backend=backend,
                                 workers=workers, cache=cache, progress=progress,
-                                model_factory=model_factory, discretisation=discretisation,
-                                axial_wavenumbers=axial_wavenumbers)
-        label = SectionInfo.from_section(section).label()
-        for gap, error in result.failures.items():
-            exc = result.exceptions.get(gap)
-            if exc is not None:
-                raise exc
-            raise RuntimeError(f"building the Gamma table {label} failed at "
-                               f"floor_gap={gap!r} m: {error}")
-        reissue_warnings(result.warnings, f"table {label}")
-        return result.table
+                                model_factory=model_factory, discretisation=discretisation)
+        return build.table_or_raise(result, section)
 
     @classmethod
     def build_gaps(cls, section, wall_gap, floor_gaps, reynolds, *, workers=None, backend=None,
-                   cache=True, progress=True, model_factory=None, discretisation=None,
-                   axial_wavenumbers=None) -> build.BuildResult:
+                   cache=True, progress=True, model_factory=None,
+                   discretisation=None) -> build.BuildResult:
         """As :meth:`build`, but failed floor gaps are recorded instead of raised.
 
         Returns
@@ -316,13 +303,6 @@ class GammaTable:
             The table of the gaps that succeeded, and the failures, warnings and timings per
             floor gap (what :func:`hydrofem.study.solve` records per point of a study).
         """
-        if axial_wavenumbers is not None:
-            from .axial import build_axial_gaps
-
-            return build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
-                                    backend=backend, workers=workers, cache=cache,
-                                    progress=progress, model_factory=model_factory,
-                                    discretisation=discretisation)
         return build.build_gaps(cls, section, wall_gap, floor_gaps, reynolds, backend=backend,
                                 workers=workers, cache=cache, progress=progress,
                                 model_factory=model_factory, discretisation=discretisation)
