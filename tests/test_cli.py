@@ -11,6 +11,7 @@ import pytest
 
 import hydrofem.study
 from hydrofem import __version__, cli
+from hydrofem._validation import SolverError
 from hydrofem.case import BUILTIN_CASES
 from hydrofem.report.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
 
@@ -206,3 +207,19 @@ def test_gamma_command_bad_grid(tmp_path, capsys):
     assert cli.main(["gamma", "--n", "2", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("hydrofem: error:") and not out.exists()
+
+
+@pytest.mark.parametrize("error", [
+    SolverError(
+        "the reduced model did not reach tol = 1e-06 with 60 snapshots"),
+    FloatingPointError("the unsteady Stokes factorisation failed at Re = 3.0"),
+])
+def test_solver_failure_is_one_line_and_exit_1(capsys, error):
+    # a numerical failure of the FEM on valid input: exit status 1 (computation failed), one
+    # line on stderr that carries the solver's message, no traceback
+    def handler(args):
+        raise error
+
+    assert cli.execute(handler, None) == cli.EXIT_FAILED
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(error) in err and "Traceback" not in err

@@ -43,7 +43,7 @@ import warnings
 from pathlib import Path
 
 from .. import __version__
-from .._validation import GeometryError
+from .._validation import GeometryError, SolverError
 from ..case import DEFAULT_CASE
 
 PROG = "hydrofem"
@@ -229,7 +229,7 @@ def execute(func, args) -> int:
     with _command_environment():
         try:
             return int(func(args) or 0)
-        except (GeometryError, ComputationFailed) as exc:
+        except (GeometryError, ComputationFailed, SolverError, FloatingPointError) as exc:
             print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
             return EXIT_FAILED
         except (ValueError, OSError) as exc:  # CaseError, CommandError, validation, I/O

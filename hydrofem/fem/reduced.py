@@ -51,6 +51,7 @@ import warnings
 
 import numpy as np
 
+from .._validation import SolverError
 from .stokes import _threads
 
 #: Default relative tolerance of the greedy error estimate (Gamma' and Gamma'' separately).
@@ -312,7 +313,7 @@ class ReducedModel:
                 err = float(_relative_change(np.array([before]), np.array([direct]))[0])
                 self.history.append((float(cand_re[j]), float(kap[i]), float(est[i, j]), err))
             previous = current
-        raise RuntimeError(f"the reduced model did not reach tol = {self.tol:g} with "
+        raise SolverError(f"the reduced model did not reach tol = {self.tol:g} with "
                            f"{max_snapshots} snapshots (last estimate {best:.2e})")
 
     def _pick(self, est, cand_re, kap):
