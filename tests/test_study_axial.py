@@ -129,13 +129,16 @@ def test_axial_cache_round_trip(tmp_path, monkeypatch):
     args = (Rectangle(0.9e-6, 93e-9), 10e-6, [2e-6], re)
     first = AxialGammaTable.build(*args, kappa, model_factory=AXIAL, workers=1,
                              progress=False)
+    # two files: the axial one and the 2D table whose values are its kappa = 0 row
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert len(names) == 1 and "kappa0-1x4" in names[0]
+    assert len(names) == 2 and sum("kappa0-1x4" in n for n in names) == 1
     again = AxialGammaTable.build(*args, kappa, model_factory=AXIAL, workers=1,
-                             progress=False)
+                                  progress=False)
     np.testing.assert_array_equal(again.values, first.values)
-    GammaTable.build(*args, model_factory=AXIAL, workers=1, progress=False)  # 2D: own file
+    two_d = GammaTable.build(*args, model_factory=AXIAL, workers=1, progress=False)  # a hit
     assert len(list(tmp_path.iterdir())) == 2
+    # kappa = 0 is the 2D table bit for bit (the 2D and axial studies share their Gamma there)
+    np.testing.assert_array_equal(first.values[:, 0, :], two_d.values)
 
 
 def test_run_case_views_and_summary(case):

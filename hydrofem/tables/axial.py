@@ -412,8 +412,8 @@ def _tabulation(factory) -> str:
     from .build import _fem_model_factory
 
     if factory is _fem_model_factory or callable(getattr(factory, "gamma_table", None)):
-        return f"reduced model, tol {AXIAL_TABLE_TOL:g}"
-    return "one solve per point"
+        return f"reduced model, tol {AXIAL_TABLE_TOL:g}; kappa = 0: the 2D table"
+    return "one solve per point; kappa = 0: the 2D table"
 
 
 @dataclass(frozen=True)
@@ -483,14 +483,33 @@ def build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
         n_points = kappas.size * plan.reynolds.size
         if backend is None:
             backend = parallel.choose_backend(workers=workers, n_tasks=len(missing) * n_points)
-        chunks = build._chunks_per_gap(len(missing), backend.workers, kappas.size)
+        solved = {i: np.empty((kappas.size, plan.reynolds.size), dtype=complex) for i in missing}
+        first = 0
+        if kappas[0] == 0.0:  # the kappa = 0 row is the 2D table itself (its cache, its solves)
+            first = 1
+            two_d = build.build_gaps(GammaTable, section, wall_gap, plan.floor_gaps[missing],
+                                     reynolds, backend=backend, cache=cache, progress=progress,
+                                     model_factory=model_factory,
+                                     discretisation=discretisation)
+            recorded.extend(two_d.warnings)
+            for i in missing:
+                g = float(plan.floor_gaps[i])
+                if g in two_d.failures:
+                    failures[i] = parallel.Outcome(error=two_d.failures[g],
+                                                   exception=two_d.exceptions.get(g))
+                else:
+                    row = int(np.flatnonzero(two_d.table.floor_gaps == g)[0])
+                    solved[i][0] = two_d.table.values[row]
+                seconds[i] += two_d.seconds.get(g, 0.0)
+                cpu[i] += two_d.cpu_seconds.get(g, 0.0)
+        chunks = build._chunks_per_gap(len(missing), backend.workers, kappas.size - first)
         tasks = [_AxialTask(i, idx, kappas[idx], plan.reynolds, plan.factory, plan.section,
                             plan.box(i), plan.discretisation)
-                 for i in missing for idx in np.array_split(np.arange(kappas.size), chunks)]
+                 for i in missing if i not in failures
+                 for idx in np.array_split(np.arange(first, kappas.size), chunks) if idx.size]
         outcomes = parallel.run(_solve_axial_chunk, tasks, backend, progress=progress,
                                 desc=f"Gamma(kappa) {label}", unit="solve",
                                 weights=[t.kappas.size * t.reynolds.size for t in tasks])
-        solved = {i: np.empty((kappas.size, plan.reynolds.size), dtype=complex) for i in missing}
         for task, outcome in zip(tasks, outcomes, strict=True):
             recorded.extend(outcome.warnings)
             seconds[task.gap_index] += outcome.seconds
