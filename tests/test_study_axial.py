@@ -174,5 +174,8 @@ def test_cli_sweep_carries_the_hydrodynamics(tmp_path, capsys):
     with pytest.raises(CommandError, match="--harmonics J must be >= n_modes"):
         sweep_command(parser.parse_args([*common, "--hydrodynamics", "full", "--harmonics",
                                          "4"]), model_factory=AXIAL)
+    with pytest.raises(CommandError, match="--harmonics J is used only with --hydrodynamics full"):
+        sweep_command(parser.parse_args([*common, "--hydrodynamics", "diagonal", "--harmonics",
+                                         "24"]), model_factory=AXIAL)
     with pytest.raises(SystemExit):
         parser.parse_args([*common, "--hydrodynamics", "3d"])

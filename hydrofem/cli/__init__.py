@@ -157,10 +157,14 @@ def with_hydrodynamics(case, args):
     if not changes:
         return case
     try:
-        return dataclasses.replace(case, **changes)
+        out = dataclasses.replace(case, **changes)
     except ValueError as exc:
         text = str(exc).replace("n_harmonics (J)", "--harmonics J")
         raise CommandError(text) from None
+    if "n_harmonics" in changes and out.hydrodynamics != "full":
+        raise CommandError(f"--harmonics J is used only with --hydrodynamics full (the case's "
+                           f"hydrodynamics is {out.hydrodynamics!r})")
+    return out
 
 
 def check_workers(workers) -> None:
