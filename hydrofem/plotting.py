@@ -251,7 +251,7 @@ def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | No
     ax.set_xlim(x[0], x[-1])
     _legend(fig, ax, right)
     if title:
-        ax.set_title(title)
+        ax.set_title(_two_lines(title))
     _save(fig, path)
     return fig
 
@@ -323,6 +323,18 @@ INSET_BOUNDS = (0.56, 0.60, 0.41, 0.34)
 INSET_DATA_TOP = 0.42
 
 
+def _two_lines(title: str, width: int = 48) -> str:
+    """A long title of a twin-axes figure (narrow axes: right axis, legend outside) on two
+    lines, broken before its last parenthesis or after its last comma."""
+    if len(title) <= width:
+        return title
+    for sep, keep in ((" (", "("), (", ", "")):
+        head, found, tail = title.rpartition(sep)
+        if found and head:
+            return f"{head}{',' if keep == '' else ''}\n{keep}{tail}"
+    return title
+
+
 def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau: float,
                    path=None, title: str | None = None, inset: tuple | None = None):
     """Several ring-downs W(x0, t) (nm, left axis) with the autocorrelation on the right axis.
@@ -369,7 +381,7 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
     right.set_ylabel(r"$\langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)")
     _legend(fig, ax)
     if title:
-        ax.set_title(title)
+        ax.set_title(_two_lines(title))
     _save(fig, path)
     return fig
 
