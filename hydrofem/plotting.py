@@ -324,7 +324,7 @@ INSET_DATA_TOP = 0.42
 
 
 def _two_lines(title: str, width: int = 48) -> str:
-    """A long title of a twin-axes figure (narrow axes: right axis, legend outside) on two
+    """A long title of a figure with narrow axes (legend outside, maybe a right axis) on two
     lines, broken before its last parenthesis or after its last comma."""
     if len(title) <= width:
         return title
@@ -432,7 +432,7 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
     ax.set_xlabel("$f$ (MHz)")
     ax.set_ylabel(r"$G_W(x_0, f)$ (nm$^2$/GHz)")
     if title:
-        ax.set_title(title)
+        ax.set_title(_two_lines(title))
     ax.grid(True, alpha=0.3)
     _legend(fig, ax)
     _save(fig, path)
