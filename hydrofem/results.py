@@ -76,35 +76,36 @@ class Results:
     @cached_property
     def table(self):
         """The FEM :class:`~hydrofem.tables.GammaTable` over all floor gaps (from the Dataset)."""
-        from .tables import GammaTable, SectionInfo
+        from .tables import GammaTable
 
         ds = self.dataset
-        return GammaTable(
-            reynolds=ds["reynolds"].values, floor_gaps=ds["floor_gap"].values,
-            values=ds["gamma_real"].values + 1j * ds["gamma_imag"].values,
-            wall_gap=float(ds.attrs["wall_gap_m"]),
-            section=SectionInfo.from_dict(json.loads(ds.attrs["section_json"])),
-            discretisation=json.loads(ds.attrs["discretisation_json"]),
-            model=ds.attrs["hydrodynamic_model"])
+        return GammaTable(values=ds["gamma_real"].values + 1j * ds["gamma_imag"].values,
+                          **self._table_parts())
 
     @cached_property
     def axial_table(self):
         """The :class:`~hydrofem.tables.axial.AxialGammaTable` of an axial-flow run (``None``
         for 2D), from the Dataset's ``axial_gamma_*`` variables."""
-        from .tables import SectionInfo
-        from .tables.axial import AxialGammaTable
+        from .tables import AxialGammaTable
 
         ds = self.dataset
         if "axial_gamma_real" not in ds:
             return None
         return AxialGammaTable(
-            reynolds=ds["reynolds"].values, axial_wavenumbers=ds["axial_wavenumber"].values,
-            floor_gaps=ds["floor_gap"].values,
+            axial_wavenumbers=ds["axial_wavenumber"].values,
             values=ds["axial_gamma_real"].values + 1j * ds["axial_gamma_imag"].values,
-            wall_gap=float(ds.attrs["wall_gap_m"]),
-            section=SectionInfo.from_dict(json.loads(ds.attrs["section_json"])),
-            discretisation=json.loads(ds.attrs["discretisation_json"]),
-            model=ds.attrs["hydrodynamic_model"])
+            **self._table_parts())
+
+    def _table_parts(self) -> dict:
+        """The table arguments besides the values, as stored in the Dataset."""
+        from .tables import SectionInfo
+
+        ds = self.dataset
+        return dict(reynolds=ds["reynolds"].values, floor_gaps=ds["floor_gap"].values,
+                    wall_gap=float(ds.attrs["wall_gap_m"]),
+                    section=SectionInfo.from_dict(json.loads(ds.attrs["section_json"])),
+                    discretisation=json.loads(ds.attrs["discretisation_json"]),
+                    model=ds.attrs["hydrodynamic_model"])
 
     @cached_property
     def fem(self) -> Mapping[tuple[float, float], ModelResult]:
