@@ -328,3 +328,12 @@ def test_report_names_tables_as_the_paper_notes_once_ratios(cache_dir):
     quoted = report.table("text")
     order = [r for r in quoted.rows if "order of magnitude" in r[5]]
     assert order and all(isinstance(r[4], str) and r[4].startswith("ratio ") for r in order)
+
+
+def test_summary_names_the_discretisation():
+    """The summary states the FEM discretisation: the overrides, or "defaults" (not "{}")."""
+    from hydrofem.report.summary import _discretisation
+
+    assert _discretisation({"discretisation_json": "{}"}) == "defaults"
+    assert _discretisation({"discretisation_json": '{"section_h": 0.2, "order": 3}'}) == (
+        "order = 3, section_h = 0.2")

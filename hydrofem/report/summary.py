@@ -191,6 +191,14 @@ def summary_text(ds) -> str:
     return "\n".join(lines)
 
 
+def _discretisation(attrs) -> str:
+    """The FEM discretisation of a run: the case's overrides, or "defaults" (the README's)."""
+    fem = json.loads(attrs["discretisation_json"])
+    if not fem:
+        return "defaults"
+    return ", ".join(f"{k} = {v}" for k, v in sorted(fem.items()))
+
+
 def summary_markdown(ds) -> str:
     """Markdown version of :func:`summary_text` (one table per floor gap and x0)."""
     a = ds.attrs
@@ -201,7 +209,7 @@ def summary_markdown(ds) -> str:
              f"Fluid {a['fluid']}, wall gap {a['wall_gap_m'] * M_TO_UM:g} um, floor gaps {gaps} "
              f"um, section {_section(ds)}, T = {a['temperature_K']:g} K.", "",
              f"FEM Gamma table: Re {re[0]:.3g} .. {re[-1]:.3g}, {re.size} points, "
-             f"discretisation {json.loads(a['discretisation_json'])}.", "",
+             f"discretisation {_discretisation(a)}.", "",
              hydrodynamics_line(ds)[0].upper() + hydrodynamics_line(ds)[1:] + ".", ""]
     for gap in _gaps(ds):
         for x0 in ds["x0"].values:
