@@ -45,6 +45,11 @@ __all__ = [
 # --------------------------------------------------------------------------------------------
 # atomic files and directories
 # --------------------------------------------------------------------------------------------
+#: The hidden file in an output folder that lists the files its last write made (one name per
+#: line): what the next write into the folder replaces or removes (:func:`atomic_output_dir`).
+MANIFEST = ".hydrofem-files"
+
+
 def _umask() -> int:
     """The process's current umask (read by setting and restoring it)."""
     umask = os.umask(0o022)
@@ -91,8 +96,10 @@ def atomic_output_dir(out) -> Iterator[Path]:
     The temporary directory ``.<name>.tmp-XXXX`` is created in the parent of ``out``. If the
     ``with`` block raises, it is deleted and ``out`` is left untouched. Otherwise, if ``out``
     does not exist the directory is renamed to ``out`` (atomic); if it exists, each file is
-    moved into it with :func:`os.replace` (atomic per file, overwriting files of the same name;
-    other files in ``out`` are kept).
+    moved into it with :func:`os.replace` (atomic per file, overwriting files of the same name).
+    Files that an earlier write into ``out`` made and this one does not (listed in the folder's
+    manifest :data:`MANIFEST`, e.g. the figure of an x0 no longer asked for) are removed, so
+    the folder never mixes results of two runs; other files in ``out`` are kept.
 
     Raises
     ------
@@ -107,18 +114,33 @@ def atomic_output_dir(out) -> Iterator[Path]:
     try:
         tmp.chmod(0o777 & ~_umask())  # mkdtemp makes it 0700; the result should follow the umask
         yield tmp
+        names = sorted(entry.name for entry in tmp.iterdir() if entry.name != MANIFEST)
+        (tmp / MANIFEST).write_text("".join(f"{name}\n" for name in names))
         if out.exists():
-            for entry in sorted(tmp.iterdir()):
-                target = out / entry.name
-                if target.is_dir():
-                    raise ValueError(f"cannot write {str(target)!r}: it is a directory")
-                os.replace(entry, target)
+            for name in names:
+                if (out / name).is_dir():
+                    raise ValueError(f"cannot write {str(out / name)!r}: it is a directory")
+            stale = set(_manifest(out)) - set(names)
+            for name in names + [MANIFEST]:
+                os.replace(tmp / name, out / name)
+            for name in sorted(stale):  # an earlier run's file that this run did not write
+                if (out / name).is_file():
+                    (out / name).unlink()
             tmp.rmdir()
         else:
             os.replace(tmp, out)
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _manifest(out: Path) -> list[str]:
+    """The file names the last write into ``out`` made (its :data:`MANIFEST`; [] if none)."""
+    try:
+        text = (out / MANIFEST).read_text()
+    except (FileNotFoundError, NotADirectoryError, UnicodeDecodeError):
+        return []
+    return [line for line in text.splitlines() if line and "/" not in line and line != MANIFEST]
 
 
 def check_output_path(out) -> None:

@@ -63,7 +63,8 @@ def test_spectrum_writes_outputs(air_run):
     _, out, stdout, _ = air_run
     names = {p.name for p in out.iterdir()}
     assert {"spectrum_x0-0.25.csv", "spectrum_x0-0.25.png", "timeseries_x0-0.25.png",
-            "timeseries_x0-0.25.csv", "peaks_x0-0.25.csv", "summary.json", "keep.txt"} == names
+            "timeseries_x0-0.25.csv", "peaks_x0-0.25.csv", "summary.json", "keep.txt",
+            ".hydrofem-files"} == names
     assert (out / "keep.txt").read_text() == "not ours"  # other files in DIR are kept
     assert not [p for p in out.parent.iterdir() if p.name.startswith(".out.tmp")]
     assert f"wrote 6 files to {out}" in stdout
@@ -198,8 +199,8 @@ def test_gamma_command_builds_prints_and_plots(tmp_path, capsys):
         assert 1.0 <= re_ <= 10.0
         assert g_re == pytest.approx(blade_re, rel=0.10)
         assert g_im == pytest.approx(blade_im, rel=0.10)
-    assert sorted(p.name for p in out.iterdir()) == ["gamma.png", "gamma_table.csv",
-                                                     "gamma_table.nc"]
+    assert sorted(p.name for p in out.iterdir()) == [".hydrofem-files", "gamma.png",
+                                                     "gamma_table.csv", "gamma_table.nc"]
 
 
 def test_gamma_command_bad_grid(tmp_path, capsys):

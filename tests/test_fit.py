@@ -176,6 +176,7 @@ def test_cli_fit_writes_json_nc_png(tmp_path, capsys):
                  "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "tension" in text and "correlation" in text
-    assert {p.name for p in out.iterdir()} == {"fit.json", "fit.nc", "fit.png"}
+    assert {p.name for p in out.iterdir()} == {"fit.json", "fit.nc", "fit.png",
+                                                ".hydrofem-files"}
     assert main(["fit", str(tmp_path / "s.csv"), "--free", "tension", "--out",
                  str(tmp_path / "o2")]) == 2  # no --averages and none in the file

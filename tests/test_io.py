@@ -62,7 +62,7 @@ def test_atomic_output_dir(tmp_path):
             (tmp / "b.txt").write_text("b")
             raise RuntimeError("boom")
     assert [p.name for p in tmp_path.iterdir()] == ["new"]
-    assert [p.name for p in out.iterdir()] == ["a.txt"]
+    assert sorted(p.name for p in out.iterdir()) == [hio.MANIFEST, "a.txt"]
     (tmp_path / "file").write_text("")
     with pytest.raises(ValueError, match="not a directory"):
         with hio.atomic_output_dir(tmp_path / "file"):
@@ -77,7 +77,7 @@ def test_atomic_output_dir_permissions_and_merge(tmp_path, umask_027):
     (out / "keep.txt").write_text("k")
     with hio.atomic_output_dir(out) as tmp:
         (tmp / "a.txt").write_text("2")
-    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "keep.txt"]
+    assert sorted(p.name for p in out.iterdir()) == [hio.MANIFEST, "a.txt", "keep.txt"]
     assert (out / "a.txt").read_text() == "2"
     (out / "sub").mkdir()
     with pytest.raises(ValueError, match="is a directory"):
@@ -164,3 +164,33 @@ def test_save_and_load_dataset(tmp_path, umask_027):
     path.unlink()  # loaded into memory, the file is closed
     xr.testing.assert_identical(loaded, ds)
     assert [p.name for p in tmp_path.iterdir()] == []
+
+
+def test_atomic_output_dir_removes_its_own_stale_files(tmp_path):
+    """A second write replaces the first run's files: what it no longer writes (the figure of
+    an x0 not asked for again) is removed, a file the user put there is kept."""
+    out = tmp_path / "out"
+    with hio.atomic_output_dir(out) as tmp:
+        for name in ("summary.md", "spectrum_x0-0.25.png", "spectrum_x0-0.5.png"):
+            (tmp / name).write_text("run 1")
+    assert (out / hio.MANIFEST).read_text().split() == [
+        "spectrum_x0-0.25.png", "spectrum_x0-0.5.png", "summary.md"]
+    (out / "notes.txt").write_text("mine")
+    with hio.atomic_output_dir(out) as tmp:
+        for name in ("summary.md", "spectrum_x0-0.25.png"):
+            (tmp / name).write_text("run 2")
+    assert sorted(p.name for p in out.iterdir()) == [
+        hio.MANIFEST, "notes.txt", "spectrum_x0-0.25.png", "summary.md"]
+    assert (out / "summary.md").read_text() == "run 2"
+    # a failed write changes nothing, the manifest included
+    with pytest.raises(RuntimeError):
+        with hio.atomic_output_dir(out) as tmp:
+            (tmp / "other.png").write_text("run 3")
+            raise RuntimeError("boom")
+    assert (out / hio.MANIFEST).read_text().split() == ["spectrum_x0-0.25.png", "summary.md"]
+    # a manifest naming a path outside the folder is ignored (never deletes elsewhere)
+    (tmp_path / "victim.txt").write_text("keep")
+    (out / hio.MANIFEST).write_text("../victim.txt\nsummary.md\n")
+    with hio.atomic_output_dir(out) as tmp:
+        (tmp / "summary.md").write_text("run 4")
+    assert (tmp_path / "victim.txt").read_text() == "keep"

@@ -154,7 +154,7 @@ def test_write_produces_all_files(written, air):
     for x0 in air.x0:
         assert {f"ringdown_x0-{x0:g}.png", f"spectrum_x0-{x0:g}.png",
                 f"closeup_x0-{x0:g}.png"} <= names
-    assert sorted(p.name for p in out.iterdir()) == sorted(names)
+    assert sorted(p.name for p in out.iterdir()) == sorted([*names, ".hydrofem-files"])
     for p in paths:
         if p.suffix == ".png":
             assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -294,7 +294,8 @@ def test_cli_handler_writes_outputs(tmp_path, capsys):
         "sweep", "paper-air", "--floor-gaps", "1e-6:1e-5:3", "--log", "--x0", "0.25",
         "--workers", "1", "--out", str(out), "--quiet", "--no-cache"])
     assert run_sweep_command(args, model_factory=SYNTHETIC) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["sweep.nc", "sweep.png"]
+    assert sorted(p.name for p in out.iterdir()) == [".hydrofem-files", "sweep.nc",
+                                                     "sweep.png"]
     ds = load_sweep(out / "sweep.nc")
     np.testing.assert_allclose(ds["floor_gap"], [1e-6, np.sqrt(1e-11), 1e-5])
     assert ds.attrs["floor_gap_spacing"] == "log"
