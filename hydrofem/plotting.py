@@ -463,7 +463,7 @@ def plot_fit(result, path=None, title: str | None = None) -> Figure:
     ax.loglog(f, model, lw=1.3, color=THEORY_COLOUR, label="fit")
     ax.set_ylim(max(floor, data[mask].min() / 2), data.max() * 3)
     ax.set_ylabel("PSD (data units / Hz)")
-    ax.legend(loc="best", fontsize=8)
+    _legend(fig, ax)
     ax.set_title(title if title is not None else
                  f"fit: deviance {result.deviance:.0f} / {result.degrees_of_freedom} dof")
     res = np.asarray(result.normalised_residuals())
