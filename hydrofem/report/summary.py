@@ -70,7 +70,8 @@ NOTES = {
     "*": "* masked: no maximum of the total spectrum; the peak of the mode's own term "
          "(d% only against another masked peak)",
     "o": "overdamped: the mode's own term has no maximum either, so there is no peak to "
-         "compare (Q < 1/sqrt(2))",
+         "compare (the test is the maximum itself; Q < 1/sqrt(2) holds only for a "
+         "frequency-independent Gamma, which a squeeze film is not)",
     "x": "x Gamma extrapolated: the peak's Re lies outside the tabulated range "
          "(widen [table] re_min/re_max)",
 }
