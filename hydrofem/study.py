@@ -48,7 +48,14 @@ from .study_axial import (
     check_axial_factory,
     record_timings,
 )
-from .timedomain import autocorrelation, ringdown_from_autocorrelation, ringdown_times
+from .timedomain import (
+    RINGDOWN_TAIL,
+    autocorrelation,
+    longer_ringdown_times,
+    ringdown_from_autocorrelation,
+    ringdown_tail,
+    ringdown_times,
+)
 from .units import M_TO_UM
 
 __all__ = [
@@ -119,7 +126,9 @@ def ringdown_window(case: Case) -> np.ndarray:
 
     Q_1 is that of the unbounded reference at the case's first position, so every model and
     floor gap of a study shares one time axis (40 tau_1 in air, 10 tau_1 in water, as in the
-    paper).
+    paper). :func:`solve` doubles it while a ring-down has not decayed below
+    :data:`~hydrofem.timedomain.RINGDOWN_TAIL` in its last tenth (a floor's squeeze film can make
+    the decay far slower than the unbounded Q_1 says), up to RINGDOWN_MAX_PERIODS tau_1.
     """
     probe = noise_spectrum(case.beam, case.fluid, SaderBlade(), case.x0[0],
                            case.beam.natural_frequencies(1), case.n_modes, case.temperature)
@@ -212,13 +221,29 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     if errors == "raise":
         _raise_first_failure(builds)
 
-    box = _box_results(cases, gaps, builds, times, outputs, progress, timings)
     ref_dims = tuple(d for d in dims if d not in BOX_PARAMETERS)
     ref_values = [values[dims.index(d)] for d in ref_dims]
-    reference = {p: _reference_results(case.with_parameters(**dict(zip(ref_dims, p,
-                                                                         strict=True)))
-                                       if ref_dims else case, times, outputs, timings)
-                 for p in itertools.product(*ref_values)}
+
+    def stage_two(times):
+        box = _box_results(cases, gaps, builds, times, outputs, progress, timings)
+        reference = {p: _reference_results(case.with_parameters(**dict(zip(ref_dims, p,
+                                                                             strict=True)))
+                                           if ref_dims else case, times, outputs, timings)
+                     for p in itertools.product(*ref_values)}
+        return box, reference
+
+    box, reference = stage_two(times)
+    while times is not None and _ringdown_tail(box, reference) > RINGDOWN_TAIL:
+        longer = longer_ringdown_times(times, float(case.beam.natural_frequencies(1)[0]))
+        if longer is None:  # at RINGDOWN_MAX_PERIODS: say so once
+            warnings.warn(
+                f"the ring-down window ends at {times[-1] * case.beam.natural_frequencies(1)[0]:.0f}"
+                f" tau_1 with |W| still {_ringdown_tail(box, reference):.2g} of W(0) in its last "
+                "tenth: the time series are cut (an overdamped mode decays slowly)",
+                SweepWarning, stacklevel=2)
+            break
+        times = longer  # a slow (e.g. overdamped squeeze-film) decay: the window doubled
+        box, reference = stage_two(times)
     study = _Study(case, gaps, dims, values, ref_dims, ref_values, outputs, reynolds, times,
                    backend, model_factory, _common_kappas(cases))
     ds = assemble(study, box, builds, reference, timings, time.perf_counter() - t_start)
@@ -374,6 +399,13 @@ def _box_results(cases, gaps, builds, times, outputs, progress, timings) -> _Box
         out.warnings += [(w.category, str(w.message)) for w in caught]
         out.seconds[(p, g)] = time.perf_counter() - t0
     return out
+
+
+def _ringdown_tail(box: _BoxResults, reference: dict) -> float:
+    """The largest :func:`~hydrofem.timedomain.ringdown_tail` of a study's ring-downs."""
+    results = [r for rs in [*box.results.values(), *reference.values()] for r in rs]
+    return max((ringdown_tail(r.ringdown) for r in results if r.ringdown is not None),
+               default=0.0)
 
 
 def _reference_results(case: Case, times, outputs, timings) -> list[ModelResult]:

@@ -45,6 +45,13 @@ RINGDOWN_Q_FACTOR = 1.5
 RINGDOWN_MIN_PERIODS = 10
 RINGDOWN_MAX_PERIODS = 200
 RINGDOWN_SAMPLES_PER_PERIOD = 50
+#: A ring-down window is long enough when |W(x0, t)| over its last tenth stays below this
+#: fraction of W(x0, 0) (:func:`ringdown_tail`). The paper's windows leave ~0.5-1 % (air,
+#: 40 tau_1) and far less (water); an overdamped squeeze film decays much more slowly than the
+#: unbounded Q_1 the default window is set from, and :func:`hydrofem.study.solve` then doubles
+#: the window (:func:`longer_ringdown_times`) until the tail is below this or the window
+#: reaches RINGDOWN_MAX_PERIODS.
+RINGDOWN_TAIL = 0.05
 #: Quadrature samples per unit asinh((f - f_n)/w_n) round each peak, and per e-fold of f.
 PEAK_DENSITY = 25.0
 LOG_DENSITY = 60.0
@@ -277,6 +284,29 @@ def ringdown_times(natural_frequency: float, quality_factor: float) -> np.ndarra
     periods = 5 * round(RINGDOWN_Q_FACTOR * max(float(quality_factor), 0.0) / 5)
     periods = min(max(periods, RINGDOWN_MIN_PERIODS), RINGDOWN_MAX_PERIODS)
     return np.linspace(0.0, periods / f1, RINGDOWN_SAMPLES_PER_PERIOD * periods + 1)
+
+
+def ringdown_tail(ringdown_values) -> float:
+    """max |W(x0, t)| over the last tenth of the window, relative to |W(x0, 0)| (dimensionless).
+
+    Compared with :data:`RINGDOWN_TAIL` to tell whether a window shows the whole decay.
+    """
+    w = np.asarray(ringdown_values, dtype=float)
+    if w.size < 2 or not np.all(np.isfinite(w)) or w[0] == 0.0:
+        return 0.0
+    return float(np.max(np.abs(w[-max(1, w.size // 10):])) / abs(w[0]))
+
+
+def longer_ringdown_times(times, natural_frequency: float) -> np.ndarray | None:
+    """The ring-down time axis ``times`` (s, uniform from 0) doubled at the same step, every old
+    time kept; None once it would exceed RINGDOWN_MAX_PERIODS periods of ``natural_frequency``
+    (f_1, Hz)."""
+    t = np.asarray(times, dtype=float)
+    f1 = require_positive("natural_frequency", natural_frequency, "Hz")
+    if t.size < 2 or t[-1] * f1 >= RINGDOWN_MAX_PERIODS * (1.0 - 1e-9):
+        return None
+    n = min(2 * (t.size - 1), int(round((t.size - 1) * RINGDOWN_MAX_PERIODS / (t[-1] * f1))))
+    return np.linspace(0.0, n * (t[-1] / (t.size - 1)), n + 1)
 
 
 def ringdown_from_autocorrelation(beam, x0, autocorrelation_values,

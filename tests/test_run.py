@@ -90,7 +90,19 @@ def test_results_hold_every_gap_and_position(air):
 
 
 def test_ringdown_window_is_40_periods_in_air(air):
-    assert air.times[-1] * PAPER_BEAM.natural_frequencies(1)[0] == pytest.approx(40.0)
+    """The paper's 40 tau_1 in air (from the unbounded Q_1); the synthetic channel damps less
+    than the FEM (which keeps 40 tau_1: its tails are <= 1.1 %), so the study doubled the
+    window at the same step until every ring-down had decayed (RINGDOWN_TAIL)."""
+    from hydrofem.study import ringdown_window
+    from hydrofem.timedomain import RINGDOWN_TAIL, ringdown_tail
+
+    f1 = PAPER_BEAM.natural_frequencies(1)[0]
+    default = ringdown_window(air.case)
+    assert default[-1] * f1 == pytest.approx(40.0)
+    assert air.times[-1] * f1 / 40.0 in (1.0, 2.0, 4.0, 5.0)  # doubled, capped at 200 tau_1
+    np.testing.assert_allclose(air.times[:default.size], default, rtol=1e-12, atol=0)
+    tails = [ringdown_tail(r.ringdown) for r in [*air.fem.values(), *air.blade.values()]]
+    assert max(tails) <= RINGDOWN_TAIL
     assert ringdown_times(1e6, 0.9)[-1] == pytest.approx(10e-6)  # water: 10 tau_1
 
 

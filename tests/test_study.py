@@ -103,3 +103,25 @@ def test_outputs_select_variables(case):
     ds = solve(case, floor_gaps=[5e-6], outputs=("gamma",), **QUIET)
     assert "gamma_real" in ds and "peak_frequency" not in ds and "psd" not in ds
     assert set(OUTPUTS) == {"peaks", "spectra", "timeseries", "gamma"}
+
+
+def test_ringdown_window_grows_for_a_slow_overdamped_decay(case):
+    """A squeeze film in a viscous liquid decays far more slowly than the unbounded Q_1 that
+    sets the default window (10 tau_1 here): the window is doubled, at the same time step,
+    until the ring-down has decayed below RINGDOWN_TAIL in its last tenth."""
+    from hydrofem.fluid import Fluid
+    from hydrofem.study import ringdown_window
+    from hydrofem.timedomain import RINGDOWN_TAIL, ringdown_tail
+
+    viscous = dataclasses.replace(case, fluid=Fluid(density=1150.0, viscosity=6e-3),
+                                  n_frequencies=200, n_modes=3)
+    f1 = viscous.beam.natural_frequencies(1)[0]
+    default = ringdown_window(viscous)
+    assert default[-1] * f1 == pytest.approx(10.0)
+    ds = solve(viscous, floor_gaps=[0.3e-6], x0=[0.25], **QUIET)
+    t, w = ds["time"].values, ds["ringdown"].values[0, 0]
+    assert t[-1] * f1 >= 20.0
+    np.testing.assert_allclose(t[:default.size], default, rtol=1e-12, atol=0)
+    assert ringdown_tail(w[:default.size]) > RINGDOWN_TAIL  # cut by the default window
+    assert ringdown_tail(w) <= RINGDOWN_TAIL  # the whole decay now
+    assert ringdown_tail(ds["unbounded_ringdown"].values[0]) <= RINGDOWN_TAIL

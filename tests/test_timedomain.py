@@ -102,3 +102,19 @@ def test_bad_times(times):
 def test_bad_initial_deflection():
     with pytest.raises(ValueError, match="initial_deflection"):
         ringdown(PAPER_BEAM, AIR, SaderBlade(), 0.25, [0.0], initial_deflection=0.0)
+
+
+def test_ringdown_tail_and_longer_window():
+    from hydrofem.timedomain import RINGDOWN_MAX_PERIODS, longer_ringdown_times, ringdown_tail
+
+    t = np.linspace(0.0, 10.0, 501)  # 10 periods of f_1 = 1 Hz
+    tail = t[-(t.size // 10)]  # the last tenth: t >= 9.02
+    assert ringdown_tail(np.exp(-t)) == pytest.approx(np.exp(-tail))
+    assert ringdown_tail(np.exp(-0.1 * t)) == pytest.approx(np.exp(-0.1 * tail))
+    longer = longer_ringdown_times(t, 1.0)
+    assert longer[-1] == pytest.approx(20.0) and longer.size == 1001
+    np.testing.assert_allclose(longer[:501], t, rtol=0, atol=1e-12)  # every old time kept
+    capped = longer_ringdown_times(np.linspace(0.0, 150.0, 7501), 1.0)
+    assert capped[-1] == pytest.approx(RINGDOWN_MAX_PERIODS)  # clipped to the cap, same step
+    assert capped[1] == pytest.approx(0.02)
+    assert longer_ringdown_times(capped, 1.0) is None
