@@ -233,12 +233,13 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
         return box, reference
 
     box, reference = stage_two(times)
+    f1 = float(case.beam.natural_frequencies(1)[0])
     while times is not None and _ringdown_tail(box, reference) > RINGDOWN_TAIL:
-        longer = longer_ringdown_times(times, float(case.beam.natural_frequencies(1)[0]))
+        longer = longer_ringdown_times(times, f1)
         if longer is None:  # at RINGDOWN_MAX_PERIODS: say so once
             warnings.warn(
-                f"the ring-down window ends at {times[-1] * case.beam.natural_frequencies(1)[0]:.0f}"
-                f" tau_1 with |W| still {_ringdown_tail(box, reference):.2g} of W(0) in its last "
+                f"the ring-down window ends at {times[-1] * f1:.0f} tau_1 with |W| still "
+                f"{_ringdown_tail(box, reference):.2g} of W(0) in its last "
                 "tenth: the time series are cut (an overdamped mode decays slowly)",
                 SweepWarning, stacklevel=2)
             break
