@@ -189,10 +189,55 @@ def modal_gamma(beam: Beam, fluid: Fluid, model, frequencies, n_modes: int = 11,
         Re or kappa_J outside the model's range (from the model, naming the parameter).
     """
     check_width(model, beam.width)
-    c = sine_coefficients(beam, n_modes, n_harmonics)
+    sine_coefficients(beam, n_modes, n_harmonics)  # validates n_modes, n_harmonics
     g = _axial_gamma(model, _reynolds(beam, fluid, frequencies), harmonic_wavenumbers(beam,
                                                                                       n_harmonics))
-    return 0.5 * np.einsum("nj,fj,mj->fnm", c, g, c, optimize=True)
+    return _modal_sum(g, _pair_coefficients(beam, n_modes, n_harmonics))
+
+
+@lru_cache(maxsize=64)
+def _pair_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
+    """P_j,(nm) = c_nj c_mj / 2 of eq. (M3), shape (J, N^2) (read-only): Gamma_nm = Gamma P."""
+    c = _sine_coefficients(beam, n_modes, n_harmonics)
+    p = np.ascontiguousarray((0.5 * c[:, None, :] * c[None, :, :]).reshape(-1, c.shape[1]).T)
+    p.flags.writeable = False
+    return p
+
+
+def _modal_sum(g: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """sum_j P_j,(nm) Gamma(f, kappa_j): Gamma (len(f), J) times P (J, N^2) as two real matrix
+    products (BLAS), reshaped to (len(f), N, N)."""
+    n = int(round(np.sqrt(pairs.shape[1])))
+    out = np.empty((g.shape[0], pairs.shape[1]), dtype=complex)
+    out.real = np.ascontiguousarray(g.real) @ pairs
+    out.imag = np.ascontiguousarray(g.imag) @ pairs
+    return out.reshape(g.shape[0], n, n)
+
+
+@lru_cache(maxsize=64)
+def _parity_blocks(beam: Beam, n_modes: int, n_harmonics: int):
+    """The two parity classes of eq. (M3), or None if the coefficients do not separate.
+
+    Modes symmetric (odd n) or antisymmetric (even n) about x = 1/2 contain only the harmonics
+    of their own parity (c_nj = 0 to round-off otherwise), so Gamma_nm, H^{-1} and H are
+    block-diagonal in the two classes. Returns ((mode indices, harmonic indices, P of the
+    block), ...) with P as :func:`_pair_coefficients`.
+    """
+    c = _sine_coefficients(beam, n_modes, n_harmonics)
+    blocks = []
+    for parity in (0, 1):
+        modes, harmonics = slice(parity, n_modes, 2), slice(parity, n_harmonics, 2)
+        others = slice(1 - parity, n_harmonics, 2)
+        if parity >= n_modes:
+            continue
+        if np.abs(c[modes, others]).max(initial=0.0) > 1e-12 * np.abs(c).max():
+            return None
+        cb = c[modes, harmonics]
+        p = np.ascontiguousarray((0.5 * cb[:, None, :] * cb[None, :, :]).reshape(-1,
+                                                                                 cb.shape[1]).T)
+        p.flags.writeable = False
+        blocks.append((modes, harmonics, p))
+    return tuple(blocks)
 
 
 def diagonal_gamma(beam: Beam, fluid: Fluid, model, frequencies, n_modes: int = 11,
@@ -213,6 +258,41 @@ def coupling_strengths(gamma_matrix) -> np.ndarray:
     return np.abs(g) / np.sqrt(d[..., :, None] * d[..., None, :])
 
 
+def _coupled_response(beam: Beam, fluid: Fluid, model, f: np.ndarray, n_modes: int,
+                      n_harmonics: int, uncoupled: bool = False) -> np.ndarray:
+    """H(omega) of eq. (M4) with Gamma_nm of eq. (M3) (its diagonal if ``uncoupled``), m/N,
+    shape (len(f), N, N), for validated arguments.
+
+    Block by block in the two parity classes (:func:`_parity_blocks`): the same H as
+    ``response_matrix(..., modal_gamma(...))`` to round-off (the cross-parity entries, round-off
+    there, are 0 here) for ~1/4 of the products and ~1/3 of the inverse.
+    """
+    check_width(model, beam.width)
+    f = np.atleast_1d(f)
+    blocks = _parity_blocks(beam, n_modes, n_harmonics)
+    g = _axial_gamma(model, _reynolds(beam, fluid, f), harmonic_wavenumbers(beam, n_harmonics))
+    if blocks is None:
+        gm = _modal_sum(g, _pair_coefficients(beam, n_modes, n_harmonics))
+        return response_matrix(beam, fluid, f, gm * np.eye(n_modes) if uncoupled else gm)
+    h = np.zeros((f.size, n_modes, n_modes), dtype=complex)
+    omega2 = (2.0 * np.pi * f) ** 2
+    wn2 = beam.angular_frequencies(n_modes) ** 2
+    t0 = mass_loading(beam, fluid)
+    for modes, harmonics, pairs in blocks:
+        a = _modal_sum(g[:, harmonics], pairs)
+        size = a.shape[-1]
+        if uncoupled:
+            a = a * np.eye(size)
+        a *= -t0
+        diag = np.arange(size)
+        a[:, diag, diag] -= 1.0
+        a *= omega2[:, None, None]
+        a[:, diag, diag] += wn2[modes]
+        h[:, modes, modes] = np.linalg.inv(a)
+    h /= beam.mass
+    return h
+
+
 def response_matrix(beam: Beam, fluid: Fluid, frequencies, gamma_matrix) -> np.ndarray:
     """H(omega) of eq. (M4) in m/N, shape (len(f), N, N), from Gamma_nm (len(f), N, N)."""
     f = require_positive_array("frequencies", frequencies, "Hz")
@@ -223,9 +303,41 @@ def response_matrix(beam: Beam, fluid: Fluid, frequencies, gamma_matrix) -> np.n
                          f"({f.size}, N, N), got {g.shape}")
     omega2 = (2.0 * np.pi * f) ** 2
     wn2 = beam.angular_frequencies(n) ** 2
-    a = -omega2[:, None, None] * (np.eye(n) + mass_loading(beam, fluid) * g)
-    a[:, np.arange(n), np.arange(n)] += wn2
-    return np.linalg.inv(a) / beam.mass
+    a = (-mass_loading(beam, fluid)) * g
+    diag = np.arange(n)
+    a[:, diag, diag] -= 1.0
+    a *= omega2[:, None, None]
+    a[:, diag, diag] += wn2
+    return _inverse(a) / beam.mass
+
+
+#: Off-parity entries of H^{-1} below this fraction of its largest entry (per frequency) are
+#: round-off: :func:`_inverse` then inverts the two parity blocks.
+_PARITY_RTOL = 1e-12
+
+
+def _inverse(a: np.ndarray) -> np.ndarray:
+    """inv of a batch of (N, N) matrices, by parity blocks where the modes decouple.
+
+    Modes of opposite symmetry about x = 1/2 (n odd / even: indices 0, 2, ... / 1, 3, ...) do
+    not couple (c_nj = 0 for j of the other parity, eq. M1): their entries of H^{-1} are
+    round-off (~1e-15 of the diagonal). Inverting the two blocks then gives H to round-off
+    (the neglected entries change H_nn at second order, ~1e-30, and H_nm across the
+    parities, itself round-off, becomes 0) for ~1/3 of the flops of the full inverse.
+    """
+    n = a.shape[-1]
+    if n < 2 or a.shape[0] == 0:
+        return np.linalg.inv(a)
+    odd, even = slice(0, None, 2), slice(1, None, 2)
+    scale = np.abs(a).max(axis=(1, 2))
+    cross = np.maximum(np.abs(a[:, odd, even]).max(axis=(1, 2)),
+                       np.abs(a[:, even, odd]).max(axis=(1, 2)))
+    if not np.all(cross <= _PARITY_RTOL * scale):
+        return np.linalg.inv(a)
+    h = np.zeros_like(a)
+    h[:, odd, odd] = np.linalg.inv(a[:, odd, odd])
+    h[:, even, even] = np.linalg.inv(a[:, even, even])
+    return h
 
 
 # --------------------------------------------------------------------------- the spectrum
@@ -286,10 +398,20 @@ class CoupledSpectrum:
                        - omega2 * (1.0 + mass_loading(self.beam, self.fluid) * d)))
             diag = scale[None, :] * (phi[:, None] ** 2 * h.T.imag)
             return diag.sum(axis=0), diag
-        h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
-        total = scale * np.einsum("n,fnm,m->f", phi, h, phi).imag
+        return self._from_response(f, self._response(f))
+
+    def _from_response(self, f: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`evaluate` from H (len(f), N, N) at f (Hz)."""
+        phi = _phi_at(self.beam, self.x0, self.n_modes)
+        scale = 4.0 * BOLTZMANN * self.temperature / (2.0 * np.pi * f)
+        total = scale * ((h @ phi) @ phi).imag
         diag = scale[None, :] * (phi[:, None] ** 2 * np.diagonal(h, axis1=1, axis2=2).T.imag)
         return total, diag
+
+    def _response(self, f: np.ndarray) -> np.ndarray:
+        """H(omega) at f (Hz) for "full" and "uncoupled", shape (len(f), N, N), m/N."""
+        return _coupled_response(self.beam, self.fluid, self.model, f, self.n_modes,
+                                 self.n_harmonics, self.hydrodynamics == "uncoupled")
 
     def peaks(self, grid_points: int = 20_000) -> list[Peak]:
         """One :class:`hydrofem.spectrum.Peak` per mode, on the continuous total spectrum.
@@ -303,13 +425,20 @@ class CoupledSpectrum:
         """
         fn = self.beam.natural_frequencies(self.n_modes)
         grid = np.geomspace(fn[0] / 50.0, fn[-1] * 4.0, require_count("grid_points", grid_points))
-        total, diag = self.evaluate(grid)
         node = _phi_at(self.beam, self.x0, self.n_modes) == 0.0
+        if self.hydrodynamics == "diagonal":
+            total, diag = self.evaluate(grid)
+            h_grid = None
+        else:  # H once on the grid: the total, the modal terms and the nodes' unit terms
+            h_grid = self._response(grid)
+            total, diag = self._from_response(grid, h_grid)
         own = []
         for n in range(self.n_modes):
             sel = np.flatnonzero((grid >= fn[n] / 50.0) & (grid <= fn[n] * 1.5))
             if node[n]:  # where the mode would peak: its unit-stiffness term
-                j = int(sel[np.argmax(self._unit_term(n, grid[sel]))])
+                unit = (self._unit_term(n, grid[sel]) if h_grid is None else
+                        np.abs(h_grid[sel, n, n].imag) / grid[sel])
+                j = int(sel[np.argmax(unit)])
                 own.append((_refine_maximum(lambda f, n=n: self._unit_term(n, f), grid, j), 0.0))
                 continue
             j = int(sel[np.argmax(diag[n, sel])])
@@ -343,7 +472,10 @@ class CoupledSpectrum:
 
     def _unit_term(self, n: int, f: np.ndarray) -> np.ndarray:
         """|Im H_nn| / f at f: where a mode with a node at x0 would peak."""
-        h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
+        if self.hydrodynamics == "diagonal":
+            h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
+        else:
+            h = self._response(f)
         return np.abs(h[:, n, n].imag) / f
 
 

@@ -469,6 +469,25 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
     if axial is not None and axial not in AXIAL_CHOICES:
         raise ValueError(f"axial must be one of {AXIAL_CHOICES} or None, got {axial!r}")
     check_output_path(out)
+    with _blas_threads(1):
+        return _reproduce(out, progress, workers, model_factory, cache, air_case, water_case,
+                          axial)
+
+
+def _blas_threads(n: int):
+    """BLAS limited to ``n`` threads in this process (``threadpoolctl``).
+
+    The products of the warm report (cosine sums, modal matrices: a few hundred by a few
+    thousand) gain nothing from threads, and on a shared machine OpenBLAS's spinning threads
+    made them 5-30x slower (0.03 s -> 0.4-0.9 s per cosine sum; validation/benchmark_reproduce.py).
+    The FEM's worker processes are single-threaded already (:mod:`hydrofem.parallel`).
+    """
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=n, user_api="blas")
+
+
+def _reproduce(out, progress, workers, model_factory, cache, air_case, water_case, axial):
     t0 = time.perf_counter()
     timings, results, axial_results = {}, {}, {}
     for key, case in (("water", water_case), ("air", air_case)):
