@@ -28,7 +28,6 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 from .beam import Beam  # noqa: E402
 from .case import Case, load_case  # noqa: E402
 from .constants import BOLTZMANN  # noqa: E402
-from .fit import FitResult, fit_spectrum, read_spectrum  # noqa: E402
 from .fluid import AIR, WATER, Fluid  # noqa: E402
 from .report.reproduce import reproduce  # noqa: E402
 from .results import Results, run_case, sweep_floor_gaps  # noqa: E402
@@ -60,3 +59,17 @@ __all__ = [
     "static_compliance",
     "sweep_floor_gaps",
 ]
+
+#: Names exported lazily: hydrofem.fit imports scipy.stats and scipy.signal (~0.3 s), which
+#: nothing but a fit needs (``hydrofem reproduce``, ``run``, ``sweep`` start faster without).
+_LAZY = {"FitResult": "fit", "fit_spectrum": "fit", "read_spectrum": "fit"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

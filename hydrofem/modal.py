@@ -64,6 +64,14 @@ from functools import lru_cache
 
 import numpy as np
 
+from ._modal_linalg import (
+    inverse,
+    modal_sum,
+    pair_coefficients,
+    parity_blocks,
+    shared_response,
+)
+from ._modal_linalg import sine_coefficients as _sine_coefficients
 from ._validation import require_count, require_position, require_positive, require_positive_array
 from .beam import Beam
 from .constants import BOLTZMANN
@@ -105,22 +113,6 @@ def mode_wavenumbers(beam: Beam, n_modes: int, own_wavenumber: str = "beta") -> 
     return beam.wavenumbers(n_modes)[1] * beam.width / beam.length
 
 
-def _quadrature(beam: Beam, n_modes: int, n_harmonics: int):
-    """Composite 16-point Gauss-Legendre nodes and weights on [0, 1] for eq. (M1).
-
-    Uniform panels of at most half a period of the fastest oscillation (sin(J pi x) times
-    phi_N), plus geometrically graded panels of size ~1/alpha_n at both clamps for the boundary
-    layers e^{-alpha x}, e^{-alpha (1 - x)} of the tensioned beam.
-    """
-    alpha, beta = beam.wavenumbers(n_modes)
-    nodes, weights = np.polynomial.legendre.leggauss(16)
-    n_uniform = int(np.ceil((n_harmonics * np.pi + beta[-1]) / np.pi)) + 4
-    layer = np.minimum(np.geomspace(1e-3, 40.0, 24) / alpha.min(), 0.5)
-    edges = np.unique(np.concatenate([np.linspace(0.0, 1.0, n_uniform + 1), layer, 1.0 - layer]))
-    a, b = edges[:-1, None], edges[1:, None]
-    return (0.5 * (b - a) * nodes + 0.5 * (a + b)).ravel(), (0.5 * (b - a) * weights).ravel()
-
-
 def sine_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
     """c_nj = 2 int_0^1 phi_n(x) sin(j pi x) dx (eq. M1), shape (n_modes, n_harmonics).
 
@@ -136,17 +128,6 @@ def sine_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
     if n_harmonics < n_modes:
         raise ValueError(f"n_harmonics (J) must be >= n_modes = {n_modes}, got {n_harmonics}")
     return _sine_coefficients(beam, n_modes, n_harmonics).copy()
-
-
-@lru_cache(maxsize=64)
-def _sine_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
-    """Eq. (M1) for validated arguments, cached (read-only: callers copy or only read)."""
-    x, w = _quadrature(beam, n_modes, n_harmonics)
-    phi = beam.mode_shapes(x, n_modes)
-    sines = np.sin(np.pi * np.arange(1, n_harmonics + 1)[:, None] * x[None, :])
-    c = 2.0 * (phi * w) @ sines.T
-    c.flags.writeable = False
-    return c
 
 
 # --------------------------------------------------------------------------- Gamma_nm
@@ -192,52 +173,7 @@ def modal_gamma(beam: Beam, fluid: Fluid, model, frequencies, n_modes: int = 11,
     sine_coefficients(beam, n_modes, n_harmonics)  # validates n_modes, n_harmonics
     g = _axial_gamma(model, _reynolds(beam, fluid, frequencies), harmonic_wavenumbers(beam,
                                                                                       n_harmonics))
-    return _modal_sum(g, _pair_coefficients(beam, n_modes, n_harmonics))
-
-
-@lru_cache(maxsize=64)
-def _pair_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
-    """P_j,(nm) = c_nj c_mj / 2 of eq. (M3), shape (J, N^2) (read-only): Gamma_nm = Gamma P."""
-    c = _sine_coefficients(beam, n_modes, n_harmonics)
-    p = np.ascontiguousarray((0.5 * c[:, None, :] * c[None, :, :]).reshape(-1, c.shape[1]).T)
-    p.flags.writeable = False
-    return p
-
-
-def _modal_sum(g: np.ndarray, pairs: np.ndarray) -> np.ndarray:
-    """sum_j P_j,(nm) Gamma(f, kappa_j): Gamma (len(f), J) times P (J, N^2) as two real matrix
-    products (BLAS), reshaped to (len(f), N, N)."""
-    n = int(round(np.sqrt(pairs.shape[1])))
-    out = np.empty((g.shape[0], pairs.shape[1]), dtype=complex)
-    out.real = np.ascontiguousarray(g.real) @ pairs
-    out.imag = np.ascontiguousarray(g.imag) @ pairs
-    return out.reshape(g.shape[0], n, n)
-
-
-@lru_cache(maxsize=64)
-def _parity_blocks(beam: Beam, n_modes: int, n_harmonics: int):
-    """The two parity classes of eq. (M3), or None if the coefficients do not separate.
-
-    Modes symmetric (odd n) or antisymmetric (even n) about x = 1/2 contain only the harmonics
-    of their own parity (c_nj = 0 to round-off otherwise), so Gamma_nm, H^{-1} and H are
-    block-diagonal in the two classes. Returns ((mode indices, harmonic indices, P of the
-    block), ...) with P as :func:`_pair_coefficients`.
-    """
-    c = _sine_coefficients(beam, n_modes, n_harmonics)
-    blocks = []
-    for parity in (0, 1):
-        modes, harmonics = slice(parity, n_modes, 2), slice(parity, n_harmonics, 2)
-        others = slice(1 - parity, n_harmonics, 2)
-        if parity >= n_modes:
-            continue
-        if np.abs(c[modes, others]).max(initial=0.0) > 1e-12 * np.abs(c).max():
-            return None
-        cb = c[modes, harmonics]
-        p = np.ascontiguousarray((0.5 * cb[:, None, :] * cb[None, :, :]).reshape(-1,
-                                                                                 cb.shape[1]).T)
-        p.flags.writeable = False
-        blocks.append((modes, harmonics, p))
-    return tuple(blocks)
+    return modal_sum(g, pair_coefficients(beam, n_modes, n_harmonics))
 
 
 def diagonal_gamma(beam: Beam, fluid: Fluid, model, frequencies, n_modes: int = 11,
@@ -263,23 +199,23 @@ def _coupled_response(beam: Beam, fluid: Fluid, model, f: np.ndarray, n_modes: i
     """H(omega) of eq. (M4) with Gamma_nm of eq. (M3) (its diagonal if ``uncoupled``), m/N,
     shape (len(f), N, N), for validated arguments.
 
-    Block by block in the two parity classes (:func:`_parity_blocks`): the same H as
+    Block by block in the two parity classes (``_modal_linalg.parity_blocks``): the same H as
     ``response_matrix(..., modal_gamma(...))`` to round-off (the cross-parity entries, round-off
     there, are 0 here) for ~1/4 of the products and ~1/3 of the inverse.
     """
     check_width(model, beam.width)
     f = np.atleast_1d(f)
-    blocks = _parity_blocks(beam, n_modes, n_harmonics)
+    blocks = parity_blocks(beam, n_modes, n_harmonics)
     g = _axial_gamma(model, _reynolds(beam, fluid, f), harmonic_wavenumbers(beam, n_harmonics))
     if blocks is None:
-        gm = _modal_sum(g, _pair_coefficients(beam, n_modes, n_harmonics))
+        gm = modal_sum(g, pair_coefficients(beam, n_modes, n_harmonics))
         return response_matrix(beam, fluid, f, gm * np.eye(n_modes) if uncoupled else gm)
     h = np.zeros((f.size, n_modes, n_modes), dtype=complex)
     omega2 = (2.0 * np.pi * f) ** 2
     wn2 = beam.angular_frequencies(n_modes) ** 2
     t0 = mass_loading(beam, fluid)
     for modes, harmonics, pairs in blocks:
-        a = _modal_sum(g[:, harmonics], pairs)
+        a = modal_sum(g[:, harmonics], pairs)
         size = a.shape[-1]
         if uncoupled:
             a = a * np.eye(size)
@@ -308,36 +244,7 @@ def response_matrix(beam: Beam, fluid: Fluid, frequencies, gamma_matrix) -> np.n
     a[:, diag, diag] -= 1.0
     a *= omega2[:, None, None]
     a[:, diag, diag] += wn2
-    return _inverse(a) / beam.mass
-
-
-#: Off-parity entries of H^{-1} below this fraction of its largest entry (per frequency) are
-#: round-off: :func:`_inverse` then inverts the two parity blocks.
-_PARITY_RTOL = 1e-12
-
-
-def _inverse(a: np.ndarray) -> np.ndarray:
-    """inv of a batch of (N, N) matrices, by parity blocks where the modes decouple.
-
-    Modes of opposite symmetry about x = 1/2 (n odd / even: indices 0, 2, ... / 1, 3, ...) do
-    not couple (c_nj = 0 for j of the other parity, eq. M1): their entries of H^{-1} are
-    round-off (~1e-15 of the diagonal). Inverting the two blocks then gives H to round-off
-    (the neglected entries change H_nn at second order, ~1e-30, and H_nm across the
-    parities, itself round-off, becomes 0) for ~1/3 of the flops of the full inverse.
-    """
-    n = a.shape[-1]
-    if n < 2 or a.shape[0] == 0:
-        return np.linalg.inv(a)
-    odd, even = slice(0, None, 2), slice(1, None, 2)
-    scale = np.abs(a).max(axis=(1, 2))
-    cross = np.maximum(np.abs(a[:, odd, even]).max(axis=(1, 2)),
-                       np.abs(a[:, even, odd]).max(axis=(1, 2)))
-    if not np.all(cross <= _PARITY_RTOL * scale):
-        return np.linalg.inv(a)
-    h = np.zeros_like(a)
-    h[:, odd, odd] = np.linalg.inv(a[:, odd, odd])
-    h[:, even, even] = np.linalg.inv(a[:, even, even])
-    return h
+    return inverse(a) / beam.mass
 
 
 # --------------------------------------------------------------------------- the spectrum
@@ -409,9 +316,11 @@ class CoupledSpectrum:
         return total, diag
 
     def _response(self, f: np.ndarray) -> np.ndarray:
-        """H(omega) at f (Hz) for "full" and "uncoupled", shape (len(f), N, N), m/N."""
-        return _coupled_response(self.beam, self.fluid, self.model, f, self.n_modes,
-                                 self.n_harmonics, self.hydrodynamics == "uncoupled")
+        """H(omega) at f (Hz) for "full" and "uncoupled", shape (len(f), N, N), m/N (read
+        only: it may be shared, ``_modal_linalg.shared_response``)."""
+        args = (self.beam, self.fluid, self.model, np.atleast_1d(f), self.n_modes,
+                self.n_harmonics, self.hydrodynamics == "uncoupled")
+        return shared_response(_coupled_response, *args)
 
     def peaks(self, grid_points: int = 20_000) -> list[Peak]:
         """One :class:`hydrofem.spectrum.Peak` per mode, on the continuous total spectrum.

@@ -196,11 +196,15 @@ class Results:
             names = self.write_files(tmp)
         return [out / n for n in names]
 
-    def write_files(self, directory, prefix: str = "", gamma_figure: bool = True) -> list[str]:
-        """Write all output files into the existing ``directory`` (not atomic); return names."""
+    def write_files(self, directory, prefix: str = "", gamma_figure: bool = True,
+                    figures: bool = True) -> list[str]:
+        """Write all output files into the existing ``directory`` (not atomic); return names.
+
+        ``figures=False``: the data files only (:func:`hydrofem.report.write_results`)."""
         from .report import write_results
 
-        return write_results(self, Path(directory), prefix, gamma_figure=gamma_figure)
+        return write_results(self, Path(directory), prefix, gamma_figure=gamma_figure,
+                             figures=figures)
 
 
 class _Views(Mapping):

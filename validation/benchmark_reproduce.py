@@ -7,6 +7,14 @@ table and the second finds them all. Then: where the time goes, from the report'
 timings (table, spectra, transforms per fluid; the rest of the wall time is start-up, figures
 and files) and an in-process profile of one FEM table row (meshing, assembly, factorisation,
 solve). Targets: cold < 3 min, warm < 10 s (2 cores).
+
+``--warm-only``: no cold run and no temporary cache. The command runs against the user's
+default Gamma cache, which must already hold the paper's tables (run ``hydrofem reproduce``
+once); a run that finds a table missing would build it (minutes), so the script checks the
+report's table stages and calls such a run not warm. It times the warm command twice, with
+the axial column (the default) and with ``--no-axial``, best of ``--repeat`` runs each, and
+prints wall and CPU seconds (the command's process and its figure workers) beside the warm
+target (< 3 s, issue 8 item 5) and the report's stage timings.
 """
 
 from __future__ import annotations
@@ -23,6 +31,10 @@ import numpy as np
 from _common import ROOT, script_parser
 
 TARGETS = {"cold": 180.0, "warm": 10.0}
+#: Warm target of ``--warm-only`` (s, 2 cores), with and without the axial column.
+WARM_TARGET = 3.0
+#: A warm run reads every table: its table stages stay below this (s); a build takes minutes.
+WARM_TABLE_STAGES = 10.0
 
 
 def command(out: Path, workers: int | None) -> list[str]:
@@ -40,10 +52,54 @@ def timed_run(cmd: list[str], env: dict) -> tuple[float, subprocess.CompletedPro
     return elapsed, proc
 
 
-def stage_table(cold: dict, warm: dict) -> str:
-    keys = [k for k in cold if k in warm]
-    lines = [f"{'stage (report timings, s)':<28} {'cold':>8} {'warm':>8}"]
-    lines += [f"{k:<28} {cold[k]:>8.2f} {warm[k]:>8.2f}" for k in keys]
+def timed_cpu_run(cmd: list[str], env: dict) -> tuple[float, float]:
+    """(wall, CPU) seconds of one run of ``cmd``; CPU includes its child processes."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall, _ = timed_run(cmd, env)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def warm_only(workers: int | None, repeat: int) -> int:
+    """Time the warm command with and without the axial column against the default cache."""
+    env = dict(os.environ, MPLBACKEND="Agg",
+               PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    env.pop("HYDROFEM_CACHE_DIR", None)
+    rows, stages, cold = [], {}, []
+    with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as tmp:
+        for label, extra in (("axial (default)", []), ("--no-axial", ["--no-axial"])):
+            best = (np.inf, np.inf)
+            for i in range(repeat):
+                out = Path(tmp) / f"run{len(rows)}-{i}"
+                wall, cpu = timed_cpu_run(command(out, workers) + extra, env)
+                timings = json.loads((out / "report.json").read_text())["timings_s"]
+                tables = sum(v for k, v in timings.items() if k.endswith(".table"))
+                if tables > WARM_TABLE_STAGES:
+                    cold.append(f"{label} run {i + 1}: table stages {tables:.0f} s")
+                best = min(best, (wall, cpu))
+                stages[label] = timings
+            rows.append((label, *best))
+    print(f"\n{'warm hydrofem reproduce':<24} {'wall (s)':>9} {'CPU (s)':>8} {'target':>7}  "
+          f"verdict")
+    for label, wall, cpu in rows:
+        ok = "ok" if wall < WARM_TARGET else "MISSED"
+        print(f"{label:<24} {wall:>9.2f} {cpu:>8.2f} {WARM_TARGET:>7.0f}  {ok}")
+    print(f"(best of {repeat}; CPU: the command and its figure workers; on a shared machine the "
+          f"wall time also holds the waits for a core)\n")
+    print(stage_table(stages["axial (default)"], stages["--no-axial"], ("axial", "2D only")))
+    if cold:
+        print("\nNOT WARM (a table was built, the default cache lacks it):", "; ".join(cold))
+        return 1
+    return 0
+
+
+def stage_table(cold: dict, warm: dict, names=("cold", "warm")) -> str:
+    """The report's stage timings of two runs side by side (every stage of the first)."""
+    lines = [f"{'stage (report timings, s)':<28} {names[0]:>8} {names[1]:>8}"]
+    lines += [f"{k:<28} {cold[k]:>8.2f} " + (f"{warm[k]:>8.2f}" if k in warm else f"{'-':>8}")
+              for k in cold]
     return "\n".join(lines)
 
 
@@ -86,7 +142,13 @@ def fem_profile(n_solves: int = 5) -> dict:
 def main(argv=None) -> int:
     parser = script_parser(__doc__, quick=False)
     parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--warm-only", action="store_true",
+                        help="time only warm runs, against the default Gamma cache")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="runs per variant with --warm-only (the best is shown)")
     args = parser.parse_args(argv)
+    if args.warm_only:
+        return warm_only(args.workers, max(1, args.repeat))
     with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as tmp:
         tmp = Path(tmp)
         env = dict(os.environ, HYDROFEM_CACHE_DIR=str(tmp / "cache"), MPLBACKEND="Agg",

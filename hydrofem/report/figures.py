@@ -20,8 +20,8 @@ from .summary import summary_dict, summary_markdown
 __all__ = ["write_figures", "write_gamma_figure", "write_results"]
 
 
-def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool = True
-                  ) -> list[str]:
+def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool = True,
+                  figures: bool = True) -> list[str]:
     """Write figures, ``results.nc``, ``summary.json`` and ``summary.md`` into ``directory``.
 
     Parameters
@@ -34,13 +34,16 @@ def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool
         Prepended to every file name (``hydrofem reproduce`` writes several cases together).
     gamma_figure : bool
         Also draw ``gamma.png`` (the table itself is in ``results.nc``).
+    figures : bool
+        Draw the figures (False: the data files only; the caller draws them with
+        :func:`write_figures`, e.g. in other processes).
 
     Returns
     -------
     list of str
         The names of the files written.
     """
-    names = write_figures(results, directory, prefix, gamma_figure=gamma_figure)
+    names = write_figures(results, directory, prefix, gamma_figure=gamma_figure) if figures else []
     ds = results.dataset
     save_dataset(ds, directory / f"{prefix}results.nc")
     write_json(directory / f"{prefix}summary.json", summary_dict(ds))

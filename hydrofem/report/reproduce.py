@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -173,13 +174,57 @@ class Report:
         """Write ``report.md``, ``report.json`` and every case's outputs (prefixed) atomically."""
         out = Path(out_dir)
         with atomic_output_dir(out) as tmp:
+            figures = _draw_figures(self.results, tmp)
             names = []
             for name, results in self.results.items():
-                names += results.write_files(tmp, prefix=f"{name}_", gamma_figure=False)
+                names += figures[name] + results.write_files(tmp, prefix=f"{name}_",
+                                                              gamma_figure=False, figures=False)
             (tmp / "report.md").write_text(self.to_markdown(), encoding="utf-8")
             (tmp / "report.json").write_text(self.to_json(), encoding="utf-8")
             names += ["report.md", "report.json"]
         return [out / n for n in names]
+
+
+#: The figure jobs of :func:`_draw_figures`, read by forked workers (no pickling of Results).
+_FIGURE_JOBS: dict = {}
+#: Processes that draw the report's figures (the target machine has 2 cores).
+FIGURE_WORKERS = 2
+
+
+def _draw_figures(results: Mapping, directory: Path) -> dict[str, list[str]]:
+    """Every case's figures (``write_figures``), the cases shared among :data:`FIGURE_WORKERS`
+    forked processes (matplotlib is CPU-bound and the figures are independent: the 18 PNGs
+    of the report take ~6 s of CPU); in this process where fork is not available (spawn
+    would have to pickle every Results). Returns {case: file names}."""
+    from .. import plotting  # noqa: F401 - imported once here, inherited by the workers
+    from ..parallel import Backend, pool_context, run
+    from .figures import write_figures
+
+    keys = list(results)
+    workers = min(FIGURE_WORKERS, len(keys), os.cpu_count() or 1)
+    if workers < 2 or pool_context().get_start_method() != "fork":
+        return {k: write_figures(results[k], directory, f"{k}_", gamma_figure=False)
+                for k in keys}
+    _FIGURE_JOBS.update({k: (results[k], directory) for k in keys})
+    try:
+        outcomes = run(_figure_job, keys, Backend("processes", workers=workers),
+                       progress=False)
+    finally:
+        _FIGURE_JOBS.clear()
+    for key, outcome in zip(keys, outcomes, strict=True):
+        if outcome.error is not None:
+            if outcome.exception is not None:
+                raise outcome.exception
+            raise RuntimeError(f"the figures of {key} failed: {outcome.error}")
+    return {k: o.value for k, o in zip(keys, outcomes, strict=True)}
+
+
+def _figure_job(key: str) -> list[str]:
+    """One case's figures, in a forked worker (:func:`_draw_figures`)."""
+    from .figures import write_figures
+
+    results, directory = _FIGURE_JOBS[key]
+    return write_figures(results, directory, f"{key}_", gamma_figure=False)
 
 
 # --------------------------------------------------------------------------------------------
