@@ -161,24 +161,32 @@ def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
         acc = _cosine_sums(coef, f, w)
         out[idx] = g[-1] * np.sin(w * f[-1]) / w + acc / w**2
     idx = np.flatnonzero(~safe)
+    # panel j: 2 h_j [mean_j cos(w c_j) sinc(x) - s_j h_j sin(w c_j) J(x)], x = w h_j, summed
+    # over j as two matrix-vector products
     centre, half = 0.5 * (f[1:] + f[:-1]), 0.5 * np.diff(f)
-    mean = 0.5 * (g[1:] + g[:-1])
+    even, odd = (g[1:] + g[:-1]) * half, 2.0 * half**2 * slope
     chunk = max(1, int(1e6 // f.size))
     for start in range(0, idx.size, chunk):
         sel = idx[start : start + chunk]
         w = omega[sel, None]
         x = w * half
-        sx, cx = np.sin(x), np.cos(x)
+        sx = np.sin(x)
         small = x < 1e-3
         with np.errstate(invalid="ignore", divide="ignore"):
-            sinc = np.where(small, 1.0 - x**2 / 6.0, sx / x)
-            jfun = np.where(small, x / 3.0 - x**3 / 30.0, (sx - x * cx) / x**2)
-        panels = (mean * np.cos(w * centre) * 2.0 * half * sinc
-                  - slope * np.sin(w * centre) * 2.0 * half**2 * jfun)
+            sinc = sx / x
+            jfun = sx - x * np.cos(x)
+            jfun /= x * x
+        if small.any():  # the series where the quotients lose digits (or are 0/0)
+            xs = x[small]
+            sinc[small] = 1.0 - xs**2 / 6.0
+            jfun[small] = xs / 3.0 - xs**3 / 30.0
+        wc = w * centre
+        sinc *= np.cos(wc)
+        jfun *= np.sin(wc)
         w0 = w[:, 0] * f[0]
         sinc0 = np.where(w0 < 1e-8, 1.0 - w0**2 / 6.0, np.sin(w0) / np.maximum(w0, 1e-300))
         low = g[0] * f[0] * sinc0
-        out[sel] = panels.sum(axis=1) + low
+        out[sel] = sinc @ even - jfun @ odd + low
     return out
 
 
