@@ -64,6 +64,14 @@ from functools import lru_cache
 
 import numpy as np
 
+from ._modal_linalg import (
+    inverse,
+    modal_sum,
+    pair_coefficients,
+    parity_blocks,
+    shared_response,
+)
+from ._modal_linalg import sine_coefficients as _sine_coefficients
 from ._validation import require_count, require_position, require_positive, require_positive_array
 from .beam import Beam
 from .constants import BOLTZMANN
@@ -105,22 +113,6 @@ def mode_wavenumbers(beam: Beam, n_modes: int, own_wavenumber: str = "beta") -> 
     return beam.wavenumbers(n_modes)[1] * beam.width / beam.length
 
 
-def _quadrature(beam: Beam, n_modes: int, n_harmonics: int):
-    """Composite 16-point Gauss-Legendre nodes and weights on [0, 1] for eq. (M1).
-
-    Uniform panels of at most half a period of the fastest oscillation (sin(J pi x) times
-    phi_N), plus geometrically graded panels of size ~1/alpha_n at both clamps for the boundary
-    layers e^{-alpha x}, e^{-alpha (1 - x)} of the tensioned beam.
-    """
-    alpha, beta = beam.wavenumbers(n_modes)
-    nodes, weights = np.polynomial.legendre.leggauss(16)
-    n_uniform = int(np.ceil((n_harmonics * np.pi + beta[-1]) / np.pi)) + 4
-    layer = np.minimum(np.geomspace(1e-3, 40.0, 24) / alpha.min(), 0.5)
-    edges = np.unique(np.concatenate([np.linspace(0.0, 1.0, n_uniform + 1), layer, 1.0 - layer]))
-    a, b = edges[:-1, None], edges[1:, None]
-    return (0.5 * (b - a) * nodes + 0.5 * (a + b)).ravel(), (0.5 * (b - a) * weights).ravel()
-
-
 def sine_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
     """c_nj = 2 int_0^1 phi_n(x) sin(j pi x) dx (eq. M1), shape (n_modes, n_harmonics).
 
@@ -136,17 +128,6 @@ def sine_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
     if n_harmonics < n_modes:
         raise ValueError(f"n_harmonics (J) must be >= n_modes = {n_modes}, got {n_harmonics}")
     return _sine_coefficients(beam, n_modes, n_harmonics).copy()
-
-
-@lru_cache(maxsize=64)
-def _sine_coefficients(beam: Beam, n_modes: int, n_harmonics: int) -> np.ndarray:
-    """Eq. (M1) for validated arguments, cached (read-only: callers copy or only read)."""
-    x, w = _quadrature(beam, n_modes, n_harmonics)
-    phi = beam.mode_shapes(x, n_modes)
-    sines = np.sin(np.pi * np.arange(1, n_harmonics + 1)[:, None] * x[None, :])
-    c = 2.0 * (phi * w) @ sines.T
-    c.flags.writeable = False
-    return c
 
 
 # --------------------------------------------------------------------------- Gamma_nm
@@ -189,10 +170,10 @@ def modal_gamma(beam: Beam, fluid: Fluid, model, frequencies, n_modes: int = 11,
         Re or kappa_J outside the model's range (from the model, naming the parameter).
     """
     check_width(model, beam.width)
-    c = sine_coefficients(beam, n_modes, n_harmonics)
+    sine_coefficients(beam, n_modes, n_harmonics)  # validates n_modes, n_harmonics
     g = _axial_gamma(model, _reynolds(beam, fluid, frequencies), harmonic_wavenumbers(beam,
                                                                                       n_harmonics))
-    return 0.5 * np.einsum("nj,fj,mj->fnm", c, g, c, optimize=True)
+    return modal_sum(g, pair_coefficients(beam, n_modes, n_harmonics))
 
 
 def diagonal_gamma(beam: Beam, fluid: Fluid, model, frequencies, n_modes: int = 11,
@@ -213,6 +194,41 @@ def coupling_strengths(gamma_matrix) -> np.ndarray:
     return np.abs(g) / np.sqrt(d[..., :, None] * d[..., None, :])
 
 
+def _coupled_response(beam: Beam, fluid: Fluid, model, f: np.ndarray, n_modes: int,
+                      n_harmonics: int, uncoupled: bool = False) -> np.ndarray:
+    """H(omega) of eq. (M4) with Gamma_nm of eq. (M3) (its diagonal if ``uncoupled``), m/N,
+    shape (len(f), N, N), for validated arguments.
+
+    Block by block in the two parity classes (``_modal_linalg.parity_blocks``): the same H as
+    ``response_matrix(..., modal_gamma(...))`` to round-off (the cross-parity entries, round-off
+    there, are 0 here) for ~1/4 of the products and ~1/3 of the inverse.
+    """
+    check_width(model, beam.width)
+    f = np.atleast_1d(f)
+    blocks = parity_blocks(beam, n_modes, n_harmonics)
+    g = _axial_gamma(model, _reynolds(beam, fluid, f), harmonic_wavenumbers(beam, n_harmonics))
+    if blocks is None:
+        gm = modal_sum(g, pair_coefficients(beam, n_modes, n_harmonics))
+        return response_matrix(beam, fluid, f, gm * np.eye(n_modes) if uncoupled else gm)
+    h = np.zeros((f.size, n_modes, n_modes), dtype=complex)
+    omega2 = (2.0 * np.pi * f) ** 2
+    wn2 = beam.angular_frequencies(n_modes) ** 2
+    t0 = mass_loading(beam, fluid)
+    for modes, harmonics, pairs in blocks:
+        a = modal_sum(g[:, harmonics], pairs)
+        size = a.shape[-1]
+        if uncoupled:
+            a = a * np.eye(size)
+        a *= -t0
+        diag = np.arange(size)
+        a[:, diag, diag] -= 1.0
+        a *= omega2[:, None, None]
+        a[:, diag, diag] += wn2[modes]
+        h[:, modes, modes] = np.linalg.inv(a)
+    h /= beam.mass
+    return h
+
+
 def response_matrix(beam: Beam, fluid: Fluid, frequencies, gamma_matrix) -> np.ndarray:
     """H(omega) of eq. (M4) in m/N, shape (len(f), N, N), from Gamma_nm (len(f), N, N)."""
     f = require_positive_array("frequencies", frequencies, "Hz")
@@ -223,9 +239,12 @@ def response_matrix(beam: Beam, fluid: Fluid, frequencies, gamma_matrix) -> np.n
                          f"({f.size}, N, N), got {g.shape}")
     omega2 = (2.0 * np.pi * f) ** 2
     wn2 = beam.angular_frequencies(n) ** 2
-    a = -omega2[:, None, None] * (np.eye(n) + mass_loading(beam, fluid) * g)
-    a[:, np.arange(n), np.arange(n)] += wn2
-    return np.linalg.inv(a) / beam.mass
+    a = (-mass_loading(beam, fluid)) * g
+    diag = np.arange(n)
+    a[:, diag, diag] -= 1.0
+    a *= omega2[:, None, None]
+    a[:, diag, diag] += wn2
+    return inverse(a) / beam.mass
 
 
 # --------------------------------------------------------------------------- the spectrum
@@ -286,10 +305,22 @@ class CoupledSpectrum:
                        - omega2 * (1.0 + mass_loading(self.beam, self.fluid) * d)))
             diag = scale[None, :] * (phi[:, None] ** 2 * h.T.imag)
             return diag.sum(axis=0), diag
-        h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
-        total = scale * np.einsum("n,fnm,m->f", phi, h, phi).imag
+        return self._from_response(f, self._response(f))
+
+    def _from_response(self, f: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`evaluate` from H (len(f), N, N) at f (Hz)."""
+        phi = _phi_at(self.beam, self.x0, self.n_modes)
+        scale = 4.0 * BOLTZMANN * self.temperature / (2.0 * np.pi * f)
+        total = scale * ((h @ phi) @ phi).imag
         diag = scale[None, :] * (phi[:, None] ** 2 * np.diagonal(h, axis1=1, axis2=2).T.imag)
         return total, diag
+
+    def _response(self, f: np.ndarray) -> np.ndarray:
+        """H(omega) at f (Hz) for "full" and "uncoupled", shape (len(f), N, N), m/N (read
+        only: it may be shared, ``_modal_linalg.shared_response``)."""
+        args = (self.beam, self.fluid, self.model, np.atleast_1d(f), self.n_modes,
+                self.n_harmonics, self.hydrodynamics == "uncoupled")
+        return shared_response(_coupled_response, *args)
 
     def peaks(self, grid_points: int = 20_000) -> list[Peak]:
         """One :class:`hydrofem.spectrum.Peak` per mode, on the continuous total spectrum.
@@ -303,13 +334,20 @@ class CoupledSpectrum:
         """
         fn = self.beam.natural_frequencies(self.n_modes)
         grid = np.geomspace(fn[0] / 50.0, fn[-1] * 4.0, require_count("grid_points", grid_points))
-        total, diag = self.evaluate(grid)
         node = _phi_at(self.beam, self.x0, self.n_modes) == 0.0
+        if self.hydrodynamics == "diagonal":
+            total, diag = self.evaluate(grid)
+            h_grid = None
+        else:  # H once on the grid: the total, the modal terms and the nodes' unit terms
+            h_grid = self._response(grid)
+            total, diag = self._from_response(grid, h_grid)
         own = []
         for n in range(self.n_modes):
             sel = np.flatnonzero((grid >= fn[n] / 50.0) & (grid <= fn[n] * 1.5))
             if node[n]:  # where the mode would peak: its unit-stiffness term
-                j = int(sel[np.argmax(self._unit_term(n, grid[sel]))])
+                unit = (self._unit_term(n, grid[sel]) if h_grid is None else
+                        np.abs(h_grid[sel, n, n].imag) / grid[sel])
+                j = int(sel[np.argmax(unit)])
                 own.append((_refine_maximum(lambda f, n=n: self._unit_term(n, f), grid, j), 0.0))
                 continue
             j = int(sel[np.argmax(diag[n, sel])])
@@ -343,7 +381,10 @@ class CoupledSpectrum:
 
     def _unit_term(self, n: int, f: np.ndarray) -> np.ndarray:
         """|Im H_nn| / f at f: where a mode with a node at x0 would peak."""
-        h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
+        if self.hydrodynamics == "diagonal":
+            h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
+        else:
+            h = self._response(f)
         return np.abs(h[:, n, n].imag) / f
 
 
