@@ -43,8 +43,9 @@ def test_reduced_matches_exact_discrete_solves(model, kappa):
     assert _componentwise(reduced.gamma(PROBE, kappa), ref).max() < 1e-7
     assert len(reduced.snapshots) < RE.size  # fewer factorisations than table points
     assert reduced.final_check is not None and reduced.final_check[2] <= 1e-7
-    # each greedy step checked the model before the snapshot was added: the errors fall
-    assert reduced.history[-1][3] < reduced.history[0][3]
+    # each greedy step checked the model before the snapshot was added; the last check (the
+    # final one, at a point that was not a snapshot) met the greedy tolerance itself
+    assert reduced.history[-1][3] <= reduced.tol
 
 
 def test_gamma_table_shapes_and_values(model):

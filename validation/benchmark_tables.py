@@ -92,6 +92,9 @@ def setup(argv):
     p.add_argument("--order", type=int, default=4, help="FEM velocity order (default 4)")
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--synthetic", action="store_true", help="skip FEM, use the synthetic model")
+    p.add_argument("--reference-every", type=int, default=8,
+                   help="--method both: accurate reference (uncondensed umfpack, 2 refinement "
+                        "steps) at every N-th Re of the grid, both gaps (default 8; 0: none)")
     p.add_argument("--warm-only", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     reynolds = reynolds_grid(args.re_min, args.re_max, args.n_re, "log")
@@ -121,7 +124,7 @@ def _componentwise(a, b) -> float:
                                    np.abs(d.imag) / np.abs(b.imag))))
 
 
-def compare_methods(section, reynolds, workers, disc) -> int:
+def compare_methods(section, reynolds, workers, disc, reference_every=0) -> int:
     """Cold direct and reduced builds, each in a fresh cache: times, ratio, difference."""
     times, tables = {}, {}
     for method, factory in (("direct", None), ("reduced", ReducedTableFEMModel)):
@@ -139,8 +142,36 @@ def compare_methods(section, reynolds, workers, disc) -> int:
     ratio = times["reduced"] / times["direct"]
     diff = _componentwise(tables["reduced"].values, tables["direct"].values)
     print(f"reduced / direct time: {ratio:.3f} (target <= 1/3)")
-    print(f"max relative difference (Gamma', Gamma'' separately): {diff:.2e} (target <= 1e-7)")
+    print(f"max relative difference reduced vs default direct (Gamma', Gamma'' separately): "
+          f"{diff:.2e}")
+    if reference_every > 0:
+        accurate_reference(section, reynolds, tables, disc, reference_every)
     return 0
+
+
+def accurate_reference(section, reynolds, tables, disc, every: int):
+    """Both tables against the accurate discrete Gamma at every ``every``-th Re.
+
+    The default direct 2D solve (condensed pinned LDL^T, one correction) carries errors up to
+    ~2e-5 on this section, so the reduced table's 1e-7 target is checked against uncondensed
+    umfpack with 2 steps of iterative refinement (residual at round-off).
+    """
+    from hydrofem.fem import Box, FEMModel
+    from hydrofem.fem.stokes import StokesSolver
+
+    pick = np.arange(0, reynolds.size, every)
+    print(f"reference: uncondensed umfpack + 2 refinement steps at {pick.size} Re per gap")
+    errs = {"reduced": [], "direct": []}
+    for gi, g in enumerate(FLOOR_GAPS):
+        model = FEMModel(section, Box(WALL, g), **disc)
+        solver = StokesSolver(model.mesh, model.half_width, order=disc["order"],
+                              condense=False, inverse="umfpack", refinement=2)
+        ref = solver.gamma(reynolds[pick])
+        for method in errs:
+            errs[method].append(_componentwise(tables[method].values[gi, pick], ref))
+    for method, e in errs.items():
+        print(f"max relative difference {method} vs reference: {max(e):.2e}"
+              + (" (target <= 1e-7)" if method == "reduced" else ""))
 
 
 def main(argv=None) -> int:
@@ -152,7 +183,7 @@ def main(argv=None) -> int:
     if args.method == "both":
         if not use_fem:
             raise SystemExit(f"--method both needs the FEM model ({why})")
-        return compare_methods(section, reynolds, args.workers, disc)
+        return compare_methods(section, reynolds, args.workers, disc, args.reference_every)
     model_name = f"FEMModel ({args.method})" if use_fem else f"synthetic ({why})"
     workers = args.workers or os.cpu_count()
     with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as d:

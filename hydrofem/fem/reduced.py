@@ -12,13 +12,17 @@ space (u, p) with a pinned pressure at kappa = 0, or the 2.5D space (u, w, p) wi
 kappa > 0 (:meth:`hydrofem.fem.FEMModel.gamma_table` uses one of each).
 
 Snapshots. At a parameter point (Re_k, kap_k) the solver's condensed LDL^T factorisation gives
-x(Re_k, kap_k), followed by iterative refinement with the full uncondensed residual (each step
-one back-substitution) to a relative residual of :data:`REFINED_RESIDUAL`; the pivot-free LDL^T
-of the pinned 2D saddle-point system leaves ~1e-5 on the paper's graded corner mesh. A
-snapshot whose refined residual stays above :data:`SNAPSHOT_RESIDUAL` is a breakdown (then
-umfpack, as in StokesSolver.force). By back-substitution only, the derivative dx/dRe
-(A y = i M x) is added and, for a model over several kappas, dx/dkap
-(A y = -(K1 + 2 kap M) x) are added: Hermite interpolation in both parameters.
+x(Re_k, kap_k), refined against the full uncondensed residual to a relative residual of
+:data:`REFINED_RESIDUAL` by GMRES right-preconditioned with the factorisation (each step one
+back-substitution and one product with A, applied as one complex CSR matrix K0 + kap K1 +
+(kap^2 - i Re) M on the shared sparsity pattern of the three parts). The pivot-free LDL^T of
+the pinned 2D saddle-point system leaves ~1e-5 on the paper's graded corner mesh and stationary
+refinement gained only ~1e-1 ... 1e-2 per step (about 10 steps); GMRES needs 3-4 on the paper
+section and also converges where stationary refinement does not contract (the coarse P3 test
+mesh). A snapshot whose refined residual stays above :data:`SNAPSHOT_RESIDUAL` is a breakdown
+(then umfpack, as in StokesSolver.force). By back-substitution only, the Taylor coefficient
+dx/dRe (A y = i M x, eq. R3) is added and, for a model over several kappas, dx/dkap
+(A y = -(K1 + 2 kap M) x): Hermite interpolation in both parameters.
 
 Projection. The real and imaginary parts of all vectors are orthonormalised (real basis V), so
 the Galerkin projection keeps the complex symmetry,
@@ -34,14 +38,16 @@ response method): a whole (Re, kappa) grid is evaluated in O(n_kappa r^3 + n r^2
 
 Greedy. Start from the corners (and the middle) of the (log Re, kappa) box of the requested
 points; then repeatedly evaluate the reduced Gamma on the candidate grid (the requested kappas
-x a log grid of :data:`CANDIDATES_PER_DECADE` Re per decade plus the requested Re), estimate
-its error by the change from the previous reduced model, and add the worst candidate (and up
-to :data:`BATCH` - 1 further local maxima, away from it), until the estimate is below ``tol``
-everywhere. Every added snapshot is a check: the reduced Gamma there, before the snapshot is
-added, is compared with the snapshot's direct Gamma (:attr:`ReducedModel.history`). At the end
-one direct solve at the candidate with the largest final estimate, not a snapshot, checks the
-model (:attr:`ReducedModel.final_check`); if it misses ``10 tol``, it becomes a snapshot and
-the greedy goes on.
+x a log grid of :data:`CANDIDATES_PER_DECADE` Re per decade plus the requested Re, merged where
+they coincide to round-off), estimate its error by the change from the previous reduced model,
+and add the worst candidate and up to :data:`BATCH` - 1 further local maxima, away from it;
+once that change is below :data:`CHECK_CHANGE` a step adds only the worst candidate. Every
+added snapshot is a check: the reduced Gamma there, before the snapshot is added, is compared
+with the snapshot's direct Gamma (:attr:`ReducedModel.history`). The greedy stops when a step's
+checks all meet ``tol``: the change estimate lags one model behind (it is the error of the
+previous model), so the stopping decision rests on these direct checks at points that were not
+snapshots (:attr:`ReducedModel.final_check`, the worst of the last step); the returned model
+also contains those snapshots.
 """
 
 from __future__ import annotations
@@ -69,30 +75,96 @@ MAX_REFINEMENT = 20
 #: error, so 1e-9 keeps it far below the tolerance; a factorisation whose refinement does not
 #: contract (seen for the pinned 2D LDL^T on a coarse P3 mesh: 1.7e-3 growing) fails it.
 SNAPSHOT_RESIDUAL = 1e-9
+#: Taylor coefficients in Re added per snapshot (eq. R3; each costs one back-substitution).
+#: More were tried and rejected: on the paper section 3 (5) of them cut the snapshots from 9-10
+#: to 7 (5), but on the coarse P3 test mesh the reduced saddle-point system then lost accuracy
+#: (errors 1e-2 with umfpack in 2D, 1e-5 in 2.5D, where 1 coefficient gives 1e-14).
+MOMENTS = {False: 1, True: 1}
 #: Candidate points per decade of Re for the greedy search.
 CANDIDATES_PER_DECADE = 8
+#: Largest change between successive reduced models (relative, on the candidate grid) at
+#: which the greedy step is a single check (a direct solve at the worst candidate) instead of a
+#: batch: the models converge fast (measured: changes of 1e-4 ... 1e-5 leave true errors of
+#: ~1e-12 on the paper's section), and a failed check is a snapshot like any other.
+CHECK_CHANGE = 1e-3
 #: Snapshots added per greedy step at most (separated local maxima of the estimate).
 BATCH = 3
 
 
-def _scipy_matrix(mat):
-    """An NGSolve sparse matrix as a scipy CSR matrix (real: K0, K1, M of eq. N5 are real)."""
-    import scipy.sparse as sps
+def _csr_parts(mats):
+    """The data of NGSolve sparse matrices (one sparsity pattern) and the shared CSR pattern.
 
-    rows, cols, vals = mat.COO()
-    vals = np.asarray(vals)
-    if np.iscomplexobj(vals):
-        if np.any(vals.imag != 0.0):
-            raise ValueError("the affine parts of eq. N5 must be real matrices")
-        vals = vals.real
-    n = mat.height
-    return sps.csr_matrix((vals, (np.asarray(rows), np.asarray(cols))), shape=(n, n))
+    K0, K1, M of eq. N5 are assembled on one space without condensation, so NGSolve gives them
+    the same pattern (the element couplings of the space); their values are real.
+    """
+    data, pattern = [], None
+    for mat in mats:
+        vals, cols, ptr = mat.CSR()
+        vals = np.array(vals)
+        if np.iscomplexobj(vals):
+            if np.any(vals.imag != 0.0):
+                raise ValueError("the affine parts of eq. N5 must be real matrices")
+            vals = vals.real.copy()
+        cols, ptr = np.array(cols, dtype=np.int32), np.array(ptr, dtype=np.int64)
+        if pattern is None:
+            pattern = (cols, ptr, mat.height)
+        elif not (np.array_equal(cols, pattern[0]) and np.array_equal(ptr, pattern[1])):
+            raise ValueError("the affine parts of eq. N5 must share one sparsity pattern")
+        data.append(vals)
+    return data, pattern
 
 
 def _relative_change(new: np.ndarray, old: np.ndarray) -> np.ndarray:
     """max(|dGamma'| / |Gamma'|, |dGamma''| / |Gamma''|) (both parts matter to the tables)."""
     d = new - old
     return np.maximum(np.abs(d.real) / np.abs(new.real), np.abs(d.imag) / np.abs(new.imag))
+
+
+def _normalised(y: np.ndarray) -> np.ndarray:
+    norm = np.linalg.norm(y)
+    return y / norm if np.isfinite(norm) and norm > 0 else y
+
+
+def _gmres(apply, solve, b: np.ndarray, tol: float, max_steps: int):
+    """Solve A u = b by GMRES right-preconditioned with the factorisation ``solve``.
+
+    Starts from u0 = solve(b) (the plain direct solve); each step costs one back-substitution
+    and one product with A. Returns ((u, steps), relative residual ||b - A u|| / ||b||), the
+    residual recomputed from u. Where the stationary refinement u += solve(b - A u) contracts
+    by only ~1e-1 per step (the pinned 2D LDL^T), the Krylov minimisation over the same
+    back-substitutions converges in a few steps (the preconditioned operator is the identity
+    up to a few outlying eigenvalues).
+    """
+    scale = np.linalg.norm(b)
+    u = solve(b)
+    r = b - apply(u)
+    beta = np.linalg.norm(r)
+    steps = 0
+    if not np.isfinite(beta) or beta <= tol * scale:
+        return (u, steps), float(beta / scale)
+    basis, precond = [r / beta], []
+    hess = np.zeros((max_steps + 1, max_steps), dtype=complex)
+    e1 = np.zeros(max_steps + 1, dtype=complex)
+    e1[0] = beta
+    coef = np.zeros(0, dtype=complex)
+    for k in range(max_steps):
+        z = solve(basis[k])
+        w = apply(z)
+        for _ in range(2):  # modified Gram-Schmidt, twice
+            for i, v in enumerate(basis):
+                h = np.vdot(v, w)
+                hess[i, k] += h
+                w = w - h * v
+        hess[k + 1, k] = np.linalg.norm(w)
+        precond.append(z)
+        steps = k + 1
+        coef, *_ = np.linalg.lstsq(hess[:k + 2, :k + 1], e1[:k + 2], rcond=None)
+        small = np.linalg.norm(hess[:k + 2, :k + 1] @ coef - e1[:k + 2])
+        if not np.isfinite(small) or small <= 0.1 * tol * scale or hess[k + 1, k] == 0.0:
+            break
+        basis.append(w / hess[k + 1, k])
+    u = u + np.column_stack(precond) @ coef
+    return (u, steps), float(np.linalg.norm(b - apply(u)) / scale)
 
 
 class ReducedModel:
@@ -147,9 +219,15 @@ class ReducedModel:
 
     # ---------------------------------------------------------------- offline
     def _setup(self):
+        import scipy.sparse as sps
+
         op = self.op
-        k0, mass, k1 = (None if m is None else _scipy_matrix(m) for m in op.affine_parts())
-        self._mats = [k0, mass] + ([k1] if k1 is not None else [])
+        parts = [m for m in op.affine_parts() if m is not None]  # K0, M (, K1)
+        data, (cols, ptr, n) = _csr_parts(parts)
+        self._data = data
+        self._mats = [sps.csr_matrix((d, cols, ptr), shape=(n, n)) for d in data]
+        self._pattern = (cols, ptr, n)
+        self._mass = self._mats[1].astype(complex)  # M applied to complex vectors
         free = np.array(list(op.space.FreeDofs(False)), dtype=bool)
         if not self.axial:
             free[op.n_velocity] = False  # the pinned pressure dof (StokesSolver, k = 0)
@@ -159,14 +237,13 @@ class ReducedModel:
         self.snapshots: list[tuple[float, float]] = []
         self.history: list[tuple[float, float, float, float]] = []
         self.final_check = None
-        n = self._lift.size
+        self.refinement_steps: list[int] = []
         self._basis = np.zeros((n, 0))
         self._scaled = np.zeros((n, 0))  # the basis in weighted coordinates (orthonormal)
         self._scale = None
         sizes = [c.ndof for c in op.space.components]
         edges = np.concatenate([[0], np.cumsum(sizes)])
         self._blocks = list(zip(edges[:-1], edges[1:], strict=True))
-        self._products = [np.zeros((n, 0)) for _ in self._mats]  # K V for K in (K0, M, K1)
         self._reduced = [np.zeros((0, 0)) for _ in self._mats]   # V^T K V
         self._lifted = [m @ self._lift for m in self._mats]       # K l
         self._vl = [np.zeros(0) for _ in self._mats]              # V^T K l
@@ -176,27 +253,26 @@ class ReducedModel:
         """Weights of (K0, M, K1) in A(Re, kap) (eq. R1)."""
         return (1.0, kap * kap - 1j * re, kap)[:len(self._mats)]
 
-    def _apply(self, re: float, kap: float, x: np.ndarray) -> np.ndarray:
-        """A(Re, kap) x (eq. R1), real matrices applied to real and imaginary parts."""
-        def real_apply(v):
-            return sum(c * (m @ v) for c, m in zip(self._coefficients(re, kap), self._mats,
-                                                   strict=True))
+    def _matrix(self, re: float, kap: float):
+        """A(Re, kap) of eq. R1 as one complex CSR matrix (one matvec per product)."""
+        import scipy.sparse as sps
 
-        if not np.iscomplexobj(x):
-            return real_apply(x)
-        return real_apply(np.ascontiguousarray(x.real)) + 1j * real_apply(
-            np.ascontiguousarray(x.imag))
+        values = sum(c * d for c, d in zip(self._coefficients(re, kap), self._data, strict=True))
+        cols, ptr, n = self._pattern
+        return sps.csr_matrix((values.astype(complex), cols, ptr), shape=(n, n))
 
     def _solve(self, re: float, kap: float):
-        """Refined x(Re, kap) (lifting included) and its parameter derivatives."""
+        """Refined x(Re, kap) (lifting included), the basis vectors of the snapshot, and the
+        relative residual reached."""
         op, solver = self.op, self.solver
         op.set(re, kap)
         inv = op.factor(not self.axial, solver.inverse)
         f = op.lift.CreateVector()
         u = op.lift.CreateVector()
+        free = self._free
 
         def solve(rhs):  # A^{-1} rhs on the free dofs by the (condensed) factorisation
-            f.FV().NumPy()[:] = np.where(self._free, rhs, 0.0)
+            f.FV().NumPy()[:] = np.where(free, rhs, 0.0)
             if op.condense:
                 f.data += op.a.harmonic_extension_trans * f
                 u.data = inv * f
@@ -204,57 +280,48 @@ class ReducedModel:
                 u.data += op.a.inner_solve * f
             else:
                 u.data = inv * f
-            return np.where(self._free, u.FV().NumPy(), 0.0)
+            return np.where(free, u.FV().NumPy(), 0.0)
 
-        x = self._lift.astype(complex)
-        scale = np.linalg.norm(self._apply(re, kap, self._lift)[self._free])
-        residual = np.inf
-        for _ in range(1 + MAX_REFINEMENT):  # the solve, then refinement (full residual)
-            r = -self._apply(re, kap, x)
-            norm = np.linalg.norm(r[self._free]) / scale
-            if norm <= REFINED_RESIDUAL or not norm < 0.9 * residual:
-                break  # converged, or not contracting (a broken factorisation: see _good)
-            residual = norm
-            x = x + solve(r)
-        rhs = [1j * (self._mats[1] @ x)]  # dx/dRe: A y = i M x
-        if self.joint:  # dx/dkap: A y = -(K1 + 2 kap M) x
-            rhs.append(-(self._apply_part(2, x) + 2.0 * kap * self._apply_part(1, x)))
+        a = self._matrix(re, kap)
+        b = -np.where(free, a @ self._lift, 0.0)
+        x, residual = _gmres(lambda v: np.where(free, a @ v, 0.0), solve, b,
+                             REFINED_RESIDUAL, MAX_REFINEMENT)
+        self.refinement_steps.append(x[1])
+        x = self._lift + x[0]
         vectors = [x - self._lift]
-        for b in rhs:
-            y = solve(b)
-            norm = np.linalg.norm(y)
-            vectors.append(y / norm if np.isfinite(norm) and norm > 0 else y)
-        return x, vectors
+        y = x
+        for _ in range(MOMENTS[self.axial]):  # Taylor coefficients: A y_j = i M y_{j-1} (R3)
+            y = solve(1j * (self._mass @ y))
+            vectors.append(_normalised(y))
+        if self.joint:  # dx/dkap: A y = -(K1 + 2 kap M) x
+            vectors.append(_normalised(solve(-(self._mats[2].astype(complex) @ x
+                                               + 2.0 * kap * (self._mass @ x)))))
+        return x, vectors, residual, complex(-self._lift @ (a @ x))
 
-    def _apply_part(self, i: int, x: np.ndarray) -> np.ndarray:
-        m = self._mats[i]
-        return m @ x.real + 1j * (m @ x.imag)
-
-    def _good(self, re: float, kap: float, x: np.ndarray, vectors) -> bool:
+    def _good(self, x: np.ndarray, vectors, residual: float) -> bool:
         """Finite vectors and a refined residual below :data:`SNAPSHOT_RESIDUAL`."""
         if not all(np.all(np.isfinite(v)) for v in vectors):
             return False
-        scale = np.linalg.norm(self._apply(re, kap, self._lift)[self._free])
-        res = np.linalg.norm(self._apply(re, kap, x)[self._free])
-        return bool(res <= SNAPSHOT_RESIDUAL * scale)
+        return bool(residual <= SNAPSHOT_RESIDUAL)
 
     def _add_snapshot(self, re: float, kappa: float) -> complex:
         """Factorise at (Re, kappa), extend the basis; returns the direct Gamma there."""
         kap = 0.5 * kappa
-        x, vectors = self._solve(re, kap)
-        if not self._good(re, kap, x, vectors) and self.solver.inverse == "sparsecholesky":
+        x, vectors, residual, force = self._solve(re, kap)
+        if not self._good(x, vectors, residual) and self.solver.inverse == "sparsecholesky":
             warnings.warn(
                 f"sparsecholesky (LDL^T without pivoting) broke down at Re = {re:.3g}, kappa = "
-                f"{kappa:.3g}; switching this solver to umfpack", RuntimeWarning, stacklevel=4)
+                f"{kappa:.3g} (refined residual {residual:.1e}); switching this solver to "
+                "umfpack", RuntimeWarning, stacklevel=4)
             self.solver.inverse = "umfpack"
             for o in self.solver._ops.values():
                 o.factors.clear()
-            x, vectors = self._solve(re, kap)
-        if not self._good(re, kap, x, vectors):
+            x, vectors, residual, force = self._solve(re, kap)
+        if not self._good(x, vectors, residual):
             raise FloatingPointError(f"the snapshot solve failed at Re = {re!r}, "
-                                     f"kappa = {kappa!r}")
+                                     f"kappa = {kappa!r} (refined residual {residual:.1e})")
         self.snapshots.append((float(re), float(kappa)))
-        direct = complex(-self._lift @ self._apply(re, kap, x)) / (1j * math.pi * re)
+        direct = force / (1j * math.pi * re)
         self._direct.append(direct)
         new = np.column_stack([c for v in vectors for c in (v.real, v.imag)])
         if self._scale is None:  # unit weight per field (u, w, p) in the first snapshot
@@ -278,7 +345,6 @@ class ReducedModel:
             mq = m @ q
             off = basis.T @ mq
             self._reduced[i] = np.block([[self._reduced[i], off], [off.T, q.T @ mq]])
-            self._products[i] = np.column_stack([self._products[i], mq])
             self._vl[i] = np.concatenate([self._vl[i], q.T @ self._lifted[i]])
         self._basis = np.column_stack([basis, q])
         return direct
@@ -288,63 +354,52 @@ class ReducedModel:
         decades = max(math.log10(hi / lo), 1e-12)
         grid = np.geomspace(lo, hi, max(2, int(math.ceil(decades * CANDIDATES_PER_DECADE)) + 1))
         cand_re = np.unique(np.concatenate([grid, re]))
+        keep = np.concatenate([[True], np.diff(np.log(cand_re)) > 1e-9])
+        cand_re = cand_re[keep]  # the grid and the requested Re often coincide to round-off
         starts = [(r, k) for k in sorted({kap[0], kap[-1]}) for r in sorted({lo, hi})]
         for r, k in starts:
             self._add_snapshot(r, k)
         previous = self.gamma_grid(cand_re, kap)
         self._add_snapshot(self._re_c, float(kap[np.argmin(np.abs(kap - np.median(kap)))]))
-        best, stalled = np.inf, 0
+        best = np.inf
         while len(self.snapshots) < max_snapshots:
             current = self.gamma_grid(cand_re, kap)
             est = _relative_change(current, previous)
             for r, k in self.snapshots:
                 est[(kap == k)[:, None] & (cand_re == r)[None, :]] = 0.0
-            worst = float(est.max())
-            if worst <= self.tol or (stalled >= 3 and best <= 10.0 * self.tol):
-                if self._final_check(cand_re, kap, est, current):
-                    return
-                previous = current
-                continue
-            stalled = stalled + 1 if worst >= best else 0
-            best = min(best, worst)
-            for i, j in self._pick(est, cand_re, kap):
+            best = min(best, float(est.max()))
+            # a small change: one check at the worst candidate, else a batch of snapshots
+            picks = self._pick(est, cand_re, kap, 1 if est.max() <= CHECK_CHANGE else BATCH)
+            errors = []
+            for i, j in picks:
                 before = complex(current[i, j])
                 direct = self._add_snapshot(float(cand_re[j]), float(kap[i]))
                 err = float(_relative_change(np.array([before]), np.array([direct]))[0])
                 self.history.append((float(cand_re[j]), float(kap[i]), float(est[i, j]), err))
+                errors.append((err, float(cand_re[j]), float(kap[i])))
+            err, r, k = max(errors)
+            if err <= self.tol:  # the model before these snapshots was within tol there
+                self.final_check = (r, k, err)
+                return
             previous = current
         raise SolverError(f"the reduced model did not reach tol = {self.tol:g} with "
                            f"{max_snapshots} snapshots (last estimate {best:.2e})")
 
-    def _pick(self, est, cand_re, kap):
+    def _pick(self, est, cand_re, kap, batch: int):
         """Up to :data:`BATCH` candidates: the worst, then the worst away from those chosen
         (half a decade in Re or a quarter of the kappa range)."""
         lre = np.log10(cand_re)[None, :]
         span = max(float(kap[-1] - kap[0]), 1e-300)
         est = est.copy()
         chosen = []
-        while len(chosen) < BATCH:
+        while len(chosen) < batch:
             i, j = np.unravel_index(int(np.argmax(est)), est.shape)
-            if est[i, j] <= self.tol:
+            if chosen and est[i, j] <= self.tol:
                 break
             chosen.append((int(i), int(j)))
             near = (np.abs(lre - lre[0, j]) < 0.5) & (np.abs(kap - kap[i])[:, None] < 0.25 * span)
             est[near] = 0.0
         return chosen
-
-    def _final_check(self, cand_re, kap, est, current) -> bool:
-        """Direct solve at the non-snapshot candidate of largest estimate; True if it agrees."""
-        mask = np.ones_like(est, dtype=bool)
-        for r, k in self.snapshots:
-            mask[(kap == k)[:, None] & (cand_re == r)[None, :]] = False
-        if not mask.any():
-            return True
-        i, j = np.unravel_index(int(np.argmax(np.where(mask, est + 1e-300, -1.0))), est.shape)
-        direct = self._add_snapshot(float(cand_re[j]), float(kap[i]))
-        err = float(_relative_change(np.array([current[i, j]]), np.array([direct]))[0])
-        self.final_check = (float(cand_re[j]), float(kap[i]), err)
-        self.history.append((float(cand_re[j]), float(kap[i]), float(est[i, j]), err))
-        return err <= 10.0 * self.tol
 
     # ---------------------------------------------------------------- online
     @property
@@ -358,14 +413,15 @@ class ReducedModel:
 
         re = np.asarray(reynolds, dtype=float).ravel()
         out = np.empty((np.size(kappas), re.size), dtype=complex)
-        mr = self._reduced[1]
+        reduced, vls = self._reduced, self._vl
+        mr = reduced[1]
         for i, kappa in enumerate(np.asarray(kappas, dtype=float).ravel()):
             kap = 0.5 * kappa
             c0 = self._coefficients(0.0, kap)  # the Re-independent part
-            a0 = sum(c * r for c, r in zip(c0, self._reduced, strict=True))
-            vl0 = sum(c * v for c, v in zip(c0, self._vl, strict=True))
+            a0 = sum(c * r for c, r in zip(c0, reduced, strict=True))
+            vl0 = sum(c * v for c, v in zip(c0, vls, strict=True))
             ll0 = sum(c * v for c, v in zip(c0, self._ll, strict=True))
-            vl1, ll1 = self._vl[1], self._ll[1]
+            vl1, ll1 = vls[1], self._ll[1]
             lu = sla.lu_factor(a0 - 1j * self._re_c * mr)
             t = sla.lu_solve(lu, mr.astype(complex))
             s, z = sla.schur(t, output="complex")
