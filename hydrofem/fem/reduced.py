@@ -193,7 +193,10 @@ class ReducedModel:
         Per added snapshot after the start: its point, the estimate there, and the true relative
         error of the reduced model before it was added (against the snapshot's direct solve).
     final_check : (Re, kappa, error) or None
-        The closing check against a direct solve at a point that is not a snapshot.
+        The closing check: the worst direct check of the last greedy step (a point that was
+        not a snapshot before that step), within ``tol``.
+    refinement_steps : list of int
+        GMRES steps used to refine each snapshot (one back-substitution each).
     """
 
     def __init__(self, solver, reynolds, kappas=(0.0,), tol: float = DEFAULT_TOL,
