@@ -19,6 +19,8 @@ from ..hydrodynamics.base import as_axial_wavenumber, as_reynolds, broadcast_axi
 from .geometry import SECTION, WALL, Box, Circle, Polygon, Rectangle, build_box_mesh
 from .stokes import _DIRECT_SOLVERS, DEFAULT_CONDENSE, DEFAULT_ORDER, StokesSolver
 
+#: How :meth:`FEMModel.gamma_table` reduces its kappa > 0 rows (see there).
+_TABLE_METHODS = ("joint", "per_kappa")
 #: A section cell may exceed the Stokes length by this factor before a warning is issued:
 #: P_4 cells of 3 Stokes lengths still give ~1e-4 relative accuracy (validation/benchmark_fem.py)
 _LAYER_SLACK = 4.0
@@ -317,7 +319,8 @@ class FEMModel:
         self._check_stokes_layer(float(re.max()))
         return ReducedModel(self.solver, re, kappa, tol=tol)
 
-    def gamma_table(self, reynolds, axial_wavenumbers=None, tol: float | None = None):
+    def gamma_table(self, reynolds, axial_wavenumbers=None, tol: float | None = None,
+                    method: str = "joint"):
         """Gamma on a (kappa x Re) grid from reduced models (a handful of factorisations).
 
         Parameters
@@ -328,23 +331,31 @@ class FEMModel:
             1-D array of kappa = k b >= 0. None (default): the 2D Gamma.
         tol : float, optional
             Greedy tolerance (default :data:`hydrofem.fem.reduced.DEFAULT_TOL`).
+        method : {"joint", "per_kappa"}
+            How the kappa > 0 rows are reduced: ``"joint"`` (default) one field-split reduced
+            model with supremizers over all of them
+            (:class:`hydrofem.fem.reduced_joint.JointReducedModel`; if its greedy does not
+            converge, a RuntimeWarning and the per-kappa path), ``"per_kappa"`` one
+            :class:`hydrofem.fem.reduced.ReducedModel` per kappa (for comparison).
 
         Returns
         -------
         ndarray of complex
             Shape (n_re,) for ``axial_wavenumbers=None``, else (n_kappa, n_re). The kappa = 0
-            rows come from the 2D reduced model, the kappa > 0 rows from one joint
-            (Re, kappa) model of the 2.5D problem. Same values as :meth:`gamma` to the greedy
-            tolerance (checked per snapshot and by a final direct solve; measured <= 1e-9
-            relative per component against uncondensed umfpack, see validation/
-            benchmark_tables.py).
+            rows come from the 2D reduced model, the kappa > 0 rows from the 2.5D model(s).
+            Same values as :meth:`gamma` to the greedy tolerance (checked per snapshot and
+            by a final direct solve; measured <= 1e-9 relative per component against
+            uncondensed umfpack, see validation/benchmark_tables.py; the joint model:
+            validation/benchmark_axial_reduced.py).
 
         Raises
         ------
         ValueError
             Re not finite or <= 0 (``reynolds``); kappa < 0 or not finite
-            (``axial_wavenumbers``); arrays that are not 1-D.
+            (``axial_wavenumbers``); arrays that are not 1-D; an unknown ``method``.
         """
+        if method not in _TABLE_METHODS:
+            raise ValueError(f"method must be one of {_TABLE_METHODS}, got {method!r}")
         re = require_positive_array("reynolds", reynolds)
         if re.ndim != 1:
             raise ValueError(f"reynolds must be a 1-D array, got shape {re.shape}")
@@ -359,9 +370,34 @@ class FEMModel:
         if zero.any():
             out[zero] = self.reduced_model(re, 0.0, tol).gamma(re)
         if not zero.all():
-            for k in np.unique(kappa[~zero]):  # one 2.5D model per kappa (module notes)
+            positive = np.unique(kappa[~zero])
+            if method == "joint":
+                grid = self._joint_table(re, positive, tol)
+                if grid is not None:
+                    for i, k in enumerate(positive):
+                        out[kappa == k] = grid[i]
+                    return out
+            for k in positive:  # one 2.5D model per kappa
                 out[kappa == k] = self.reduced_model(re, k, tol).gamma(re, k)
         return out
+
+    def _joint_table(self, re: np.ndarray, kappas: np.ndarray, tol: float | None):
+        """Gamma (len(kappas), len(re)) from one joint reduced model, or None (with a
+        RuntimeWarning) if its greedy does not converge."""
+        from .._validation import SolverError
+        from .reduced import DEFAULT_TOL
+        from .reduced_joint import JointReducedModel
+
+        tol = DEFAULT_TOL if tol is None else require_positive("tol", tol)
+        self._check_stokes_layer(float(re.max()))
+        try:
+            model = JointReducedModel(self.solver, re, kappas, tol=tol)
+        except SolverError as exc:
+            warnings.warn(f"the joint (Re, kappa) reduced model of {self.geometry_text()} did "
+                          f"not converge ({exc}); one reduced model per kappa instead",
+                          RuntimeWarning, stacklevel=3)
+            return None
+        return model.gamma_grid(re, kappas)
 
     def _check_stokes_layer(self, re_max: float):
         """Warn once if the section cells exceed the Stokes length delta/a = 1/sqrt(Re)."""
@@ -480,9 +516,9 @@ class ReducedTableFEMModel:
         """Direct solves, as :meth:`hydrofem.fem.FEMModel.gamma`."""
         return self._model.gamma(reynolds, axial_wavenumber)
 
-    def gamma_table(self, reynolds, axial_wavenumbers=None, tol=None):
+    def gamma_table(self, reynolds, axial_wavenumbers=None, tol=None, method="joint"):
         """Gamma on the (kappa x) Re grid from reduced models (:meth:`FEMModel.gamma_table`)."""
-        return self._model.gamma_table(reynolds, axial_wavenumbers, tol)
+        return self._model.gamma_table(reynolds, axial_wavenumbers, tol, method)
 
     @property
     def width(self) -> float:

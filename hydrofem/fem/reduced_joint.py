@@ -1,0 +1,277 @@
+"""One stable reduced model of Gamma(Re, kappa) over many kappa: field-split Galerkin basis.
+
+The greedy, the snapshots and their checks are those of :class:`hydrofem.fem.reduced.ReducedModel`
+(eqs. R1, R2 there); what differs is the basis. One orthonormal basis of whole (u, w, p)
+snapshot vectors gives a reduced saddle-point matrix without reduced inf-sup stability: it was
+seen to become singular as it grew over (Re, kappa). Here, as in Rozza & Veroy (Comput. Methods
+Appl. Mech. Engrg. 196, 1244 (2007)) and Ballarin et al. (Int. J. Numer. Meth. Engng. 102, 1136
+(2015)):
+
+- the velocity parts U = (u, w) of the snapshots (and of their Re and kappa derivatives) span
+  V_U, the pressure parts span V_p, each orthonormalised on its own: V_U in the velocity H1
+  inner product X (the Laplacian block of K0 on the free velocity dofs, real SPD, factorised
+  once per mesh), V_p in the pressure L2 inner product M_p;
+- supremizer enrichment: with B(kap) = B0 + kap B1 the divergence block of eq. N5 of
+  :mod:`hydrofem.fem.stokes` (B0: -q div u; B1: -q w, the axial coupling), every pressure
+  vector p_i adds X^{-1} B0^T p_i and X^{-1} B1^T p_i to V_U. Then the supremizer
+  X^{-1} B(kap)^T p of every p in V_p lies in V_U for every kap, so the reduced inf-sup constant
+
+      beta_r(kap) = min_{p in V_p} max_{v in V_U} (B(kap) v, p) / (|v|_X |p|_{M_p})     (eq. J1)
+
+  is at least the discrete one of the full space (it only falls towards it as V_p grows);
+- the reduced system is blockdiag(V_U, V_p)^T A(Re, kap) blockdiag(V_U, V_p) with real bases,
+  so it stays complex symmetric and the output eq. R2 (the force through the lifting) keeps its
+  error quadratic in the snapshot error. Its affine parts are formed once (incrementally, as the
+  basis grows), and the whole (Re, kappa) grid is evaluated as in ReducedModel.
+
+:attr:`JointReducedModel.stability` records, after every snapshot, beta_r (eq. J1, smallest over
+the requested kappas) and the largest 2-norm condition number of the reduced matrix at the
+corners of the (Re, kappa) box: the evidence that the reduced problem stays well posed.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from .reduced import DEFAULT_TOL, ReducedModel, _scipy_matrix
+
+#: Columns whose part left after projection on the basis (unit columns) is below this norm
+#: are dropped (as :class:`ReducedModel`).
+_DROP = 1e-10
+
+
+class JointReducedModel(ReducedModel):
+    """Gamma(Re, kappa) of the 2.5D problem (kappa > 0) over many kappa, one reduced model.
+
+    Parameters
+    ----------
+    solver : StokesSolver
+        The assembled solver.
+    reynolds : array_like
+        Re = rho omega b^2 / (4 mu) values (> 0) the model must be accurate at.
+    kappas : array_like
+        Axial wavenumbers kappa = k b (all > 0).
+    tol : float
+        Relative tolerance of the greedy estimate (Gamma' and Gamma'' separately).
+    max_snapshots : int
+        Upper bound on the number of factorisations (default 60).
+    monitor : bool
+        Also record the condition number of the reduced matrix after every snapshot (an SVD
+        of the full reduced matrix at two corners of the box: costly for large bases; default
+        False, then it is recorded only for the final basis).
+
+    Attributes
+    ----------
+    snapshots, history, final_check
+        As :class:`hydrofem.fem.reduced.ReducedModel` (each added snapshot is checked before
+        it is added; one closing direct solve at a point that is not a snapshot).
+    stability : list of (n_snapshots, size, beta_r, condition)
+        After each snapshot: the basis size, the reduced inf-sup constant eq. J1 (smallest
+        over the kappas) and the largest condition number of the reduced matrix at the
+        corners (Re_min, kappa_min) and (Re_max, kappa_max) of the box (NaN if not
+        ``monitor``, except in the last entry).
+
+    Raises
+    ------
+    ValueError
+        A kappa <= 0 (``axial_wavenumber``; kappa = 0 is the 2D space).
+    hydrofem.SolverError
+        The greedy did not converge within ``max_snapshots``.
+    """
+
+    def __init__(self, solver, reynolds, kappas, tol: float = DEFAULT_TOL,
+                 max_snapshots: int = 60, monitor: bool = False):
+        kap = np.asarray(kappas, dtype=float).ravel()
+        if kap.size == 0 or not np.all(np.isfinite(kap)) or kap.min() <= 0.0:
+            raise ValueError("axial_wavenumber: the joint reduced model needs finite kappa > 0 "
+                             "(kappa = 0 is the 2D space: hydrofem.fem.reduced.ReducedModel)")
+        self._kappa_set = np.unique(kap)
+        self._re_set = np.unique(np.asarray(reynolds, dtype=float).ravel())
+        self._monitor = bool(monitor)
+        super().__init__(solver, reynolds, kap, tol=tol, max_snapshots=max_snapshots)
+        n, size, beta, _ = self.stability[-1]
+        self.stability[-1] = (n, size, beta, self.condition())
+
+    # ---------------------------------------------------------------- offline
+    def _setup(self):
+        super()._setup()
+        import ngsolve as ngs
+
+        op = self.op
+        nv = op.n_velocity
+        self._nv = nv
+        n = self._lift.size
+        self._vfree = np.flatnonzero(self._free[:nv])           # free velocity dofs
+        self._pdofs = np.arange(nv, n)                           # every pressure dof (kappa > 0)
+        k0 = self._mats[0]
+        self._x = k0[self._vfree][:, self._vfree].tocsr()       # X: Laplacian block (eq. J1)
+        self._bt = [m[self._vfree][:, self._pdofs].tocsr()      # B0^T, B1^T (velocity x p)
+                    for m in (k0, self._mats[2])]
+        trial, test = op.space.TnT()
+        mp = ngs.BilinearForm(trial[-1] * test[-1] * ngs.dx).Assemble()
+        self._mp = _scipy_matrix(mp.mat)[self._pdofs][:, self._pdofs].tocsr()
+        velocity = ngs.BitArray(op.space.ndof)
+        velocity.Clear()
+        for i in self._vfree:
+            velocity.Set(int(i))
+        self._x_inv = op.affine_parts()[0].Inverse(velocity, inverse="sparsecholesky")
+        self._xin, self._xout = op.lift.CreateVector(), op.lift.CreateVector()
+        self._vel = np.zeros((self._vfree.size, 0))   # V_U on the free velocity dofs
+        self._pre = np.zeros((self._pdofs.size, 0))   # V_p on the pressure dofs
+        self._kind = np.zeros(0, dtype=bool)          # True for the pressure columns
+        self._basis = np.zeros((n, 0))
+        self._reduced = [np.zeros((0, 0)) for _ in self._mats]
+        self._vl = [np.zeros(0) for _ in self._mats]
+        self.stability: list[tuple[int, int, float, float]] = []
+
+    def _solve_x(self, rhs: np.ndarray) -> np.ndarray:
+        """X^{-1} rhs (columns; rhs on the free velocity dofs), by the factorisation of X."""
+        out = np.empty_like(rhs)
+        full = self._xin.FV().NumPy()
+        for j in range(rhs.shape[1]):
+            full[:] = 0.0
+            full[self._vfree] = rhs[:, j]
+            self._xout.data = self._x_inv * self._xin
+            out[:, j] = self._xout.FV().NumPy()[self._vfree].real
+        return out
+
+    def _add_snapshot(self, re: float, kappa: float) -> complex:
+        """Factorise at (Re, kappa), extend V_U (with supremizers) and V_p; the direct Gamma."""
+        kap = 0.5 * kappa
+        for attempt in range(2):  # the LDL^T, then (if it broke down) umfpack, as ReducedModel
+            x, vectors = self._solve(re, kap)
+            if self._good(re, kap, x, vectors):
+                break
+            if attempt or self.solver.inverse != "sparsecholesky":
+                raise FloatingPointError(f"the snapshot solve failed at Re = {re!r}, "
+                                         f"kappa = {kappa!r}")
+            warnings.warn(f"sparsecholesky (LDL^T without pivoting) broke down at Re = "
+                          f"{re:.3g}, kappa = {kappa:.3g}; switching this solver to umfpack",
+                          RuntimeWarning, stacklevel=4)
+            self.solver.inverse = "umfpack"
+            for o in self.solver._ops.values():
+                o.factors.clear()
+        self.snapshots.append((float(re), float(kappa)))
+        direct = complex(-self._lift @ self._apply(re, kap, x)) / (1j * math.pi * re)
+        self._direct.append(direct)
+        cols = np.column_stack([c for v in vectors for c in (v.real, v.imag)])
+        qp = _orthonormal(cols[self._pdofs], self._pre, self._mp)
+        sup = [self._solve_x(bt @ qp) for bt in self._bt] if qp.shape[1] else []
+        qu = _orthonormal(np.column_stack([cols[self._vfree], *sup]), self._vel, self._x)
+        self._vel = np.column_stack([self._vel, qu])
+        self._pre = np.column_stack([self._pre, qp])
+        n = self._lift.size
+        q = np.zeros((n, qu.shape[1] + qp.shape[1]))
+        q[self._vfree, :qu.shape[1]] = qu
+        q[self._pdofs, qu.shape[1]:] = qp
+        basis = self._basis
+        for i, m in enumerate(self._mats):  # the reduced affine parts, by blocks
+            mq = m @ q
+            off = basis.T @ mq
+            self._reduced[i] = np.block([[self._reduced[i], off], [off.T, q.T @ mq]])
+            self._vl[i] = np.concatenate([self._vl[i], q.T @ self._lifted[i]])
+        self._basis = np.column_stack([basis, q])
+        self._kind = np.concatenate([self._kind, np.zeros(qu.shape[1], bool),
+                                     np.ones(qp.shape[1], bool)])
+        beta = min(self.inf_sup(k) for k in self._kappa_set) if self._kind.any() else 0.0
+        cond = self.condition() if self._monitor else math.nan
+        self.stability.append((len(self.snapshots), self.size, beta, cond))
+        return direct
+
+    def condition(self) -> float:
+        """Largest 2-norm condition number of the reduced matrix at the corners
+        (Re_min, kappa_min) and (Re_max, kappa_max) of the box (current basis)."""
+        k0, mass, k1 = self._reduced
+        cond = 0.0
+        for re, kappa in ((self._re_set[0], self._kappa_set[0]),
+                          (self._re_set[-1], self._kappa_set[-1])):
+            kap = 0.5 * kappa
+            a = k0 + kap * k1 + (kap * kap - 1j * re) * mass
+            cond = max(cond, float(np.linalg.cond(a)))
+        return cond
+
+    def gamma_grid(self, reynolds, kappas) -> np.ndarray:
+        """Reduced Gamma (eqs. R2, N2) on the grid kappas x reynolds: shape (n_kappa, n_re).
+
+        The field split makes this cheap and real: K1 vanishes on the velocity-velocity block,
+        K0 is X there, M lives there only, and every (p, p) block is zero. With Q the
+        eigenvectors of the symmetric pencil (V_U^T M V_U, V_U^T X V_U) (Q^T X Q = I,
+        Q^T M Q = diag(lam), once per call) the reduced system at s = kap^2 - i Re is
+
+            (I + s diag(lam)) y + Bq^T c_p = -g_u,   Bq y = -g_p,   Bq = V_p^T B(kap) V_U Q.
+
+        Per kappa, the real QR factorisation Bq^T = [P N] [R; 0] splits y = P a + N z:
+        R^T a = -g_p from the constraint, and z from the divergence-free part, whose matrix
+        I + s N^T diag(lam) N is diagonal in the eigenvectors W of the real symmetric
+        N^T diag(lam) N; then R c_p = -P^T (g_u + (I + s diag(lam)) y). Each Re costs
+        matrix-vector products, no factorisation (all Re of one kappa at once)."""
+        import scipy.linalg as sla
+
+        re = np.asarray(reynolds, dtype=float).ravel()
+        kappas = np.asarray(kappas, dtype=float).ravel()
+        u, p = ~self._kind, self._kind
+        k0, mass, k1 = self._reduced
+        if (np.any(k1[np.ix_(u, u)]) or np.any(mass[np.ix_(u, p)]) or np.any(mass[np.ix_(p, p)])
+                or np.any(k0[np.ix_(p, p)]) or np.any(k1[np.ix_(p, p)])):
+            return super().gamma_grid(re, kappas)  # not the block structure of eq. N5
+        lam, q = sla.eigh(mass[np.ix_(u, u)], k0[np.ix_(u, u)])
+        b0, b1 = k0[np.ix_(p, u)] @ q, k1[np.ix_(p, u)] @ q
+        vl0, vlm, vl1 = (v[u] @ q for v in self._vl)
+        wl0, wlm, wl1 = (v[p] for v in self._vl)
+        ll0, llm, ll1 = self._ll
+        n_p = int(np.sum(p))
+        out = np.empty((kappas.size, re.size), dtype=complex)
+        for i, kappa in enumerate(kappas):
+            kap = 0.5 * kappa
+            s = (kap * kap - 1j * re)[:, None]                         # (n_re, 1)
+            basis, tri = np.linalg.qr((b0 + kap * b1).T, mode="complete")  # Bq^T = P R
+            pb, nb, tri = basis[:, :n_p], basis[:, n_p:], tri[:n_p]
+            mu, w = np.linalg.eigh((nb.T * lam) @ nb)
+            g = nb @ w                                                 # (r_u, m)
+            glp = (g.T * lam) @ pb                                     # G^T diag(lam) P
+            gu = (vl0 + kap * vl1)[None, :] + s * vlm[None, :]         # (n_re, r_u)
+            gp = (wl0 + kap * wl1)[None, :] + s * wlm[None, :]         # (n_re, r_p)
+            a = -sla.solve_triangular(tri, gp.T, trans="T").T          # R^T a = -g_p
+            zeta = -(gu @ g + s * (a @ glp.T)) / (1.0 + s * mu)        # (n_re, m)
+            y = a @ pb.T + zeta @ g.T
+            dy = y + s * (y * lam)
+            cp = -sla.solve_triangular(tri, ((gu + dy) @ pb).T).T      # R c_p = -P^T(..)
+            force = -((ll0 + kap * ll1 + s[:, 0] * llm) + np.einsum("jk,jk->j", gu, y)
+                      + np.einsum("jp,jp->j", gp, cp))
+            out[i] = force / (1j * math.pi * re)
+        return out
+
+    def inf_sup(self, kappa: float) -> float:
+        """The reduced inf-sup constant beta_r(kappa) of eq. J1 (current basis)."""
+        u, p = ~self._kind, self._kind
+        k0, _, k1 = self._reduced
+        b = k0[np.ix_(p, u)] + 0.5 * float(kappa) * k1[np.ix_(p, u)]
+        return float(math.sqrt(max(np.linalg.eigvalsh(b @ b.T)[0], 0.0)))
+
+    @property
+    def sizes(self) -> tuple[int, int]:
+        """(dim V_U, dim V_p): real columns of the velocity and pressure bases."""
+        return int(np.sum(~self._kind)), int(np.sum(self._kind))
+
+
+def _orthonormal(new: np.ndarray, basis: np.ndarray, gram) -> np.ndarray:
+    """Columns of ``new`` orthonormalised against ``basis`` and each other in the inner product
+    of the SPD matrix ``gram`` (projection twice, then eigen-decomposition of the small Gram
+    matrix, twice); directions below :data:`_DROP` of a unit column are dropped."""
+    norms = np.sqrt(np.maximum(np.einsum("ij,ij->j", new, gram @ new), 0.0))
+    keep = norms > 0
+    q = new[:, keep] / norms[keep]
+    for rnd in range(2):
+        for _ in range(2):
+            if basis.shape[1]:
+                q = q - basis @ (basis.T @ (gram @ q))
+        if q.shape[1] == 0:
+            return q
+        g = q.T @ (gram @ q)
+        lam, vec = np.linalg.eigh(0.5 * (g + g.T))
+        good = lam > (_DROP**2 if rnd == 0 else 0.5)
+        q = (q @ vec[:, good]) / np.sqrt(lam[good])
+    return q
