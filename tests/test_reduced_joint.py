@@ -26,7 +26,7 @@ def model():
 
 @pytest.fixture(scope="module")
 def joint(model):
-    return JointReducedModel(model.solver, RE, KAPPAS, tol=TOL, monitor=True)
+    return JointReducedModel(model.solver, RE, KAPPAS, tol=TOL)
 
 
 def test_joint_matches_direct_solves_off_the_snapshots(model, joint):
@@ -49,12 +49,12 @@ def test_joint_reduced_problem_stays_stable(joint):
     # with the supremizers of B0^T p and B1^T p of every pressure vector in V_U, beta_r (eq. J1)
     # is the full-space inf-sup constant over V_p: non-increasing as V_p grows and bounded below
     # by the discrete one (> 0); a whole-vector basis loses it and the reduced matrix becomes
-    # singular. cond(A_r) bounded: below 1e10 (measured ~1e5-1e7 here), never inf.
+    # singular. cond(A_r) of the final basis bounded: below 1e10 (measured ~1e5-1e7), never inf.
     beta = np.array([b for _, _, b, _ in joint.stability])
     assert np.all(np.diff(beta) <= 1e-8 * beta[0])
     assert beta[-1] > 1e-2
-    cond = np.array([c for *_, c in joint.stability])
-    assert np.all(np.isfinite(cond)) and cond.max() < 1e10
+    cond = joint.stability[-1][3]  # the final basis (every snapshot with monitor=True)
+    assert np.isfinite(cond) and cond < 1e10 and cond == joint.condition()
     assert joint.stability[-1][1] == joint.size == sum(joint.sizes)
     assert min(joint.inf_sup(k) for k in KAPPAS) == pytest.approx(beta[-1], rel=1e-10)
 

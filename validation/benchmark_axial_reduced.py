@@ -13,7 +13,8 @@ the kappa > 0 rows of :meth:`hydrofem.fem.FEMModel.gamma_table`, side by side in
 - joint: one :class:`hydrofem.fem.reduced_joint.JointReducedModel` (field-split basis with
   supremizers) for all of them;
 
-each with its wall time, number of factorisations and the largest relative error (Gamma' and
+each with its wall time (the joint one without the time of its per-snapshot condition numbers,
+which only monitor it), number of factorisations and the largest relative error (Gamma' and
 Gamma'' separately) against direct 2.5D solves (the solver's LDL^T with 2 refinement steps,
 residual ~1e-14) at ``--checks`` table points that are snapshots of neither model. Further
 floor gaps: the joint model only, with the same check. The joint model's stability history
@@ -78,7 +79,7 @@ def joint(model, re, kappas, monitor=True):
     t0 = time.perf_counter()
     jm = JointReducedModel(model.solver, re, kappas, tol=AXIAL_TABLE_TOL, monitor=monitor)
     table = jm.gamma_grid(re, kappas)
-    return table, time.perf_counter() - t0, jm
+    return table, time.perf_counter() - t0 - jm.monitor_seconds, jm
 
 
 def main():
@@ -107,10 +108,13 @@ def main():
         print(f"\nfloor gap {gap * 1e6:g} um: 2.5D dofs {total} ({free} factorised), mesh and "
               f"assembly {setup:.1f} s")
         jt, js, jm = joint(model, re, kappas)
+        print(f"joint: {js:.1f} s (+ {jm.monitor_seconds:.1f} s monitoring), "
+              f"{len(jm.snapshots)} factorisations", flush=True)
         snaps = list(jm.snapshots)
         compare = n == 0 and not args.no_per_kappa
         if compare:
             pt, ps, psnaps = per_kappa(model, re, kappas)
+            print(f"per kappa: {ps:.1f} s, {len(psnaps)} factorisations", flush=True)
             snaps += psnaps
         points = check_points(re, kappas, snaps, checks, seed=n)
         t0 = time.perf_counter()

@@ -32,6 +32,7 @@ corners of the (Re, kappa) box: the evidence that the reduced problem stays well
 from __future__ import annotations
 
 import math
+import time
 import warnings
 
 import numpy as np
@@ -73,6 +74,8 @@ class JointReducedModel(ReducedModel):
         over the kappas) and the largest condition number of the reduced matrix at the
         corners (Re_min, kappa_min) and (Re_max, kappa_max) of the box (NaN if not
         ``monitor``, except in the last entry).
+    monitor_seconds : float
+        Wall time spent on the per-snapshot condition numbers of ``monitor``.
 
     Raises
     ------
@@ -91,6 +94,7 @@ class JointReducedModel(ReducedModel):
         self._kappa_set = np.unique(kap)
         self._re_set = np.unique(np.asarray(reynolds, dtype=float).ravel())
         self._monitor = bool(monitor)
+        self.monitor_seconds = 0.0  # wall time spent on the monitoring (not on the model)
         super().__init__(solver, reynolds, kap, tol=tol, max_snapshots=max_snapshots)
         n, size, beta, _ = self.stability[-1]
         self.stability[-1] = (n, size, beta, self.condition())
@@ -177,7 +181,9 @@ class JointReducedModel(ReducedModel):
         self._kind = np.concatenate([self._kind, np.zeros(qu.shape[1], bool),
                                      np.ones(qp.shape[1], bool)])
         beta = min(self.inf_sup(k) for k in self._kappa_set) if self._kind.any() else 0.0
+        t0 = time.perf_counter()
         cond = self.condition() if self._monitor else math.nan
+        self.monitor_seconds += time.perf_counter() - t0
         self.stability.append((len(self.snapshots), self.size, beta, cond))
         return direct
 
