@@ -13,15 +13,16 @@ the kappa > 0 rows of :meth:`hydrofem.fem.FEMModel.gamma_table`, side by side in
 - joint: one :class:`hydrofem.fem.reduced_joint.JointReducedModel` (field-split basis with
   supremizers) for all of them;
 
-each with its wall time (the joint one without the time of its per-snapshot condition numbers,
-which only monitor it), number of factorisations and the largest relative error (Gamma' and
-Gamma'' separately) against direct 2.5D solves (the solver's LDL^T with 2 refinement steps,
-residual ~1e-14) at ``--checks`` table points that are snapshots of neither model. Further
-floor gaps: the joint model only, with the same check. The joint model's stability history
-(reduced inf-sup constant, eq. J1, and the condition number of the reduced matrix) is printed
-as it grew. Accuracy contract: AXIAL_TABLE_TOL = 1e-6 (hydrofem.tables.axial).
+each with its wall time (both with one BLAS thread; the joint one without the time of its
+per-snapshot condition numbers, which only monitor it), number of factorisations and the
+largest relative error (Gamma' and Gamma'' separately) against direct 2.5D solves (the
+solver's LDL^T with 2 refinement steps, residual ~1e-14) at ``--checks`` table points that
+are snapshots of neither model. Further floor gaps: the joint model only, with the same
+check. The joint model's stability history (reduced inf-sup constant, eq. J1, and the
+condition number of the reduced matrix) is printed as it grew. Accuracy contract:
+AXIAL_TABLE_TOL = 1e-6 (hydrofem.tables.axial).
 
-``--quick`` (CI): a coarse P3 mesh, Re 1e-1 ... 1e2 x 10, 6 kappa nodes, 3 checks.
+``--quick`` (CI): a coarse P3 mesh, Re 1e-1 ... 1e2 x 10, 7 kappa nodes, 3 checks.
 """
 
 from __future__ import annotations
@@ -67,9 +68,12 @@ def direct_errors(model, re, kappas, table, points):
 
 
 def per_kappa(model, re, kappas):
+    from threadpoolctl import threadpool_limits
+
     t0 = time.perf_counter()
-    models = [ReducedModel(model.solver, re, [k], tol=AXIAL_TABLE_TOL) for k in kappas]
-    table = np.array([m.gamma(re, k) for m, k in zip(models, kappas, strict=True)])
+    with threadpool_limits(limits=1, user_api="blas"):  # as the joint model (fair comparison)
+        models = [ReducedModel(model.solver, re, [k], tol=AXIAL_TABLE_TOL) for k in kappas]
+        table = np.array([m.gamma(re, k) for m, k in zip(models, kappas, strict=True)])
     seconds = time.perf_counter() - t0
     snaps = [s for m in models for s in m.snapshots]
     return table, seconds, snaps

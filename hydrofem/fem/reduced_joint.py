@@ -95,7 +95,8 @@ class JointReducedModel(ReducedModel):
         self._re_set = np.unique(np.asarray(reynolds, dtype=float).ravel())
         self._monitor = bool(monitor)
         self.monitor_seconds = 0.0  # wall time spent on the monitoring (not on the model)
-        super().__init__(solver, reynolds, kap, tol=tol, max_snapshots=max_snapshots)
+        with _serial_blas():
+            super().__init__(solver, reynolds, kap, tol=tol, max_snapshots=max_snapshots)
         n, size, beta, _ = self.stability[-1]
         self.stability[-1] = (n, size, beta, self.condition())
 
@@ -192,11 +193,12 @@ class JointReducedModel(ReducedModel):
         (Re_min, kappa_min) and (Re_max, kappa_max) of the box (current basis)."""
         k0, mass, k1 = self._reduced
         cond = 0.0
-        for re, kappa in ((self._re_set[0], self._kappa_set[0]),
-                          (self._re_set[-1], self._kappa_set[-1])):
-            kap = 0.5 * kappa
-            a = k0 + kap * k1 + (kap * kap - 1j * re) * mass
-            cond = max(cond, float(np.linalg.cond(a)))
+        with _serial_blas():
+            for re, kappa in ((self._re_set[0], self._kappa_set[0]),
+                              (self._re_set[-1], self._kappa_set[-1])):
+                kap = 0.5 * kappa
+                a = k0 + kap * k1 + (kap * kap - 1j * re) * mass
+                cond = max(cond, float(np.linalg.cond(a)))
         return cond
 
     def gamma_grid(self, reynolds, kappas) -> np.ndarray:
@@ -214,10 +216,13 @@ class JointReducedModel(ReducedModel):
         I + s N^T diag(lam) N is diagonal in the eigenvectors W of the real symmetric
         N^T diag(lam) N; then R c_p = -P^T (g_u + (I + s diag(lam)) y). Each Re costs
         matrix-vector products, no factorisation (all Re of one kappa at once)."""
+        with _serial_blas():
+            return self._gamma_grid(np.asarray(reynolds, dtype=float).ravel(),
+                                    np.asarray(kappas, dtype=float).ravel())
+
+    def _gamma_grid(self, re: np.ndarray, kappas: np.ndarray) -> np.ndarray:
         import scipy.linalg as sla
 
-        re = np.asarray(reynolds, dtype=float).ravel()
-        kappas = np.asarray(kappas, dtype=float).ravel()
         u, p = ~self._kind, self._kind
         k0, mass, k1 = self._reduced
         if (np.any(k1[np.ix_(u, u)]) or np.any(mass[np.ix_(u, p)]) or np.any(mass[np.ix_(p, p)])
@@ -255,12 +260,22 @@ class JointReducedModel(ReducedModel):
         u, p = ~self._kind, self._kind
         k0, _, k1 = self._reduced
         b = k0[np.ix_(p, u)] + 0.5 * float(kappa) * k1[np.ix_(p, u)]
-        return float(math.sqrt(max(np.linalg.eigvalsh(b @ b.T)[0], 0.0)))
+        with _serial_blas():
+            return float(math.sqrt(max(np.linalg.eigvalsh(b @ b.T)[0], 0.0)))
 
     @property
     def sizes(self) -> tuple[int, int]:
         """(dim V_U, dim V_p): real columns of the velocity and pressure bases."""
         return int(np.sum(~self._kind)), int(np.sum(self._kind))
+
+
+def _serial_blas():
+    """One BLAS thread for the small dense algebra of the reduced model: measured 20x faster
+    for its QR and eigen-decompositions (r ~ 300) on 2 busy cores than the default threads, and
+    the table build already runs one process per core."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _orthonormal(new: np.ndarray, basis: np.ndarray, gram) -> np.ndarray:
