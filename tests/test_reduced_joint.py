@@ -34,14 +34,15 @@ def test_joint_matches_direct_solves_off_the_snapshots(model, joint):
     # discrete Gamma; tests/test_reduced.py); off-snapshot Re between the table points and a
     # kappa between the nodes. The greedy estimate is a change between successive models, not a
     # bound, and the output error is quadratic in the snapshot error: 10 x tol is the margin
-    # the final check of the model itself uses (ReducedModel._final_check)
+    # allowed between the nodes; the greedy's own closing checks (direct solves at points that
+    # were not snapshots) must meet tol itself (ReducedModel.final_check)
     probe_re = np.sqrt(RE[1:] * RE[:-1])[::2]
     probe_kappa = np.array([0.6, 2.0])
     direct = np.array([model.gamma(probe_re, axial_wavenumber=k) for k in probe_kappa])
     reduced = joint.gamma_grid(probe_re, probe_kappa)
     assert _componentwise(reduced, direct)[1].max() < TOL  # a requested kappa
     assert _componentwise(reduced, direct)[0].max() < 10 * TOL  # between the nodes
-    assert joint.final_check is not None and joint.final_check[2] <= 10 * TOL
+    assert joint.final_check is not None and joint.final_check[2] <= TOL
     assert joint.snapshots[-1] not in joint.snapshots[:-1]
 
 

@@ -135,11 +135,12 @@ def main():
         print(" snapshots  size  beta_r (eq. J1, min over kappa)  cond(A_r)")
         for k, size, beta, cond in jm.stability:
             print(f" {k:9d} {size:5d}  {beta:30.4e}  {cond:9.3e}")
-        assert je <= AXIAL_TABLE_TOL, f"joint table off by {je:.2e} at floor gap {gap}"
         assert all(math.isfinite(c) for *_, c in jm.stability)
     print("\n floor gap  method      time [s]  factorisations  max error vs direct")
     for gap, name, sec, nf, err in rows:
         print(f" {gap * 1e6:6.3g} um  {name:10s} {sec:9.1f}  {nf:14d}  {err:.2e}")
+    for gap, name, _, _, err in rows:
+        assert err <= AXIAL_TABLE_TOL, f"{name} table off by {err:.2e} at floor gap {gap}"
 
 
 if __name__ == "__main__":

@@ -199,6 +199,10 @@ class ReducedModel:
         GMRES steps used to refine each snapshot (one back-substitution each).
     """
 
+    #: Direct checks per closing greedy step (separated maxima of the change estimate); the
+    #: greedy stops when all of them meet ``tol``. One suffices along the Re axis of one kappa.
+    checks = 1
+
     def __init__(self, solver, reynolds, kappas=(0.0,), tol: float = DEFAULT_TOL,
                  max_snapshots: int = 60):
         self.solver = solver
@@ -371,8 +375,9 @@ class ReducedModel:
             for r, k in self.snapshots:
                 est[(kap == k)[:, None] & (cand_re == r)[None, :]] = 0.0
             best = min(best, float(est.max()))
-            # a small change: one check at the worst candidate, else a batch of snapshots
-            picks = self._pick(est, cand_re, kap, 1 if est.max() <= CHECK_CHANGE else BATCH)
+            # a small change: checks (self.checks) at the worst candidates, else a batch
+            check = est.max() <= CHECK_CHANGE
+            picks = self._pick(est, cand_re, kap, self.checks if check else BATCH, check)
             errors = []
             for i, j in picks:
                 before = complex(current[i, j])
@@ -388,16 +393,17 @@ class ReducedModel:
         raise SolverError(f"the reduced model did not reach tol = {self.tol:g} with "
                            f"{max_snapshots} snapshots (last estimate {best:.2e})")
 
-    def _pick(self, est, cand_re, kap, batch: int):
-        """Up to :data:`BATCH` candidates: the worst, then the worst away from those chosen
-        (half a decade in Re or a quarter of the kappa range)."""
+    def _pick(self, est, cand_re, kap, batch: int, check: bool = False):
+        """Up to ``batch`` candidates: the worst, then the worst away from those chosen (half a
+        decade in Re or a quarter of the kappa range); for ``check`` also where the estimate is
+        below ``tol`` (checks, not snapshots, are wanted there)."""
         lre = np.log10(cand_re)[None, :]
         span = max(float(kap[-1] - kap[0]), 1e-300)
         est = est.copy()
         chosen = []
         while len(chosen) < batch:
             i, j = np.unravel_index(int(np.argmax(est)), est.shape)
-            if chosen and est[i, j] <= self.tol:
+            if chosen and est[i, j] <= (0.0 if check else self.tol):
                 break
             chosen.append((int(i), int(j)))
             near = (np.abs(lre - lre[0, j]) < 0.5) & (np.abs(kap - kap[i])[:, None] < 0.25 * span)

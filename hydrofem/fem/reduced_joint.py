@@ -37,7 +37,7 @@ import warnings
 
 import numpy as np
 
-from .reduced import DEFAULT_TOL, ReducedModel, _scipy_matrix
+from .reduced import DEFAULT_TOL, ReducedModel, _csr_parts
 
 #: Columns whose part left after projection on the basis (unit columns) is below this norm
 #: are dropped (as :class:`ReducedModel`).
@@ -85,6 +85,11 @@ class JointReducedModel(ReducedModel):
         The greedy did not converge within ``max_snapshots``.
     """
 
+    #: Direct checks per closing greedy step: over the (Re, kappa) plane one check at the
+    #: worst candidate was seen to pass (1.9e-7) while another table point was off by 1.4e-6
+    #: (tol 1e-6); the greedy stops when checks at three separated candidates all meet tol.
+    checks = 3
+
     def __init__(self, solver, reynolds, kappas, tol: float = DEFAULT_TOL,
                  max_snapshots: int = 60, monitor: bool = False):
         kap = np.asarray(kappas, dtype=float).ravel()
@@ -104,6 +109,7 @@ class JointReducedModel(ReducedModel):
     def _setup(self):
         super()._setup()
         import ngsolve as ngs
+        import scipy.sparse as sps
 
         op = self.op
         nv = op.n_velocity
@@ -117,7 +123,9 @@ class JointReducedModel(ReducedModel):
                     for m in (k0, self._mats[2])]
         trial, test = op.space.TnT()
         mp = ngs.BilinearForm(trial[-1] * test[-1] * ngs.dx).Assemble()
-        self._mp = _scipy_matrix(mp.mat)[self._pdofs][:, self._pdofs].tocsr()
+        (data,), (cols, ptr, size) = _csr_parts([mp.mat])
+        self._mp = sps.csr_matrix((data, cols, ptr), shape=(size, size))[self._pdofs][
+            :, self._pdofs].tocsr()
         velocity = ngs.BitArray(op.space.ndof)
         velocity.Clear()
         for i in self._vfree:
@@ -147,20 +155,20 @@ class JointReducedModel(ReducedModel):
         """Factorise at (Re, kappa), extend V_U (with supremizers) and V_p; the direct Gamma."""
         kap = 0.5 * kappa
         for attempt in range(2):  # the LDL^T, then (if it broke down) umfpack, as ReducedModel
-            x, vectors = self._solve(re, kap)
-            if self._good(re, kap, x, vectors):
+            x, vectors, residual, force = self._solve(re, kap)
+            if self._good(x, vectors, residual):
                 break
             if attempt or self.solver.inverse != "sparsecholesky":
                 raise FloatingPointError(f"the snapshot solve failed at Re = {re!r}, "
-                                         f"kappa = {kappa!r}")
+                                         f"kappa = {kappa!r} (refined residual {residual:.1e})")
             warnings.warn(f"sparsecholesky (LDL^T without pivoting) broke down at Re = "
-                          f"{re:.3g}, kappa = {kappa:.3g}; switching this solver to umfpack",
-                          RuntimeWarning, stacklevel=4)
+                          f"{re:.3g}, kappa = {kappa:.3g} (refined residual {residual:.1e}); "
+                          "switching this solver to umfpack", RuntimeWarning, stacklevel=4)
             self.solver.inverse = "umfpack"
             for o in self.solver._ops.values():
                 o.factors.clear()
         self.snapshots.append((float(re), float(kappa)))
-        direct = complex(-self._lift @ self._apply(re, kap, x)) / (1j * math.pi * re)
+        direct = force / (1j * math.pi * re)
         self._direct.append(direct)
         cols = np.column_stack([c for v in vectors for c in (v.real, v.imag)])
         qp = _orthonormal(cols[self._pdofs], self._pre, self._mp)
