@@ -176,7 +176,9 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
         Use the Gamma-table disk cache (default True).
     model_factory : callable, optional
         ``model_factory(section, box, **fem)`` returning a hydrodynamic model; default
-        :class:`hydrofem.fem.FEMModel`. Picklable for the parallel backends.
+        :class:`hydrofem.fem.ReducedTableFEMModel` (the FEM, its tables from the reduced model;
+        :class:`hydrofem.fem.FEMModel`: one direct solve per Re). Picklable for the parallel
+        backends.
     errors : {"record", "raise"}
         A failed floor gap is NaN in the result with its error in ``attrs["failures"]`` and one
         :class:`SweepWarning` (``"record"``), or its exception is raised (``"raise"``).

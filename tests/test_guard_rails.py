@@ -189,7 +189,10 @@ def test_cli_spectrum_writes_its_own_folder_with_one_naming_scheme(tmp_path):
     out = tmp_path / "hydrofem-out" / "spectrum"
     names = sorted(p.name for p in out.iterdir())
     assert {"spectrum_x0-0.25.png", "summary.json", "peaks_x0-0.5.csv"} <= set(names)
-    assert all(_NAME.fullmatch(n) for n in names), names
+    # every result file follows the scheme; the hidden manifest lists exactly them
+    assert names[0] == ".hydrofem-files"
+    assert (out / names[0]).read_text().split() == names[1:]
+    assert all(_NAME.fullmatch(n) for n in names[1:]), names
     assert sorted(p.name for p in (tmp_path / "hydrofem-out").iterdir()) == ["spectrum"]
 
 

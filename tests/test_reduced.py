@@ -75,11 +75,12 @@ def test_reduced_model_rejects_mixed_spaces(model):
 
 
 @pytest.mark.slow
-def test_opt_in_table_build_with_the_reduced_model(tmp_path, monkeypatch):
-    # GammaTable.build(model_factory=ReducedTableFEMModel) tabulates each gap from one reduced
-    # model. Reference: the direct build with umfpack (the default pinned 2D LDL^T of this P3
-    # mesh is off by 8.6e-5 at Re 0.1: residual 1.7e-3, see _reference); tolerance as above.
-    from hydrofem.fem import ReducedTableFEMModel
+def test_default_table_build_is_the_reduced_model(tmp_path, monkeypatch):
+    # GammaTable.build (default factory = ReducedTableFEMModel) tabulates each gap from one
+    # reduced model. Reference: the direct build (model_factory=FEMModel) with umfpack (the
+    # pinned 2D LDL^T of this P3 mesh is off by 8.6e-5 at Re 0.1: residual 1.7e-3, see
+    # _reference); tolerance as above.
+    from hydrofem.fem import FEMModel, ReducedTableFEMModel
     from hydrofem.tables import GammaTable
 
     monkeypatch.setenv("HYDROFEM_CACHE_DIR", str(tmp_path))
@@ -87,8 +88,40 @@ def test_opt_in_table_build_with_the_reduced_model(tmp_path, monkeypatch):
     common = dict(workers=1, progress=False, **COARSE, inverse="umfpack")
     reduced = GammaTable.build(section, 2 * B, [1 * B], re,
                                model_factory=ReducedTableFEMModel, **common)
-    direct = GammaTable.build(section, 2 * B, [1 * B], re, **common)
+    direct = GammaTable.build(section, 2 * B, [1 * B], re, model_factory=FEMModel, **common)
+    default = GammaTable.build(section, 2 * B, [1 * B], re, **common)  # a cache hit
     assert _componentwise(reduced.values, direct.values).max() < 1e-7
-    assert reduced.model.endswith("ReducedTableFEMModel")
-    assert direct.model == "hydrofem.fem.FEMModel"
+    assert reduced.model == default.model == "hydrofem.fem.model.ReducedTableFEMModel"
+    np.testing.assert_array_equal(default.values, reduced.values)
+    assert direct.model == "hydrofem.fem.model.FEMModel"
     assert len(list(tmp_path.glob("gamma_*.nc"))) == 2
+
+
+def test_reduced_table_falls_back_to_direct_solves(monkeypatch):
+    # a 2D greedy that does not converge (SolverError) must not lose the floor gap: the
+    # default table factory then solves directly, and says so
+    from hydrofem._validation import SolverError
+    from hydrofem.fem import ReducedTableFEMModel
+
+    table_model = ReducedTableFEMModel(Rectangle(B, 0.1 * B), Box(2 * B, 1 * B), **COARSE)
+
+    def no_convergence(*args, **kwargs):
+        raise SolverError("the reduced model did not reach tol = 1e-08 with 60 snapshots")
+
+    monkeypatch.setattr(table_model._model, "gamma_table", no_convergence)
+    re = RE[:3]
+    with pytest.warns(RuntimeWarning, match="direct solves"):
+        got = table_model.gamma_table(re)
+    # the same direct solves again (refactorised: round-off only)
+    np.testing.assert_allclose(got, table_model._model.gamma(re), rtol=1e-12)
+
+
+def test_default_table_factory_has_axial_flow():
+    # the default factory serves the axial studies too ("diagonal"/"full" need axial_flow)
+    from hydrofem.hydrodynamics.base import supports_axial_flow
+    from hydrofem.tables.build import _fem_model_factory
+
+    model = _fem_model_factory(Rectangle(B, 0.1 * B), Box(2 * B, 1 * B), **COARSE)
+    assert supports_axial_flow(model)
+    g = model.gamma(RE[:2], axial_wavenumber=0.8)
+    np.testing.assert_allclose(g, model._model.gamma(RE[:2], axial_wavenumber=0.8), rtol=1e-12)

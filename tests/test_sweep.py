@@ -347,7 +347,7 @@ def test_real_fem_coarse(case):
                           reynolds={"re_min": 1e-2, "re_max": 1e2, "n": 8}, progress=False)
     assert time.perf_counter() - t0 < 30.0
     assert not ds["failed"].any(), ds.attrs["failures"]
-    assert ds.attrs["hydrodynamic_model"] == "hydrofem.fem.FEMModel"
+    assert ds.attrs["hydrodynamic_model"] == "hydrofem.fem.model.ReducedTableFEMModel"
     assert json.loads(ds.attrs["discretisation_json"]) == coarse
     q = ds["quality_factor"].sel(x0=0.25).values
     # the floor at 2 um damps more than at 10 um; far from it, Q is near the unbounded blade

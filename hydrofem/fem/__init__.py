@@ -10,7 +10,7 @@ FEMModel : ``FEMModel(section, box, **discretisation).gamma(re, axial_wavenumber
     (kappa = k b > 0: 2.5D, with axial flow),
     ``FEMModel.from_mesh(mesh, width, length_unit=1.0)`` (mesh coordinates x length_unit = m)
 Discretisation : mesh/solver parameters
-ReducedTableFEMModel : opt-in model factory tabulating 2D tables from the reduced model
+ReducedTableFEMModel : the default table factory: 2D and axial tables from the reduced model
 box_sensitivity : relative change of Gamma when the box is enlarged
 concentric_cylinder_gamma, concentric_cylinder_axial_gamma, unbounded_cylinder_gamma,
     squeeze_film_damping : exact references

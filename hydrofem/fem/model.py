@@ -14,7 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import GeometryError, require_count, require_positive, require_positive_array
+from .._validation import (
+    GeometryError,
+    SolverError,
+    require_count,
+    require_positive,
+    require_positive_array,
+)
 from ..hydrodynamics.base import as_axial_wavenumber, as_reynolds, broadcast_axial
 from .geometry import SECTION, WALL, Box, Circle, Polygon, Rectangle, build_box_mesh
 from .stokes import _DIRECT_SOLVERS, DEFAULT_CONDENSE, DEFAULT_ORDER, StokesSolver
@@ -500,14 +506,19 @@ def box_sensitivity(section, box: Box, reynolds, factor: float = 2.0,
 class ReducedTableFEMModel:
     """``model_factory`` for :meth:`hydrofem.tables.GammaTable.build` that tabulates every
     floor gap from one reduced model (:meth:`hydrofem.fem.FEMModel.gamma_table`) instead of
-    one factorisation per Re (opt-in; the default build keeps the direct solves).
+    one factorisation per Re: the default of the table builds (``model_factory=FEMModel``
+    keeps one direct solve per Re).
 
     Its import path (``hydrofem.fem.model.ReducedTableFEMModel``) is part of the cache key,
-    so its tables never mix with direct ones.
+    so its tables never mix with direct ones. If the 2D greedy does not converge
+    (``SolverError``) the gap is tabulated by direct solves, with a
+    RuntimeWarning.
     """
 
     #: the table build calls :meth:`gamma_table` once per floor gap (one task per gap)
     tabulate = True
+    #: the model contract's capability: ``gamma(reynolds, axial_wavenumber)`` (as FEMModel)
+    axial_flow = True
 
     def __init__(self, section, box, **discretisation):
         self._model = FEMModel(section, box, **discretisation)
@@ -517,8 +528,16 @@ class ReducedTableFEMModel:
         return self._model.gamma(reynolds, axial_wavenumber)
 
     def gamma_table(self, reynolds, axial_wavenumbers=None, tol=None, method="joint"):
-        """Gamma on the (kappa x) Re grid from reduced models (:meth:`FEMModel.gamma_table`)."""
-        return self._model.gamma_table(reynolds, axial_wavenumbers, tol, method)
+        """Gamma on the (kappa x) Re grid from reduced models (:meth:`FEMModel.gamma_table`);
+        a 2D grid whose greedy does not converge falls back to direct solves (warned)."""
+        if axial_wavenumbers is not None:
+            return self._model.gamma_table(reynolds, axial_wavenumbers, tol, method)
+        try:
+            return self._model.gamma_table(reynolds, None, tol, method)
+        except SolverError as exc:
+            warnings.warn(f"the reduced model of the 2D table failed ({exc}); tabulating this "
+                          "floor gap by direct solves", RuntimeWarning, stacklevel=2)
+            return self._model.gamma(np.asarray(reynolds, dtype=float))
 
     @property
     def width(self) -> float:

@@ -81,7 +81,7 @@ class JointReducedModel(ReducedModel):
     ------
     ValueError
         A kappa <= 0 (``axial_wavenumber``; kappa = 0 is the 2D space).
-    hydrofem.SolverError
+    hydrofem._validation.SolverError
         The greedy did not converge within ``max_snapshots``.
     """
 

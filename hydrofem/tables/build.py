@@ -179,16 +179,21 @@ def _checked_row(plan: _BuildPlan, i: int, row: np.ndarray, cache: bool, failure
 # the plan
 # --------------------------------------------------------------------------------------------
 def _fem_model_factory(section, box, **discretisation):
-    """Default model factory: ``hydrofem.fem.FEMModel(section, box, **discretisation)``."""
-    from ..fem import FEMModel
+    """Default model factory: ``hydrofem.fem.ReducedTableFEMModel(section, box,
+    **discretisation)``, the FEM with its tables from the reduced model (one task per gap);
+    pass ``model_factory=hydrofem.fem.FEMModel`` for one direct solve per Re."""
+    from ..fem import ReducedTableFEMModel
 
-    return FEMModel(section, box, **discretisation)
+    return ReducedTableFEMModel(section, box, **discretisation)
+
+
+_fem_model_factory.tabulate = True  # one reduced model per floor gap (see _make_tasks)
 
 
 def factory_identity(factory) -> str:
     """Stable import-path identity of a model factory (part of the cache key)."""
     if factory is None or factory is _fem_model_factory:
-        return "hydrofem.fem.FEMModel"
+        return "hydrofem.fem.model.ReducedTableFEMModel"
     if inspect.isfunction(factory) or inspect.isclass(factory):
         return f"{factory.__module__}.{factory.__qualname__}"
     cls = type(factory)

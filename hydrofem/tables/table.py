@@ -266,7 +266,8 @@ class GammaTable:
             Show a tqdm progress bar over the solves (default True).
         model_factory : callable, optional
             ``model_factory(section, box, **discretisation)`` returning an object with
-            ``gamma(reynolds)``; default ``hydrofem.fem.FEMModel``. Must be picklable (a
+            ``gamma(reynolds)``; default ``hydrofem.fem.ReducedTableFEMModel`` (the FEM, tabulated
+            by its reduced model; ``hydrofem.fem.FEMModel``: one solve per Re). Must be picklable (a
             module-level function or class, or an instance of a module-level class) when
             solving in other processes. It is part of the cache key (by import path, plus
             ``repr`` for instances of classes defining ``__repr__``).
