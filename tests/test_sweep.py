@@ -342,10 +342,9 @@ def _fem_unavailable() -> str:
 @pytest.mark.skipif(bool(_fem_unavailable()), reason=_fem_unavailable() or "n/a")
 def test_real_fem_coarse(case):
     coarse = dict(order=3, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
-    t0 = time.perf_counter()
+    # (its speed is measured by validation/benchmark_sweep.py, not here)
     ds = sweep_floor_gaps(case, [2e-6, 10e-6], x0=0.25, workers=1, discretisation=coarse,
                           reynolds={"re_min": 1e-2, "re_max": 1e2, "n": 8}, progress=False)
-    assert time.perf_counter() - t0 < 30.0
     assert not ds["failed"].any(), ds.attrs["failures"]
     assert ds.attrs["hydrodynamic_model"] == "hydrofem.fem.model.ReducedTableFEMModel"
     assert json.loads(ds.attrs["discretisation_json"]) == coarse

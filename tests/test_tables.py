@@ -17,7 +17,6 @@ from __future__ import annotations
 import importlib.util
 import os
 import pickle
-import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -388,10 +387,8 @@ def test_cache_hit_does_not_call_factory(cache_dir, tmp_path):
     f = CountingFactory(str(tmp_path / "calls.log"))
     t1 = build(cache=True, model_factory=f)
     assert f.calls() == len(GAPS)
-    t0 = time.perf_counter()
     t2 = build(cache=True, model_factory=f)
-    assert time.perf_counter() - t0 < 1.0
-    assert f.calls() == len(GAPS)  # not called again
+    assert f.calls() == len(GAPS)  # not called again (the hit's speed: benchmark_tables.py)
     assert np.array_equal(t1.values, t2.values)
     # adding a floor gap reuses the cached ones: one new model only
     build(gaps=np.append(GAPS, 8e-6), cache=True, model_factory=f)
