@@ -51,8 +51,9 @@ with U = (u, w) (eq. N4). For k > 0 the pressure has no null space and is not pi
 would be an O(1e-5) error); at k = 0, w decouples and vanishes identically, so the 2D operator
 (u, p) is eq. N5 restricted to w = 0: one form, two spaces, and the 2D solve is unchanged.
 Uncondensed, K0, K1 and M are assembled once and combined per (Re, kappa); condensed, the form
-is re-assembled per (Re, kappa). Each solve is followed by :data:`DEFAULT_REFINEMENT` steps of
-iterative refinement (kappa > 0; the 2D solve keeps its single correction unless asked).
+is re-assembled per (Re, kappa). Each solve is followed by up to :data:`DEFAULT_REFINEMENT`
+steps of iterative refinement (kappa > 0; skipped once the residual is below
+:data:`REFINED_RESIDUAL`; the 2D solve keeps its single correction unless asked).
 """
 
 from __future__ import annotations
@@ -72,6 +73,8 @@ DEFAULT_CONDENSE = True
 #: (kappa = 0) keeps today's single correction by default: bit-for-bit the earlier Gamma and
 #: speed; refinement=2 moves it by ~1.5e-7 on the paper's graded corner mesh (LDL^T round-off).
 DEFAULT_REFINEMENT = 2
+#: Relative residual ||A x|| / ||A l|| (free dofs) below which refinement stops early.
+REFINED_RESIDUAL = 1e-12
 
 
 class _Operator:
@@ -128,6 +131,13 @@ class _Operator:
         lift = ngs.GridFunction(self.space)
         lift.components[0].Set(ngs.CF((0, 1)), definedon=mesh.Boundaries("section"))
         self.lift = lift.vec
+
+    def free_mask(self, pin: bool) -> np.ndarray:
+        """The free dofs of the factorisation ``pin`` as a boolean array (cached)."""
+        masks = self.__dict__.setdefault("_masks", {})
+        if pin not in masks:
+            masks[pin] = np.array(list(self.freedofs[pin]), dtype=bool)
+        return masks[pin]
 
     def affine_parts(self):
         """Uncondensed matrices (K0, M, K1 or None) of eq. N5 (assembled once, then cached)."""
@@ -189,9 +199,11 @@ class StokesSolver:
         NGSolve worker threads for assembly and factorisation (1 = serial; use 1 when many
         processes solve in parallel).
     refinement : int or None, optional
-        Steps of iterative refinement after the direct solve; each costs a matrix-vector
-        product and a back-substitution. Default None: :data:`DEFAULT_REFINEMENT` = 2 for
-        kappa > 0, 0 for kappa = 0 (the 2D solve as before).
+        Steps of iterative refinement after the direct solve, at most: they stop once the
+        relative residual is below :data:`REFINED_RESIDUAL` (the unpinned 2.5D LDL^T reaches
+        ~3e-15 at once on the paper's section, the pinned 2D one ~3e-6); each costs a
+        back-substitution and a matrix-vector product. Default None:
+        :data:`DEFAULT_REFINEMENT` = 2 for kappa > 0, 0 for kappa = 0 (the 2D solve as before).
 
     Notes
     -----
@@ -289,11 +301,15 @@ class StokesSolver:
         x = op.lift.CreateVector()
         x.data = op.lift
         r = x.CreateVector()
+        r.data = -mat * x
+        free = op.free_mask(pin)
+        scale = np.linalg.norm(r.FV().NumPy()[free])
         for _ in range(1 + steps):  # solve (one correction of the lifting), then refinement
-            r.data = -mat * x
             x.data += inv * r
-        r.data = mat * x
-        return complex(-np.dot(op.lift.FV().NumPy(), r.FV().NumPy()))
+            r.data = -mat * x  # the residual on the free dofs; the reaction on the others
+            if np.linalg.norm(r.FV().NumPy()[free]) <= REFINED_RESIDUAL * scale:
+                break  # refined enough already (the unpinned 2.5D LDL^T: ~1e-14 at once)
+        return complex(np.dot(op.lift.FV().NumPy(), r.FV().NumPy()))
 
     def gamma(self, reynolds, kappa=0.0) -> np.ndarray:
         """Gamma(Re, kappa) (eq. N2) for 1-D arrays of Re > 0 and kappa >= 0 (broadcast)."""
