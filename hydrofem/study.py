@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 import time
 import warnings
 from collections.abc import Mapping
@@ -407,8 +408,8 @@ def _box_results(cases, gaps, builds, times, outputs, progress, timings) -> _Box
 def _ringdown_tail(box: _BoxResults, reference: dict) -> float:
     """The largest :func:`~hydrofem.timedomain.ringdown_tail` of a study's ring-downs."""
     results = [r for rs in [*box.results.values(), *reference.values()] for r in rs]
-    return max((ringdown_tail(r.ringdown) for r in results if r.ringdown is not None),
-               default=0.0)
+    tails = [ringdown_tail(r.ringdown) for r in results if r.ringdown is not None]
+    return max((t for t in tails if math.isfinite(t)), default=0.0)  # NaN: a failed point
 
 
 def _reference_results(case: Case, times, outputs, timings) -> list[ModelResult]:

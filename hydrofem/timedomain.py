@@ -24,6 +24,8 @@ k_B T sum_n 1/k_n(x0) to ~1e-8 and C(t) is invariant under refinement to ~1e-7 o
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._validation import require_positive
@@ -297,10 +299,14 @@ def ringdown_times(natural_frequency: float, quality_factor: float) -> np.ndarra
 def ringdown_tail(ringdown_values) -> float:
     """max |W(x0, t)| over the last tenth of the window, relative to |W(x0, 0)| (dimensionless).
 
-    Compared with :data:`RINGDOWN_TAIL` to tell whether a window shows the whole decay.
+    Compared with :data:`RINGDOWN_TAIL` to tell whether a window shows the whole decay. NaN if
+    ``ringdown_values`` has a non-finite value (a failed point: no decay to judge), 0 for a
+    single sample or W(x0, 0) = 0.
     """
-    w = np.asarray(ringdown_values, dtype=float)
-    if w.size < 2 or not np.all(np.isfinite(w)) or w[0] == 0.0:
+    w = np.asarray(ringdown_values, dtype=float).ravel()
+    if not np.all(np.isfinite(w)):
+        return math.nan
+    if w.size < 2 or w[0] == 0.0:
         return 0.0
     return float(np.max(np.abs(w[-max(1, w.size // 10):])) / abs(w[0]))
 
@@ -311,7 +317,11 @@ def longer_ringdown_times(times, natural_frequency: float) -> np.ndarray | None:
     (f_1, Hz)."""
     t = np.asarray(times, dtype=float)
     f1 = require_positive("natural_frequency", natural_frequency, "Hz")
-    if t.size < 2 or t[-1] * f1 >= RINGDOWN_MAX_PERIODS * (1.0 - 1e-9):
+    if (t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or t[0] != 0.0
+            or t[-1] <= 0.0 or np.ptp(np.diff(t)) > 1e-9 * t[-1]):
+        raise ValueError("times must be a uniform 1-D time axis in s from 0 (>= 2 samples), "
+                         f"got {np.array2string(t.ravel()[:4], precision=3)}...")
+    if t[-1] * f1 >= RINGDOWN_MAX_PERIODS * (1.0 - 1e-9):
         return None
     n = min(2 * (t.size - 1), int(round((t.size - 1) * RINGDOWN_MAX_PERIODS / (t[-1] * f1))))
     return np.linspace(0.0, n * (t[-1] / (t.size - 1)), n + 1)

@@ -118,3 +118,19 @@ def test_ringdown_tail_and_longer_window():
     assert capped[-1] == pytest.approx(RINGDOWN_MAX_PERIODS)  # clipped to the cap, same step
     assert capped[1] == pytest.approx(0.02)
     assert longer_ringdown_times(capped, 1.0) is None
+
+
+@pytest.mark.parametrize("times", [[[0.0, 1.0], [2.0, 3.0]], [0.0, 1.0, 5.0], [1.0, 2.0, 3.0],
+                                   [0.0, np.nan], [0.0]])
+def test_longer_window_rejects_a_time_axis_it_cannot_extend(times):
+    from hydrofem.timedomain import longer_ringdown_times
+
+    with pytest.raises(ValueError, match="times must be a uniform"):
+        longer_ringdown_times(times, 1.0)
+
+
+def test_ringdown_tail_of_a_failed_point_is_nan():
+    from hydrofem.timedomain import ringdown_tail
+
+    assert np.isnan(ringdown_tail([1.0, np.nan, 0.5]))
+    assert ringdown_tail([1.0]) == 0.0
