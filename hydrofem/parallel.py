@@ -482,3 +482,17 @@ def _dask_client(distributed, backend: Backend):
         ) from None
     with client:
         yield client
+
+
+def serial_blas():
+    """Context manager: BLAS limited to one thread in this process (``threadpoolctl``).
+
+    The dense algebra of hydrofem is small (reduced models r ~ 300; cosine sums and modal
+    matrices a few hundred by a few thousand): threads gain nothing there, and on a shared
+    2-core machine OpenBLAS's spinning threads made it 5-30x slower (QR and eigen-decompositions
+    of the reduced models 20x; cosine sums 0.03 s -> 0.4-0.9 s, validation/benchmark_reproduce.py).
+    The table builds run one process per core already.
+    """
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")

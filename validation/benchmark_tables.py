@@ -10,9 +10,10 @@ log grid of ``--n-re`` Reynolds numbers in [``--re-min``, ``--re-max``] (default
 the paper's air table is ``--n-re 41 --re-max 1e2``), twice, in a fresh temporary cache
 directory: the first build solves (cold), the second loads the cache (warm).
 
-``--method`` selects how the FEM table is solved: ``direct`` (the default build: one
-factorisation per Re, the Re split into chunks over the workers), ``reduced`` (one reduced model
-of Gamma(Re) per floor gap, ``model_factory=hydrofem.fem.ReducedTableFEMModel``) or
+``--method`` selects how the FEM table is solved: ``direct`` (one factorisation per Re, the Re
+split into chunks over the workers, ``model_factory=hydrofem.fem.FEMModel``), ``reduced`` (the
+default build: one reduced model of Gamma(Re) per floor gap,
+``model_factory=hydrofem.fem.ReducedTableFEMModel``) or
 ``both``: two cold builds, each in its own fresh cache, with their time ratio and the largest
 difference between the two tables. A third, warm, build runs in a fresh interpreter to
 include the import cost. Then the interpolated table is compared with direct solves at a few
@@ -37,7 +38,7 @@ from pathlib import Path
 import numpy as np
 from _common import fem_available, script_parser
 
-from hydrofem.fem import ReducedTableFEMModel
+from hydrofem.fem import FEMModel, ReducedTableFEMModel
 from hydrofem.tables import GammaTable, reynolds_grid
 
 WIDTH, THICKNESS, WALL = 0.9e-6, 93e-9, 10e-6
@@ -110,7 +111,7 @@ def setup(argv):
     if use_fem:
         from hydrofem.fem import Rectangle
 
-        factory = ReducedTableFEMModel if args.method == "reduced" else None
+        factory = ReducedTableFEMModel if args.method == "reduced" else FEMModel
         section, disc = Rectangle(WIDTH, THICKNESS), {"order": args.order}
     else:
         section, factory, disc = SyntheticSection(WIDTH, THICKNESS), SyntheticBoxModel, {}
@@ -127,7 +128,7 @@ def _componentwise(a, b) -> float:
 def compare_methods(section, reynolds, workers, disc, reference_every=0) -> int:
     """Cold direct and reduced builds, each in a fresh cache: times, ratio, difference."""
     times, tables = {}, {}
-    for method, factory in (("direct", None), ("reduced", ReducedTableFEMModel)):
+    for method, factory in (("direct", FEMModel), ("reduced", ReducedTableFEMModel)):
         with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as d:
             os.environ["HYDROFEM_CACHE_DIR"] = d
             t0 = time.perf_counter()
@@ -156,7 +157,7 @@ def accurate_reference(section, reynolds, tables, disc, every: int):
     ~2e-5 on this section, so the reduced table's 1e-7 target is checked against uncondensed
     umfpack with 2 steps of iterative refinement (residual at round-off).
     """
-    from hydrofem.fem import Box, FEMModel
+    from hydrofem.fem import Box
     from hydrofem.fem.stokes import StokesSolver
 
     pick = np.arange(0, reynolds.size, every)
@@ -221,7 +222,7 @@ def main(argv=None) -> int:
     print(f"{'floor gap':>10} {'Re':>10} {'rel err Gamma_re':>17} {'rel err Gamma_im':>17}")
     for g in FLOOR_GAPS:
         if use_fem:
-            from hydrofem.fem import Box, FEMModel
+            from hydrofem.fem import Box
 
             direct = FEMModel(section, Box(WALL, g), **disc).gamma(probe)
         else:

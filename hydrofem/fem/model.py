@@ -306,24 +306,28 @@ class FEMModel:
             Re = rho omega b^2 / (4 mu) > 0 the model must cover (its range and points).
         axial_wavenumbers : float or array_like, optional
             kappa = k b: 0 (default; the 2D problem) or values > 0 (the 2.5D problem, one
-            model for all of them).
+            model for all of them: for several, the field-split
+            :class:`hydrofem.fem.reduced_joint.JointReducedModel`).
         tol : float, optional
             Relative tolerance of the greedy estimate on Gamma' and Gamma'' (default
             :data:`hydrofem.fem.reduced.DEFAULT_TOL`).
 
         Returns
         -------
-        hydrofem.fem.reduced.ReducedModel
+        hydrofem.fem.reduced.ReducedModel or hydrofem.fem.reduced_joint.JointReducedModel
             Call ``.gamma(re, kappa)`` or ``.gamma_grid(re, kappas)``; see
             :mod:`hydrofem.fem.reduced` (eqs. R1-R2).
         """
         from .reduced import DEFAULT_TOL, ReducedModel
+        from .reduced_joint import JointReducedModel
 
         re, _ = as_reynolds(reynolds)
         kappa = as_axial_wavenumber(axial_wavenumbers)
         tol = DEFAULT_TOL if tol is None else require_positive("tol", tol)
         self._check_stokes_layer(float(re.max()))
-        return ReducedModel(self.solver, re, kappa, tol=tol)
+        # one basis of whole (u, w, p) vectors is not stable over several kappa (module notes)
+        joint = np.unique(kappa).size > 1 and float(np.min(kappa)) > 0.0
+        return (JointReducedModel if joint else ReducedModel)(self.solver, re, kappa, tol=tol)
 
     def gamma_table(self, reynolds, axial_wavenumbers=None, tol: float | None = None,
                     method: str = "joint"):
@@ -390,14 +394,8 @@ class FEMModel:
     def _joint_table(self, re: np.ndarray, kappas: np.ndarray, tol: float | None):
         """Gamma (len(kappas), len(re)) from one joint reduced model, or None (with a
         RuntimeWarning) if its greedy does not converge."""
-        from .._validation import SolverError
-        from .reduced import DEFAULT_TOL
-        from .reduced_joint import JointReducedModel
-
-        tol = DEFAULT_TOL if tol is None else require_positive("tol", tol)
-        self._check_stokes_layer(float(re.max()))
         try:
-            model = JointReducedModel(self.solver, re, kappas, tol=tol)
+            model = self.reduced_model(re, kappas, tol)
         except SolverError as exc:
             warnings.warn(f"the joint (Re, kappa) reduced model of {self.geometry_text()} did "
                           f"not converge ({exc}); one reduced model per kappa instead",

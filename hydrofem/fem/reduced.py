@@ -311,15 +311,17 @@ class ReducedModel:
             return False
         return bool(residual <= SNAPSHOT_RESIDUAL)
 
-    def _add_snapshot(self, re: float, kappa: float) -> complex:
-        """Factorise at (Re, kappa), extend the basis; returns the direct Gamma there."""
+    def _snapshot(self, re: float, kappa: float):
+        """The checked snapshot at (Re, kappa): its basis vectors (real and imaginary parts as
+        columns) and the direct Gamma there, recorded. The LDL^T, and umfpack if that broke
+        down (as in StokesSolver.force)."""
         kap = 0.5 * kappa
         x, vectors, residual, force = self._solve(re, kap)
         if not self._good(x, vectors, residual) and self.solver.inverse == "sparsecholesky":
             warnings.warn(
                 f"sparsecholesky (LDL^T without pivoting) broke down at Re = {re:.3g}, kappa = "
                 f"{kappa:.3g} (refined residual {residual:.1e}); switching this solver to "
-                "umfpack", RuntimeWarning, stacklevel=4)
+                "umfpack", RuntimeWarning, stacklevel=5)
             self.solver.inverse = "umfpack"
             for o in self.solver._ops.values():
                 o.factors.clear()
@@ -330,7 +332,11 @@ class ReducedModel:
         self.snapshots.append((float(re), float(kappa)))
         direct = force / (1j * math.pi * re)
         self._direct.append(direct)
-        new = np.column_stack([c for v in vectors for c in (v.real, v.imag)])
+        return np.column_stack([c for v in vectors for c in (v.real, v.imag)]), direct
+
+    def _add_snapshot(self, re: float, kappa: float) -> complex:
+        """Factorise at (Re, kappa), extend the basis; returns the direct Gamma there."""
+        new, direct = self._snapshot(re, kappa)
         if self._scale is None:  # unit weight per field (u, w, p) in the first snapshot
             self._scale = np.ones(new.shape[0])
             for lo, hi in self._blocks:
@@ -346,15 +352,19 @@ class ReducedModel:
         q, rr = np.linalg.qr(new)
         q = q[:, np.abs(np.diag(rr)) > 1e-10]  # what is left of unit columns: drop below 1e-10
         self._scaled = np.column_stack([scaled, q])
-        q = q / self._scale[:, None]
+        self._extend(q / self._scale[:, None])
+        return direct
+
+    def _extend(self, q: np.ndarray) -> None:
+        """Append the columns ``q`` to the basis V and the reduced affine parts V^T K V,
+        V^T K l (K in K0, M, K1), by blocks."""
         basis = self._basis
-        for i, m in enumerate(self._mats):  # the reduced matrices, by blocks
+        for i, m in enumerate(self._mats):
             mq = m @ q
             off = basis.T @ mq
             self._reduced[i] = np.block([[self._reduced[i], off], [off.T, q.T @ mq]])
             self._vl[i] = np.concatenate([self._vl[i], q.T @ self._lifted[i]])
         self._basis = np.column_stack([basis, q])
-        return direct
 
     def _greedy(self, re: np.ndarray, kap: np.ndarray, max_snapshots: int):
         lo, hi = float(re.min()), float(re.max())

@@ -33,10 +33,10 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 
 import numpy as np
 
+from ..parallel import serial_blas
 from .reduced import DEFAULT_TOL, ReducedModel, _csr_parts
 
 #: Columns whose part left after projection on the basis (unit columns) is below this norm
@@ -100,7 +100,7 @@ class JointReducedModel(ReducedModel):
         self._re_set = np.unique(np.asarray(reynolds, dtype=float).ravel())
         self._monitor = bool(monitor)
         self.monitor_seconds = 0.0  # wall time spent on the monitoring (not on the model)
-        with _serial_blas():
+        with serial_blas():
             super().__init__(solver, reynolds, kap, tol=tol, max_snapshots=max_snapshots)
         n, size, beta, _ = self.stability[-1]
         self.stability[-1] = (n, size, beta, self.condition())
@@ -113,7 +113,6 @@ class JointReducedModel(ReducedModel):
 
         op = self.op
         nv = op.n_velocity
-        self._nv = nv
         n = self._lift.size
         self._vfree = np.flatnonzero(self._free[:nv])           # free velocity dofs
         self._pdofs = np.arange(nv, n)                           # every pressure dof (kappa > 0)
@@ -135,9 +134,6 @@ class JointReducedModel(ReducedModel):
         self._vel = np.zeros((self._vfree.size, 0))   # V_U on the free velocity dofs
         self._pre = np.zeros((self._pdofs.size, 0))   # V_p on the pressure dofs
         self._kind = np.zeros(0, dtype=bool)          # True for the pressure columns
-        self._basis = np.zeros((n, 0))
-        self._reduced = [np.zeros((0, 0)) for _ in self._mats]
-        self._vl = [np.zeros(0) for _ in self._mats]
         self.stability: list[tuple[int, int, float, float]] = []
 
     def _solve_x(self, rhs: np.ndarray) -> np.ndarray:
@@ -153,24 +149,7 @@ class JointReducedModel(ReducedModel):
 
     def _add_snapshot(self, re: float, kappa: float) -> complex:
         """Factorise at (Re, kappa), extend V_U (with supremizers) and V_p; the direct Gamma."""
-        kap = 0.5 * kappa
-        for attempt in range(2):  # the LDL^T, then (if it broke down) umfpack, as ReducedModel
-            x, vectors, residual, force = self._solve(re, kap)
-            if self._good(x, vectors, residual):
-                break
-            if attempt or self.solver.inverse != "sparsecholesky":
-                raise FloatingPointError(f"the snapshot solve failed at Re = {re!r}, "
-                                         f"kappa = {kappa!r} (refined residual {residual:.1e})")
-            warnings.warn(f"sparsecholesky (LDL^T without pivoting) broke down at Re = "
-                          f"{re:.3g}, kappa = {kappa:.3g} (refined residual {residual:.1e}); "
-                          "switching this solver to umfpack", RuntimeWarning, stacklevel=4)
-            self.solver.inverse = "umfpack"
-            for o in self.solver._ops.values():
-                o.factors.clear()
-        self.snapshots.append((float(re), float(kappa)))
-        direct = force / (1j * math.pi * re)
-        self._direct.append(direct)
-        cols = np.column_stack([c for v in vectors for c in (v.real, v.imag)])
+        cols, direct = self._snapshot(re, kappa)
         qp = _orthonormal(cols[self._pdofs], self._pre, self._mp)
         sup = [self._solve_x(bt @ qp) for bt in self._bt] if qp.shape[1] else []
         qu = _orthonormal(np.column_stack([cols[self._vfree], *sup]), self._vel, self._x)
@@ -180,13 +159,7 @@ class JointReducedModel(ReducedModel):
         q = np.zeros((n, qu.shape[1] + qp.shape[1]))
         q[self._vfree, :qu.shape[1]] = qu
         q[self._pdofs, qu.shape[1]:] = qp
-        basis = self._basis
-        for i, m in enumerate(self._mats):  # the reduced affine parts, by blocks
-            mq = m @ q
-            off = basis.T @ mq
-            self._reduced[i] = np.block([[self._reduced[i], off], [off.T, q.T @ mq]])
-            self._vl[i] = np.concatenate([self._vl[i], q.T @ self._lifted[i]])
-        self._basis = np.column_stack([basis, q])
+        self._extend(q)
         self._kind = np.concatenate([self._kind, np.zeros(qu.shape[1], bool),
                                      np.ones(qp.shape[1], bool)])
         beta = min(self.inf_sup(k) for k in self._kappa_set) if self._kind.any() else 0.0
@@ -201,7 +174,7 @@ class JointReducedModel(ReducedModel):
         (Re_min, kappa_min) and (Re_max, kappa_max) of the box (current basis)."""
         k0, mass, k1 = self._reduced
         cond = 0.0
-        with _serial_blas():
+        with serial_blas():
             for re, kappa in ((self._re_set[0], self._kappa_set[0]),
                               (self._re_set[-1], self._kappa_set[-1])):
                 kap = 0.5 * kappa
@@ -224,7 +197,7 @@ class JointReducedModel(ReducedModel):
         I + s N^T diag(lam) N is diagonal in the eigenvectors W of the real symmetric
         N^T diag(lam) N; then R c_p = -P^T (g_u + (I + s diag(lam)) y). Each Re costs
         matrix-vector products, no factorisation (all Re of one kappa at once)."""
-        with _serial_blas():
+        with serial_blas():
             return self._gamma_grid(np.asarray(reynolds, dtype=float).ravel(),
                                     np.asarray(kappas, dtype=float).ravel())
 
@@ -268,22 +241,13 @@ class JointReducedModel(ReducedModel):
         u, p = ~self._kind, self._kind
         k0, _, k1 = self._reduced
         b = k0[np.ix_(p, u)] + 0.5 * float(kappa) * k1[np.ix_(p, u)]
-        with _serial_blas():
+        with serial_blas():
             return float(math.sqrt(max(np.linalg.eigvalsh(b @ b.T)[0], 0.0)))
 
     @property
     def sizes(self) -> tuple[int, int]:
         """(dim V_U, dim V_p): real columns of the velocity and pressure bases."""
         return int(np.sum(~self._kind)), int(np.sum(self._kind))
-
-
-def _serial_blas():
-    """One BLAS thread for the small dense algebra of the reduced model: measured 20x faster
-    for its QR and eigen-decompositions (r ~ 300) on 2 busy cores than the default threads, and
-    the table build already runs one process per core."""
-    from threadpoolctl import threadpool_limits
-
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _orthonormal(new: np.ndarray, basis: np.ndarray, gram) -> np.ndarray:

@@ -37,6 +37,7 @@ from .. import __version__
 from ..case import Case, load_case
 from ..diagnostics import diagnostics_from_spectrum
 from ..io import atomic_output_dir, check_output_path, to_jsonable
+from ..parallel import serial_blas
 from ..results import Results, run_case
 from ..timedomain import static_compliance
 from ..units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
@@ -514,22 +515,9 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
     if axial is not None and axial not in AXIAL_CHOICES:
         raise ValueError(f"axial must be one of {AXIAL_CHOICES} or None, got {axial!r}")
     check_output_path(out)
-    with _blas_threads(1):
+    with serial_blas():  # the report's small dense products (hydrofem.parallel)
         return _reproduce(out, progress, workers, model_factory, cache, air_case, water_case,
                           axial)
-
-
-def _blas_threads(n: int):
-    """BLAS limited to ``n`` threads in this process (``threadpoolctl``).
-
-    The products of the warm report (cosine sums, modal matrices: a few hundred by a few
-    thousand) gain nothing from threads, and on a shared machine OpenBLAS's spinning threads
-    made them 5-30x slower (0.03 s -> 0.4-0.9 s per cosine sum; validation/benchmark_reproduce.py).
-    The FEM's worker processes are single-threaded already (:mod:`hydrofem.parallel`).
-    """
-    from threadpoolctl import threadpool_limits
-
-    return threadpool_limits(limits=n, user_api="blas")
 
 
 def _reproduce(out, progress, workers, model_factory, cache, air_case, water_case, axial):
