@@ -242,8 +242,8 @@ def schema_comment() -> str:
             lines.append(f"#   [{section}] {'required' if required else 'optional'}: {doc}")
         for r in ROWS[section].values():
             key = r.key if section is None else f"  {r.key}"
-            lines.append(f"#   {key:<18}{r.unit:<8}{r.check.text:<24}{default(r.default):<13}"
-                         f"{r.doc}")
+            lines.append(f"#   {key:<18}{r.unit:<8}{r.check.text:<23} {default(r.default):<13}"
+                         f"{r.doc}")  # a column wider than its cell stays apart by one space
     return "\n".join(lines) + "\n"
 
 
