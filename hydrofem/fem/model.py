@@ -306,8 +306,9 @@ class FEMModel:
             Re = rho omega b^2 / (4 mu) > 0 the model must cover (its range and points).
         axial_wavenumbers : float or array_like, optional
             kappa = k b: 0 (default; the 2D problem) or values > 0 (the 2.5D problem, one
-            model for all of them: for several, the field-split
-            :class:`hydrofem.fem.reduced_joint.JointReducedModel`).
+            model for all of them). The field-split
+            :class:`hydrofem.fem.reduced_joint.JointReducedModel` for kappa = 0 and for several
+            kappa > 0; :class:`hydrofem.fem.reduced.ReducedModel` for one kappa > 0.
         tol : float, optional
             Relative tolerance of the greedy estimate on Gamma' and Gamma'' (default
             :data:`hydrofem.fem.reduced.DEFAULT_TOL`).
@@ -325,9 +326,12 @@ class FEMModel:
         kappa = as_axial_wavenumber(axial_wavenumbers)
         tol = DEFAULT_TOL if tol is None else require_positive("tol", tol)
         self._check_stokes_layer(float(re.max()))
-        # one basis of whole (u, w, p) vectors is not stable over several kappa (module notes)
-        joint = np.unique(kappa).size > 1 and float(np.min(kappa)) > 0.0
-        return (JointReducedModel if joint else ReducedModel)(self.solver, re, kappa, tol=tol)
+        # one basis of whole (u, w, p) vectors is not stable over several kappa (module notes);
+        # the field-split basis is also the faster one in 2D (more Taylor terms per snapshot)
+        kappa = np.unique(kappa)
+        field_split = (kappa.size > 1 and float(kappa.min()) > 0.0) or np.all(kappa == 0.0)
+        return (JointReducedModel if field_split else ReducedModel)(self.solver, re, kappa,
+                                                                    tol=tol)
 
     def gamma_table(self, reynolds, axial_wavenumbers=None, tol: float | None = None,
                     method: str = "joint"):

@@ -1,4 +1,4 @@
-"""One stable reduced model of Gamma(Re, kappa) over many kappa: field-split Galerkin basis.
+"""Stable reduced models of Gamma(Re, kappa): field-split Galerkin basis with supremizers.
 
 The greedy, the snapshots and their checks are those of :class:`hydrofem.fem.reduced.ReducedModel`
 (eqs. R1, R2 there); what differs is the basis. One orthonormal basis of whole (u, w, p)
@@ -37,7 +37,7 @@ import time
 import numpy as np
 
 from ..parallel import serial_blas
-from .reduced import DEFAULT_TOL, ReducedModel, _csr_parts
+from .reduced import DEFAULT_TOL, ReducedModel, _Columns, _csr_parts, _pruned
 
 #: Columns whose part left after projection on the basis (unit columns) is below this norm
 #: are dropped (as :class:`ReducedModel`).
@@ -45,7 +45,9 @@ _DROP = 1e-10
 
 
 class JointReducedModel(ReducedModel):
-    """Gamma(Re, kappa) of the 2.5D problem (kappa > 0) over many kappa, one reduced model.
+    """Gamma(Re, kappa) of the 2.5D problem (kappa > 0) over many kappa, one reduced model;
+    or Gamma(Re) of the 2D problem (``kappas = [0]``, the pinned 2D space: K1 = 0 and only the
+    supremizers X^{-1} B0^T p; the default 2D table of :meth:`hydrofem.fem.FEMModel.gamma_table`).
 
     Parameters
     ----------
@@ -54,7 +56,7 @@ class JointReducedModel(ReducedModel):
     reynolds : array_like
         Re = rho omega b^2 / (4 mu) values (> 0) the model must be accurate at.
     kappas : array_like
-        Axial wavenumbers kappa = k b (all > 0).
+        Axial wavenumbers kappa = k b: all > 0, or ``[0.0]`` (the 2D space).
     tol : float
         Relative tolerance of the greedy estimate (Gamma' and Gamma'' separately).
     max_snapshots : int
@@ -80,7 +82,7 @@ class JointReducedModel(ReducedModel):
     Raises
     ------
     ValueError
-        A kappa <= 0 (``axial_wavenumber``; kappa = 0 is the 2D space).
+        A kappa < 0, or kappa = 0 beside kappa > 0 (``axial_wavenumber``).
     hydrofem._validation.SolverError
         The greedy did not converge within ``max_snapshots``.
     """
@@ -89,13 +91,28 @@ class JointReducedModel(ReducedModel):
     #: worst candidate was seen to pass (1.9e-7) while another table point was off by 1.4e-6
     #: (tol 1e-6); the greedy stops when checks at three separated candidates all meet tol.
     checks = 3
+    #: Two Taylor coefficients in Re per snapshot (eq. R3): the field-split basis with
+    #: supremizers stays stable with them (the whole-vector basis did not, see
+    #: :data:`hydrofem.fem.reduced.MOMENTS`) and the greedy needs fewer factorisations
+    #: (paper water box, l_f = 5 um, tol 1e-6: 11 instead of 14, 11.0 s instead of 15.0 s;
+    #: errors against direct solves <= 5e-9 at 6 table points either way).
+    moments = 2
+    #: The 2D space (kappas = [0]): one check closes the greedy along the Re axis, and with
+    #: three Taylor coefficients per snapshot one snapshot per greedy step is best (paper
+    #: section, l_f = 2 and 10 um, Re 1e-3 ... 1e2 x 41, tol 1e-8: 5 factorisations instead
+    #: of the whole-vector model's 9-10, errors 1.5e-11 and 3.5e-11 against uncondensed
+    #: umfpack; the coarse P3 test mesh: 4 instead of 8, 2.1e-9).
+    moments_2d, batch_2d = 3, 1
 
     def __init__(self, solver, reynolds, kappas, tol: float = DEFAULT_TOL,
                  max_snapshots: int = 60, monitor: bool = False):
         kap = np.asarray(kappas, dtype=float).ravel()
-        if kap.size == 0 or not np.all(np.isfinite(kap)) or kap.min() <= 0.0:
+        two_d = kap.size > 0 and np.all(kap == 0.0)
+        if kap.size == 0 or not np.all(np.isfinite(kap)) or (kap.min() <= 0.0 and not two_d):
             raise ValueError("axial_wavenumber: the joint reduced model needs finite kappa > 0 "
-                             "(kappa = 0 is the 2D space: hydrofem.fem.reduced.ReducedModel)")
+                             "or only kappa = 0 (the 2D space)")
+        if two_d:
+            self.checks, self.moments, self.batch = 1, self.moments_2d, self.batch_2d
         self._kappa_set = np.unique(kap)
         self._re_set = np.unique(np.asarray(reynolds, dtype=float).ravel())
         self._monitor = bool(monitor)
@@ -114,47 +131,57 @@ class JointReducedModel(ReducedModel):
         op = self.op
         nv = op.n_velocity
         n = self._lift.size
+        if not self.axial:  # the 2D space: K1 = 0, so that the 2.5D algebra below applies
+            zero = sps.csr_matrix((n, n))
+            self._mats.append(zero)
+            self._reduced.append(np.zeros((0, 0)))
+            self._lifted.append(np.zeros(n))
+            self._vl.append(np.zeros(0))
+            self._ll.append(0.0)
         self._vfree = np.flatnonzero(self._free[:nv])           # free velocity dofs
-        self._pdofs = np.arange(nv, n)                           # every pressure dof (kappa > 0)
+        self._pdofs = np.flatnonzero(self._free[nv:]) + nv      # free pressure dofs (2D: pin)
         k0 = self._mats[0]
-        self._x = k0[self._vfree][:, self._vfree].tocsr()       # X: Laplacian block (eq. J1)
-        self._bt = [m[self._vfree][:, self._pdofs].tocsr()      # B0^T, B1^T (velocity x p)
-                    for m in (k0, self._mats[2])]
+        self._x = _pruned(k0[self._vfree][:, self._vfree].tocsr())  # X: Laplacian (eq. J1)
+        self._bt = [_pruned(m[self._vfree][:, self._pdofs].tocsr())  # B0^T, B1^T (vel. x p)
+                    for m in (k0, self._mats[2])[:2 if self.axial else 1]]
         trial, test = op.space.TnT()
         mp = ngs.BilinearForm(trial[-1] * test[-1] * ngs.dx).Assemble()
         (data,), (cols, ptr, size) = _csr_parts([mp.mat])
         self._mp = sps.csr_matrix((data, cols, ptr), shape=(size, size))[self._pdofs][
             :, self._pdofs].tocsr()
-        velocity = ngs.BitArray(op.space.ndof)
-        velocity.Clear()
-        for i in self._vfree:
-            velocity.Set(int(i))
-        self._x_inv = op.affine_parts()[0].Inverse(velocity, inverse="sparsecholesky")
-        self._xin, self._xout = op.lift.CreateVector(), op.lift.CreateVector()
-        self._vel = np.zeros((self._vfree.size, 0))   # V_U on the free velocity dofs
-        self._pre = np.zeros((self._pdofs.size, 0))   # V_p on the pressure dofs
+        # X is real: a real LDL^T of it (NGSolve's, as the snapshots) is ~3x faster per
+        # supremizer than that of the complex space's matrix
+        x = self._x.tocoo()
+        x_mat = ngs.la.SparseMatrixd.CreateFromCOO(x.row, x.col, x.data, *x.shape)
+        self._x_inv = x_mat.Inverse(inverse="sparsecholesky")
+        self._xin, self._xout = x_mat.CreateColVector(), x_mat.CreateColVector()
+        self._vel = _Columns(self._vfree.size)  # V_U on the free velocity dofs
+        self._pre = _Columns(self._pdofs.size)  # V_p on the pressure dofs
         self._kind = np.zeros(0, dtype=bool)          # True for the pressure columns
         self.stability: list[tuple[int, int, float, float]] = []
+
+    def _coefficients(self, re: float, kap: float):
+        """Weights of (K0, M, K1) in A(Re, kap) (eq. R1; K1 = 0 in the 2D space)."""
+        return (1.0, kap * kap - 1j * re, kap)
 
     def _solve_x(self, rhs: np.ndarray) -> np.ndarray:
         """X^{-1} rhs (columns; rhs on the free velocity dofs), by the factorisation of X."""
         out = np.empty_like(rhs)
-        full = self._xin.FV().NumPy()
+        given, solved = self._xin.FV().NumPy(), self._xout.FV().NumPy()
         for j in range(rhs.shape[1]):
-            full[:] = 0.0
-            full[self._vfree] = rhs[:, j]
+            given[:] = rhs[:, j]
             self._xout.data = self._x_inv * self._xin
-            out[:, j] = self._xout.FV().NumPy()[self._vfree].real
+            out[:, j] = solved
         return out
 
     def _add_snapshot(self, re: float, kappa: float) -> complex:
         """Factorise at (Re, kappa), extend V_U (with supremizers) and V_p; the direct Gamma."""
         cols, direct = self._snapshot(re, kappa)
-        qp = _orthonormal(cols[self._pdofs], self._pre, self._mp)
+        qp = _orthonormal(cols[self._pdofs], self._pre.array, self._mp)
         sup = [self._solve_x(bt @ qp) for bt in self._bt] if qp.shape[1] else []
-        qu = _orthonormal(np.column_stack([cols[self._vfree], *sup]), self._vel, self._x)
-        self._vel = np.column_stack([self._vel, qu])
-        self._pre = np.column_stack([self._pre, qp])
+        qu = _orthonormal(np.column_stack([cols[self._vfree], *sup]), self._vel.array, self._x)
+        self._vel.append(qu)
+        self._pre.append(qp)
         n = self._lift.size
         q = np.zeros((n, qu.shape[1] + qp.shape[1]))
         q[self._vfree, :qu.shape[1]] = qu

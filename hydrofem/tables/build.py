@@ -190,6 +190,20 @@ def _fem_model_factory(section, box, **discretisation):
 _fem_model_factory.tabulate = True  # one reduced model per floor gap (see _make_tasks)
 
 
+def tabulation(factory) -> str:
+    """How a factory's 2D values are computed (part of the cache key): the default factory's
+    field-split reduced model (:mod:`hydrofem.fem.reduced_joint`, with its Taylor terms and
+    tolerance) or the model's own ``gamma``/``gamma_table``."""
+    if factory is _fem_model_factory:
+        from ..fem.reduced import DEFAULT_TOL
+        from ..fem.reduced_joint import JointReducedModel
+
+        return (f"field-split reduced model with supremizers, "
+                f"{JointReducedModel.moments_2d} Taylor terms per factorisation, tol "
+                f"{DEFAULT_TOL:g}")
+    return "the model's own gamma (or gamma_table)"
+
+
 def factory_identity(factory) -> str:
     """Stable import-path identity of a model factory (part of the cache key)."""
     if factory is None or factory is _fem_model_factory:
@@ -258,9 +272,10 @@ class _BuildPlan:
 
     def cache_payload(self, i: int) -> dict:
         """Everything Gamma at floor gap ``i`` depends on (:func:`store.gap_payload`)."""
-        return store.gap_payload(model=self.model, section=self.info.as_dict(),
-                                 wall_gap=self.wall_gap, floor_gap=float(self.floor_gaps[i]),
-                                 reynolds=self.reynolds, discretisation=self.discretisation)
+        payload = store.gap_payload(model=self.model, section=self.info.as_dict(),
+                                    wall_gap=self.wall_gap, floor_gap=float(self.floor_gaps[i]),
+                                    reynolds=self.reynolds, discretisation=self.discretisation)
+        return {**payload, "tabulation": tabulation(self.factory)}
 
     def cache_path(self, i: int):
         """Cache file of floor gap ``i`` (a :class:`pathlib.Path`)."""
