@@ -3,8 +3,11 @@
 Every function takes already computed data, returns a :class:`matplotlib.figure.Figure` and,
 if ``path`` is given, saves it as PNG at :data:`DPI`. Figures are created without
 ``matplotlib.pyplot``, so no global state or GUI backend is involved and nothing leaks between
-calls. Every figure uses constrained layout (no label is clipped) and puts its legend outside
-the axes (never over the data).
+calls. Every figure puts its legend outside the axes (never over the data) and clips no label:
+the single-panel figures (spectrum, time series, ring-downs, close-up) by a measured fixed
+layout (:func:`_fixed_layout`: one measurement of the axis labels and the legend, then one
+draw; constrained layout would draw twice and measure everything twice, ~60 % of a figure's
+time), the others by constrained layout.
 
 The paper's colour conventions, defined here once and used by every command:
 :data:`FAR_FLOOR_COLOUR` (red) for the floor at l_f = l_w (the largest floor gap),
@@ -102,10 +105,54 @@ def tau_label(tau: float) -> str:
 
 
 def _new_figure(width: float, height: float, **kwargs) -> Figure:
+    """A figure on an Agg canvas; ``layout="fixed"``: at :data:`DPI` and without a layout
+    engine (the caller places the axes with :func:`_fixed_layout`), else constrained layout."""
     kwargs.setdefault("layout", "constrained")
+    if kwargs["layout"] == "fixed":  # text measured at the resolution it is drawn at (cached)
+        kwargs.update(layout=None, dpi=DPI)
     fig = Figure(figsize=(width, height), **kwargs)
     FigureCanvasAgg(fig)
     return fig
+
+
+#: Space (inches) between the decorations of the axes (tick and axis labels, title) or the
+#: legend and the figure's edge, in :func:`_fixed_layout`.
+LAYOUT_PAD = 0.06
+
+
+def _fixed_layout(fig: Figure, ax, legend_axes=()) -> None:
+    """Place the single axes ``ax`` (and the axes twinned with it) so that its decorations fit
+    the figure, with one figure legend of the labelled artists of ``legend_axes`` in the upper
+    right corner, right of the axes (as :data:`LEGEND` under constrained layout).
+
+    The axis labels, tick labels, title and legend are measured once (at the axes' provisional
+    place; a tick label that moves with the final axes size is covered by the padding); nothing
+    else is (the data, insets inside the axes). The figure then needs a single draw."""
+    renderer = fig.canvas.get_renderer()
+    width, height = fig.get_size_inches()
+    pad = LAYOUT_PAD * fig.dpi  # px
+    legend_width = 0.0
+    handles, labels = _legend_entries(legend_axes)
+    if handles:
+        legend = fig.legend(handles, labels, loc="upper right", fontsize=LEGEND["fontsize"],
+                            bbox_to_anchor=(1.0, 1.0), borderaxespad=LAYOUT_PAD * 72 / 10)
+        legend_width = legend.get_window_extent(renderer).width + pad
+    box = ax.get_window_extent(renderer)  # the provisional place (matplotlib's default)
+    twins = [a for a in ax.get_shared_x_axes().get_siblings(ax) if a is not ax]  # twinx
+    left, bottom = box.x0 - ax.yaxis.get_tightbbox(renderer).x0, \
+        box.y0 - ax.xaxis.get_tightbbox(renderer).y0
+    top = max(ax.yaxis.get_tightbbox(renderer).y1 - box.y1, 0.0)
+    if ax.get_title():
+        top = max(top, ax.title.get_window_extent(renderer).y1 - box.y1)
+    right = max((t.yaxis.get_tightbbox(renderer).x1 - box.x1 for t in twins
+                 if t.yaxis.get_visible()), default=0.0)
+    w_px, h_px = width * fig.dpi, height * fig.dpi
+    x0, x1 = (left + pad) / w_px, 1.0 - (max(right, 0.0) + pad + legend_width) / w_px
+    y0, y1 = (bottom + pad) / h_px, 1.0 - (top + pad) / h_px
+    if not (0.0 < x0 < x1 < 1.0 and 0.0 < y0 < y1 < 1.0):
+        raise ValueError(f"the figure ({width:g} x {height:g} in) is too small for its labels "
+                         f"and legend")
+    ax.set_position([x0, y0, x1 - x0, y1 - y0])  # and its twins
 
 
 def _save(fig: Figure, path) -> None:
@@ -145,7 +192,7 @@ def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None
     """
     f_mhz = np.asarray(spectrum.frequencies) * HZ_TO_MHZ
     total = np.asarray(spectrum.psd) * PSD_TO_NM2_PER_GHZ
-    fig = _new_figure(7.5, 4.2)
+    fig = _new_figure(7.5, 4.2, layout="fixed")
     ax = fig.add_subplot()
     if show_modes:
         drawn = set()
@@ -173,20 +220,25 @@ def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None
     ax.set_ylabel(r"$G_W(x_0, f)$ (nm$^2$/GHz)")
     ax.set_title(title if title is not None else x0_text(spectrum.x0))
     ax.grid(True, which="major", alpha=0.3)
-    _legend(fig, ax)
+    _fixed_layout(fig, ax, (ax,))
     _save(fig, path)
     return fig
 
 
 def _legend(fig: Figure, *axes, **kwargs) -> None:
     """One figure legend outside the axes with the labelled artists of ``axes``."""
+    handles, labels = _legend_entries(axes)
+    if handles:
+        fig.legend(handles, labels, **{**LEGEND, **kwargs})
+
+
+def _legend_entries(axes) -> tuple[list, list]:
     handles, labels = [], []
     for ax in axes:
         h, lab = ax.get_legend_handles_labels()
         handles += h
         labels += lab
-    if handles:
-        fig.legend(handles, labels, **{**LEGEND, **kwargs})
+    return handles, labels
 
 
 def _as_curve(curve) -> tuple[np.ndarray, np.ndarray]:
@@ -236,7 +288,7 @@ def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | No
         raise ValueError(f"times {t.shape}, ringdown {w.shape} and autocorrelation {c.shape} "
                          f"must have the same shape")
     x, xlabel = _time_axis(t, tau)
-    fig = _new_figure(7.5, 4.0)
+    fig = _new_figure(7.5, 4.0, layout="fixed")
     ax = fig.add_subplot()
     ax.plot(x, w * M_TO_NM, color=THEORY_COLOUR, lw=1.0, label="ring-down $W$ (left)")
     ax.set_xlabel(xlabel)
@@ -249,9 +301,9 @@ def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | No
                      color=EVEN_MODE_COLOUR)
     right.tick_params(axis="y", colors=EVEN_MODE_COLOUR)
     ax.set_xlim(x[0], x[-1])
-    _legend(fig, ax, right)
     if title:
         ax.set_title(_two_lines(title))
+    _fixed_layout(fig, ax, (ax, right))
     _save(fig, path)
     return fig
 
@@ -364,7 +416,7 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
         stay below it).
     """
     x, xlabel = _time_axis(times, tau)
-    fig = _new_figure(7.5, 4.4)
+    fig = _new_figure(7.5, 4.4, layout="fixed")
     ax = fig.add_subplot()
     for label, (w, colour) in curves.items():
         ax.plot(x, np.asarray(w) * M_TO_NM, color=colour, lw=1.0, label=label)
@@ -379,9 +431,9 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
     scale = BOLTZMANN * temperature / force * M2_TO_NM2 / M_TO_NM  # W in nm -> C in nm^2
     right.set_ylim(lo * scale, hi * scale)
     right.set_ylabel(r"$\langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)")
-    _legend(fig, ax)
     if title:
         ax.set_title(_two_lines(title))
+    _fixed_layout(fig, ax, (ax,))
     _save(fig, path)
     return fig
 
@@ -420,7 +472,7 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
         Figure title.
     """
     f = np.asarray(frequencies) * HZ_TO_MHZ
-    fig = _new_figure(7.0, 4.0)
+    fig = _new_figure(7.0, 4.0, layout="fixed")
     ax = fig.add_subplot()
     for label, (psd, colour, style) in curves.items():
         g = np.asarray(psd) * PSD_TO_NM2_PER_GHZ
@@ -434,7 +486,7 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
     if title:
         ax.set_title(_two_lines(title))
     ax.grid(True, alpha=0.3)
-    _legend(fig, ax)
+    _fixed_layout(fig, ax, (ax,))
     _save(fig, path)
     return fig
 

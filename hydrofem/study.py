@@ -25,6 +25,7 @@ The result follows one schema, described (and assembled) in :mod:`hydrofem.schem
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import math
@@ -66,6 +67,7 @@ __all__ = [
     "SweepWarning",
     "model_result",
     "ringdown_window",
+    "shared_reference",
     "solve",
 ]
 
@@ -412,11 +414,41 @@ def _ringdown_tail(box: _BoxResults, reference: dict) -> float:
     return max((t for t in tails if math.isfinite(t)), default=0.0)  # NaN: a failed point
 
 
+#: The unbounded references of the studies solved inside :func:`shared_reference` (None
+#: outside), by everything they depend on.
+_REFERENCE_MEMO: dict | None = None
+
+
+@contextlib.contextmanager
+def shared_reference():
+    """Within this context :func:`solve` computes the unbounded reference (Sader's blade) of
+    a beam, fluid, frequency grid, modes, temperature, positions and ring-down times once and
+    reuses it in every later study with the same: it depends on neither the box nor the
+    hydrodynamics, so ``hydrofem reproduce``, which solves each case in 2D and again with axial
+    flow, computes it once per fluid. The reused results are the same (frozen) objects; the
+    second study's ``spectra`` and ``transforms`` timings then leave the reference out.
+    """
+    global _REFERENCE_MEMO
+    outer = _REFERENCE_MEMO
+    _REFERENCE_MEMO = {} if outer is None else outer
+    try:
+        yield
+    finally:
+        _REFERENCE_MEMO = outer
+
+
 def _reference_results(case: Case, times, outputs, timings) -> list[ModelResult]:
     """The unbounded reference (Sader's blade) at every position of ``case``."""
-    model = SaderBlade()
-    return [model_result(case, model, x, times=times, timeseries="timeseries" in outputs,
-                         label=REFERENCE_LABEL, timings=timings) for x in case.x0]
+    timeseries = "timeseries" in outputs
+    key = (case.beam, case.fluid, case.n_modes, case.temperature, tuple(case.x0), timeseries,
+           case.frequencies().tobytes(),
+           None if times is None or not timeseries else np.asarray(times).tobytes())
+    memo = {} if _REFERENCE_MEMO is None else _REFERENCE_MEMO
+    if key not in memo:
+        model = SaderBlade()
+        memo[key] = [model_result(case, model, x, times=times, timeseries=timeseries,
+                                  label=REFERENCE_LABEL, timings=timings) for x in case.x0]
+    return list(memo[key])
 
 
 @dataclass(frozen=True)

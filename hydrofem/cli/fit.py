@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import __version__
+from .._fit_parameters import PARAMETERS
 from ..case import load_case
-from ..fit import PARAMETERS, fit_spectrum, read_spectrum
 from ..io import atomic_output_dir, save_dataset, write_json
 from . import CommandError, add_case_argument, add_out_argument, add_workers_argument, warn
 from .spectrum import MODELS
@@ -77,6 +77,8 @@ def _model(args, case, free):
 
 def fit_command(args) -> int:
     """Handler of ``hydrofem fit``."""
+    from ..fit import fit_spectrum, read_spectrum  # the fitting stack: only for this command
+
     case = load_case(args.case)
     free = tuple(n.strip() for n in args.free.split(",") if n.strip())
     data = read_spectrum(args.data, psd_unit=args.psd_unit)

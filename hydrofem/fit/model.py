@@ -17,24 +17,13 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from .._fit_parameters import PARAMETERS
 from ..beam import Beam
 from ..fluid import Fluid
 from ..spectrum import mass_loading, modal_psd
 from ..tables import GammaTable
 
 __all__ = ["PARAMETERS", "SpectrumModel"]
-
-#: Every parameter name, its unit and its description.
-PARAMETERS = {
-    "tension": ("N", "axial tension F_T"),
-    "floor_gap": ("m", "distance to the floor (needs a GammaTable over several gaps)"),
-    "scale": ("data/m^2", "responsivity^2 multiplying G_W"),
-    "background": ("data/Hz", "white detection floor"),
-    "flicker": ("data", "1/f background coefficient: flicker / f"),
-    "x0": ("1", "measurement position / length"),
-    "intrinsic_quality_factor": ("1", "Q_int of a viscous structural loss on every mode"),
-    "youngs_modulus": ("Pa", "Young's modulus E (moves every f_n as sqrt(E))"),
-}
 
 
 class SpectrumModel:

@@ -24,7 +24,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import os
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -39,9 +38,11 @@ from ..diagnostics import diagnostics_from_spectrum
 from ..io import atomic_output_dir, check_output_path, to_jsonable
 from ..parallel import serial_blas
 from ..results import Results, run_case
+from ..study import shared_reference
 from ..timedomain import static_compliance
 from ..units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from . import paper
+from .casefiles import CaseFiles
 from .notes import Notes, axial_notes, axial_share
 from .summary import first_minimum, rel_percent
 
@@ -174,58 +175,17 @@ class Report:
     def write(self, out_dir) -> list[Path]:
         """Write ``report.md``, ``report.json`` and every case's outputs (prefixed) atomically."""
         out = Path(out_dir)
-        with atomic_output_dir(out) as tmp:
-            figures = _draw_figures(self.results, tmp)
-            names = []
+        with atomic_output_dir(out) as tmp, CaseFiles(tmp) as files:
             for name, results in self.results.items():
-                names += figures[name] + results.write_files(tmp, prefix=f"{name}_",
-                                                              gamma_figure=False, figures=False)
-            (tmp / "report.md").write_text(self.to_markdown(), encoding="utf-8")
-            (tmp / "report.json").write_text(self.to_json(), encoding="utf-8")
-            names += ["report.md", "report.json"]
+                files.submit(name, results)
+            names = self._write_report(tmp)
+            names = [n for case in files.finish().values() for n in case] + names
         return [out / n for n in names]
 
-
-#: The figure jobs of :func:`_draw_figures`, read by forked workers (no pickling of Results).
-_FIGURE_JOBS: dict = {}
-#: Processes that draw the report's figures (the target machine has 2 cores).
-FIGURE_WORKERS = 2
-
-
-def _draw_figures(results: Mapping, directory: Path) -> dict[str, list[str]]:
-    """Every case's figures (``write_figures``), the cases shared among :data:`FIGURE_WORKERS`
-    forked processes (matplotlib is CPU-bound and the figures are independent: the 18 PNGs
-    of the report take ~6 s of CPU); in this process where fork is not available (spawn
-    would have to pickle every Results). Returns {case: file names}."""
-    from .. import plotting  # noqa: F401 - imported once here, inherited by the workers
-    from ..parallel import Backend, pool_context, run
-    from .figures import write_figures
-
-    keys = list(results)
-    workers = min(FIGURE_WORKERS, len(keys), os.cpu_count() or 1)
-    if workers < 2 or pool_context().get_start_method() != "fork":
-        return {k: write_figures(results[k], directory, f"{k}_", gamma_figure=False)
-                for k in keys}
-    _FIGURE_JOBS.update({k: (results[k], directory) for k in keys})
-    try:
-        outcomes = run(_figure_job, keys, Backend("processes", workers=workers),
-                       progress=False)
-    finally:
-        _FIGURE_JOBS.clear()
-    for key, outcome in zip(keys, outcomes, strict=True):
-        if outcome.error is not None:
-            if outcome.exception is not None:
-                raise outcome.exception
-            raise RuntimeError(f"the figures of {key} failed: {outcome.error}")
-    return {k: o.value for k, o in zip(keys, outcomes, strict=True)}
-
-
-def _figure_job(key: str) -> list[str]:
-    """One case's figures, in a forked worker (:func:`_draw_figures`)."""
-    from .figures import write_figures
-
-    results, directory = _FIGURE_JOBS[key]
-    return write_figures(results, directory, f"{key}_", gamma_figure=False)
+    def _write_report(self, directory: Path) -> list[str]:
+        (directory / "report.md").write_text(self.to_markdown(), encoding="utf-8")
+        (directory / "report.json").write_text(self.to_json(), encoding="utf-8")
+        return ["report.md", "report.json"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -521,22 +481,36 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
 
 
 def _reproduce(out, progress, workers, model_factory, cache, air_case, water_case, axial):
+    if out is None:
+        return _compute(None, progress, workers, model_factory, cache, air_case, water_case,
+                        axial)
+    with atomic_output_dir(Path(out)) as tmp, CaseFiles(tmp) as files:
+        report = _compute(files, progress, workers, model_factory, cache, air_case, water_case,
+                          axial)
+        report._write_report(tmp)
+        files.finish()
+    return report
+
+
+def _compute(files, progress, workers, model_factory, cache, air_case, water_case, axial):
+    """The four runs; each case's files submitted to ``files`` (a CaseFiles, or None) as soon
+    as it is computed, to be written while the next one runs."""
     t0 = time.perf_counter()
     timings, results, axial_results = {}, {}, {}
-    for key, case in (("water", water_case), ("air", air_case)):
-        runs = [(key, case, results)]
-        if axial is not None:
-            runs.append((f"{key}-axial", dataclasses.replace(case, hydrodynamics=axial),
-                         axial_results))
-        for label, run, store in runs:
-            t = time.perf_counter()
-            store[key] = run_case(run, progress=progress, workers=workers,
-                                  model_factory=model_factory, cache=cache)
-            timings.update({f"{label}.{k}": v for k, v in store[key].timings.items()})
-            timings[f"{label}.total"] = time.perf_counter() - t
+    with shared_reference():  # the Sader-blade reference once per fluid (2D and axial runs)
+        for key, case in (("water", water_case), ("air", air_case)):
+            runs = [(key, case, results, case.name)]
+            if axial is not None:
+                runs.append((f"{key}-axial", dataclasses.replace(case, hydrodynamics=axial),
+                             axial_results, f"{case.name}-axial"))
+            for label, run, store, name in runs:
+                t = time.perf_counter()
+                store[key] = run_case(run, progress=progress, workers=workers,
+                                      model_factory=model_factory, cache=cache)
+                timings.update({f"{label}.{k}": v for k, v in store[key].timings.items()})
+                timings[f"{label}.total"] = time.perf_counter() - t
+                if files is not None:
+                    files.submit(name, store[key])
     timings["compute"] = time.perf_counter() - t0
-    report = build_report(results["air"], results["water"], timings,
-                          axial_results if axial is not None else None)
-    if out is not None:
-        report.write(out)
-    return report
+    return build_report(results["air"], results["water"], timings,
+                        axial_results if axial is not None else None)

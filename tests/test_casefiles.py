@@ -1,0 +1,87 @@
+"""The report's case files written in forked processes (hydrofem.report.casefiles) and the
+unbounded reference shared between the 2D and axial runs of a case (study.shared_reference),
+each against the plain path."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import hydrofem.study
+from hydrofem.report.casefiles import CaseFiles
+from hydrofem.report.reproduce import AXIAL_HYDRODYNAMICS, paper_cases
+from hydrofem.results import run_case
+from hydrofem.study import shared_reference
+from hydrofem.testing import SyntheticSqueezeFilmFactory
+
+FACTORY = SyntheticSqueezeFilmFactory(axial=1.0)
+
+
+@pytest.fixture(scope="module")
+def air(tmp_path_factory):
+    case = dataclasses.replace(paper_cases()[0], n_modes=3, n_frequencies=400,
+                               floor_gaps=(10e-6,))  # coarse: the files, not the physics
+    return case, run_case(case, progress=False, workers=1, model_factory=FACTORY, cache=False)
+
+
+def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
+    _, results = air
+    here, forked = tmp_path / "here", tmp_path / "forked"
+    here.mkdir()
+    forked.mkdir()
+    with CaseFiles(here, workers=0) as files:
+        files.submit("a", results)
+        plain = files.finish()
+    with CaseFiles(forked, workers=2) as files:
+        files.submit("a", results)
+        files.submit("b", results)
+        written = files.finish()
+    assert list(written) == ["a", "b"] and written["a"] == plain["a"]
+    assert written["b"] == [n.replace("a_", "b_", 1) for n in plain["a"]]
+    assert any(n.endswith(".png") for n in plain["a"]) and "a_results.nc" in plain["a"]
+    for name in plain["a"]:
+        if not name.endswith(".nc"):  # figures and summaries byte for byte (netCDF: timestamps)
+            assert (forked / name).read_bytes() == (here / name).read_bytes(), name
+    assert sorted(p.name for p in forked.iterdir()) == sorted(written["a"] + written["b"])
+
+
+def test_a_failing_case_raises_in_the_caller(tmp_path):
+    with pytest.raises(AttributeError), CaseFiles(tmp_path, workers=2) as files:
+        files.submit("broken", object())  # no .case: write_results fails in the child
+        files.finish()
+    with pytest.raises(ValueError, match="workers"):
+        CaseFiles(tmp_path, workers=-1)
+
+
+def test_shared_reference_is_computed_once_and_equal(monkeypatch):
+    # spectra only (the reference's ring-downs are memoised under the same key with the times)
+    case = dataclasses.replace(paper_cases()[0], n_modes=3, n_frequencies=400)
+    axial_case = dataclasses.replace(case, hydrodynamics=AXIAL_HYDRODYNAMICS)
+    calls = []
+    model_result = hydrofem.study.model_result
+
+    def counting(case, model, x0, **kwargs):
+        calls.append(kwargs.get("label") == hydrofem.study.REFERENCE_LABEL)
+        return model_result(case, model, x0, **kwargs)
+
+    def solve(c):
+        return hydrofem.study.solve(c, outputs=("peaks", "spectra"), progress=False, workers=1,
+                                    model_factory=FACTORY, cache=False)
+
+    plain = solve(case)
+    monkeypatch.setattr(hydrofem.study, "model_result", counting)
+    with shared_reference():
+        first = solve(case)
+        n_first = sum(calls)
+        axial = solve(axial_case)
+    assert n_first == len(case.x0) and sum(calls) == n_first  # not computed again
+    solve(axial_case)
+    assert sum(calls) == 2 * n_first  # outside the context: computed as before
+    # the axial run's reference (Sader's 2D blade: neither box nor axial flow) is the 2D run's
+    reference = [v for v in plain.data_vars if v.startswith("unbounded_")]
+    assert reference
+    for name in reference:
+        for ds in (first, axial):
+            np.testing.assert_array_equal(ds[name].values, plain[name].values)
