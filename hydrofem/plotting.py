@@ -32,12 +32,16 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.mathtext import MathTextParser
 
 from .constants import BOLTZMANN
 from .units import HZ_TO_MHZ, M2_TO_NM2, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ, S_TO_US
 
 #: Resolution of saved PNGs.
 DPI = 150
+#: zlib level of the PNGs (lossless at every level): 3 writes them ~30 % faster than the
+#: default 6, for files ~2 % larger.
+PNG_COMPRESSION = 3
 
 #: Red: the floor at l_f = l_w, i.e. the largest floor gap (the paper's Figs. 2-5).
 FAR_FLOOR_COLOUR = "#d62728"
@@ -115,6 +119,11 @@ def _new_figure(width: float, height: float, **kwargs) -> Figure:
     return fig
 
 
+#: One mathtext parser for the renderers of every fixed-layout figure: matplotlib's Agg
+#: renderer makes its own, and its parse cache is per parser, so each figure would parse every
+#: label with math (the log-axis tick labels, ~10 ms each) again.
+_MATHTEXT_PARSER = MathTextParser("path")
+
 #: Space (inches) between the decorations of the axes (tick and axis labels, title) or the
 #: legend and the figure's edge, in :func:`_fixed_layout`.
 LAYOUT_PAD = 0.06
@@ -128,7 +137,9 @@ def _fixed_layout(fig: Figure, ax, legend_axes=()) -> None:
     The axis labels, tick labels, title and legend are measured once (at the axes' provisional
     place; a tick label that moves with the final axes size is covered by the padding); nothing
     else is (the data, insets inside the axes). The figure then needs a single draw."""
-    renderer = fig.canvas.get_renderer()
+    renderer = fig.canvas.get_renderer()  # also the one savefig draws with (same dpi)
+    if isinstance(getattr(renderer, "mathtext_parser", None), MathTextParser):
+        renderer.mathtext_parser = _MATHTEXT_PARSER
     width, height = fig.get_size_inches()
     pad = LAYOUT_PAD * fig.dpi  # px
     legend_width = 0.0
@@ -157,7 +168,8 @@ def _fixed_layout(fig: Figure, ax, legend_axes=()) -> None:
 
 def _save(fig: Figure, path) -> None:
     if path is not None:
-        fig.savefig(Path(path), dpi=DPI, format="png")
+        fig.savefig(Path(path), dpi=DPI, format="png",
+                    pil_kwargs={"compress_level": PNG_COMPRESSION})
 
 
 def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None,

@@ -14,6 +14,7 @@ the files are written in this process.
 
 from __future__ import annotations
 
+import sys
 import traceback
 from multiprocessing.connection import wait
 from pathlib import Path
@@ -127,6 +128,11 @@ class CaseFiles:
 
 def _child(conn, results, directory: Path, key: str) -> None:
     """One case's files, in a forked process; sends ("ok", names) or ("error", exception)."""
+    # xarray's netCDF writer asks whether a dask.distributed Client schedules the write (to
+    # choose its lock) by importing dask.distributed: ~0.3 s of CPU, here where no Dask can
+    # run. Unless the parent had it loaded, that import fails at once (the lock is then the
+    # one xarray takes without a Client, as before).
+    sys.modules.setdefault("distributed", None)
     try:
         conn.send(("ok", _write_case(results, directory, f"{key}_")))
     except BaseException as exc:  # noqa: BLE001 - reported to the parent, which raises it
