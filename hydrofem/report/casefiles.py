@@ -92,6 +92,8 @@ class CaseFiles:
     def _start(self) -> None:
         from ..parallel import pool_context
 
+        if self._running:  # reap the processes that are done (their slots are free)
+            self._collect(wait(list(self._running), timeout=0))
         context = pool_context()
         forked = self.workers > 0 and context.get_start_method() == "fork"
         if self._pending and forked:
