@@ -150,9 +150,9 @@ def _fixed_layout(fig: Figure, ax, legend_axes=()) -> None:
         legend_width = legend.get_window_extent(renderer).width + pad
     box = ax.get_window_extent(renderer)  # the provisional place (matplotlib's default)
     twins = [a for a in ax.get_shared_x_axes().get_siblings(ax) if a is not ax]  # twinx
-    left, bottom = box.x0 - ax.yaxis.get_tightbbox(renderer).x0, \
-        box.y0 - ax.xaxis.get_tightbbox(renderer).y0
-    top = max(ax.yaxis.get_tightbbox(renderer).y1 - box.y1, 0.0)
+    yaxis = ax.yaxis.get_tightbbox(renderer)
+    left, bottom = box.x0 - yaxis.x0, box.y0 - ax.xaxis.get_tightbbox(renderer).y0
+    top = max(yaxis.y1 - box.y1, 0.0)
     if ax.get_title():
         top = max(top, ax.title.get_window_extent(renderer).y1 - box.y1)
     right = max((t.yaxis.get_tightbbox(renderer).x1 - box.x1 for t in twins

@@ -11,7 +11,7 @@ import pytest
 
 import hydrofem.study
 from hydrofem.report.casefiles import CaseFiles
-from hydrofem.report.reproduce import AXIAL_HYDRODYNAMICS, paper_cases
+from hydrofem.report.reproduce import AXIAL_HYDRODYNAMICS, paper_cases, reproduce
 from hydrofem.results import run_case
 from hydrofem.study import shared_reference
 from hydrofem.testing import SyntheticSqueezeFilmFactory
@@ -53,6 +53,12 @@ def test_a_failing_case_raises_in_the_caller(tmp_path):
         files.finish()
     with pytest.raises(ValueError, match="workers"):
         CaseFiles(tmp_path, workers=-1)
+    with pytest.raises(ValueError, match="twice"), CaseFiles(tmp_path, workers=1) as files:
+        files.submit("y", object())
+        files.submit("y", object())
+    with pytest.raises(ValueError, match="different names"):  # files of one prefix
+        reproduce(tmp_path / "r", progress=False, air="paper-air", water="paper-air")
+    assert not (tmp_path / "r").exists()
 
 
 def test_shared_reference_is_computed_once_and_equal(monkeypatch):

@@ -472,6 +472,9 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
     Report
     """
     air_case, water_case = paper_cases(air, water)
+    if air_case.name == water_case.name:  # the prefix of every file of a case
+        raise ValueError(f"air and water must be cases of different names, both are "
+                         f"{air_case.name!r}")
     if axial is not None and axial not in AXIAL_CHOICES:
         raise ValueError(f"axial must be one of {AXIAL_CHOICES} or None, got {axial!r}")
     check_output_path(out)
