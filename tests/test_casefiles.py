@@ -9,6 +9,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+import hydrofem.report.casefiles
 import hydrofem.study
 from hydrofem.report.casefiles import CaseFiles
 from hydrofem.report.reproduce import AXIAL_HYDRODYNAMICS, paper_cases, reproduce
@@ -47,12 +48,14 @@ def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
     assert sorted(p.name for p in forked.iterdir()) == sorted(written["a"] + written["b"])
 
 
-def test_a_failing_case_raises_in_the_caller(tmp_path):
+def test_a_failing_case_raises_in_the_caller(tmp_path, monkeypatch):
+    # in a forked process, or in this one where fork is not used (NGSolve already loaded here)
     with pytest.raises(AttributeError), CaseFiles(tmp_path, workers=2) as files:
-        files.submit("broken", object())  # no .case: write_results fails in the child
+        files.submit("broken", object())  # no .case: write_results fails
         files.finish()
     with pytest.raises(ValueError, match="workers"):
         CaseFiles(tmp_path, workers=-1)
+    monkeypatch.setattr(hydrofem.report.casefiles, "_write_case", lambda *a: [])
     with pytest.raises(ValueError, match="twice"), CaseFiles(tmp_path, workers=1) as files:
         files.submit("y", object())
         files.submit("y", object())

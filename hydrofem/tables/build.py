@@ -194,7 +194,7 @@ def tabulation(factory) -> str:
     """How a factory's 2D values are computed (part of the cache key): the default factory's
     field-split reduced model (:mod:`hydrofem.fem.reduced_joint`, with its Taylor terms and
     tolerance) or the model's own ``gamma``/``gamma_table``."""
-    if factory is _fem_model_factory:
+    if factory_identity(factory) == factory_identity(_fem_model_factory):
         from ..fem.reduced import DEFAULT_TOL
         from ..fem.reduced_joint import JointReducedModel
 
