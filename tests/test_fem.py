@@ -450,7 +450,7 @@ def test_fem_axial_zero_is_the_2d_solve():
     plain = StokesSolver(straight.mesh, straight.half_width, order=3, condense=False)
     for r, kappa in ((1.0, 0.0), (1.0, 1.5), (100.0, 0.7)):
         res = plain.gamma([r], kappa)[0]
-        assert res == pytest.approx(straight.gamma(r, kappa), rel=1e-11)  # condensed
+        assert res == pytest.approx(straight.gamma(r, kappa), rel=1e-11)  # default: 2D condensed
         assert plain.energy_gamma(r, kappa) == pytest.approx(res, rel=1e-11)
 
 

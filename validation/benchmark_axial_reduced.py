@@ -75,7 +75,7 @@ def per_kappa(model, re, kappas):
         models = [ReducedModel(model.solver, re, [k], tol=AXIAL_TABLE_TOL) for k in kappas]
         table = np.array([m.gamma(re, k) for m, k in zip(models, kappas, strict=True)])
     seconds = time.perf_counter() - t0
-    snaps = [s for m in models for s in m.snapshots]
+    snaps = [s for m in models for s in m.snapshots + m.checked]  # every factorisation
     return table, seconds, snaps
 
 
@@ -113,8 +113,8 @@ def main():
               f"assembly {setup:.1f} s")
         jt, js, jm = joint(model, re, kappas)
         print(f"joint: {js:.1f} s (+ {jm.monitor_seconds:.1f} s monitoring), "
-              f"{len(jm.snapshots)} factorisations", flush=True)
-        snaps = list(jm.snapshots)
+              f"{jm.factorisations} factorisations", flush=True)
+        snaps = list(jm.snapshots + jm.checked)
         compare = n == 0 and not args.no_per_kappa
         if compare:
             pt, ps, psnaps = per_kappa(model, re, kappas)
@@ -124,7 +124,7 @@ def main():
         t0 = time.perf_counter()
         je = direct_errors(model, re, kappas, jt, points)
         direct_s = (time.perf_counter() - t0) / max(len(points), 1)
-        rows.append((gap, "joint", js, len(jm.snapshots), je))
+        rows.append((gap, "joint", js, jm.factorisations, je))
         if compare:
             pe = direct_errors(model, re, kappas, pt, points)
             rows.append((gap, "per kappa", ps, len(psnaps), pe))

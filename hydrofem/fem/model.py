@@ -56,8 +56,10 @@ class Discretisation:
     inverse : str
         ``"sparsecholesky"`` (default) or ``"umfpack"``.
     condense : bool
-        Statically condense the velocity bubbles (default True: the condensed pressure block
-        keeps the pivot-free LDL^T stable; uncondensed P_3 was seen to break down).
+        Statically condense the velocity bubbles of the 2D operator (default True: the
+        condensed pressure block keeps the pivot-free LDL^T stable; uncondensed P_3 was seen
+        to break down). The unpinned 2.5D operator is not condensed
+        (:data:`hydrofem.fem.stokes.CONDENSE_AXIAL`).
     threads : int
         NGSolve threads per solve (default 1; keep 1 when tables run solves in processes).
     """

@@ -47,7 +47,7 @@ with the snapshot's direct Gamma (:attr:`ReducedModel.history`). The greedy stop
 checks all meet ``tol``: the change estimate lags one model behind (it is the error of the
 previous model), so the stopping decision rests on these direct checks at points that were not
 snapshots (:attr:`ReducedModel.final_check`, the worst of the last step); the returned model
-also contains those snapshots.
+is the one these checks were made on (their solves are not added to it: :attr:`checked`).
 """
 
 from __future__ import annotations
@@ -130,8 +130,8 @@ class _Columns:
     def append(self, q: np.ndarray) -> None:
         size = self._size + q.shape[1]
         if size > self._store.shape[1]:
-            store = np.zeros((self._store.shape[0], max(size, 2 * self._store.shape[1], 32)),
-                             order="F")
+            store = np.empty((self._store.shape[0], max(size, 2 * self._store.shape[1], 64)),
+                             order="F")  # empty: only the columns written are ever read
             store[:, :self._size] = self.array
             self._store = store
         self._store[:, self._size:size] = q
@@ -241,7 +241,10 @@ class ReducedModel:
         error of the reduced model before it was added (against the snapshot's direct solve).
     final_check : (Re, kappa, error) or None
         The closing check: the worst direct check of the last greedy step (a point that was
-        not a snapshot before that step), within ``tol``.
+        not a snapshot), within ``tol``.
+    checked : list of (Re, kappa)
+        The points of the closing step's direct checks (solved, compared, not added: the model
+        returned is the one they checked).
     refinement_steps : list of int
         GMRES steps used to refine each snapshot (one back-substitution each).
     """
@@ -296,6 +299,7 @@ class ReducedModel:
         self.snapshots: list[tuple[float, float]] = []
         self.history: list[tuple[float, float, float, float]] = []
         self.final_check = None
+        self.checked: list[tuple[float, float]] = []
         self.refinement_steps: list[int] = []
         self._basis = _Columns(n)
         self._scaled = _Columns(n)  # the basis in weighted coordinates (orthonormal)
@@ -395,6 +399,11 @@ class ReducedModel:
     def _add_snapshot(self, re: float, kappa: float) -> complex:
         """Factorise at (Re, kappa), extend the basis; returns the direct Gamma there."""
         new, direct = self._snapshot(re, kappa)
+        self._absorb(new)
+        return direct
+
+    def _absorb(self, new: np.ndarray) -> None:
+        """Extend the basis by the columns of one snapshot (:meth:`_snapshot`)."""
         if self._scale is None:  # unit weight per field (u, w, p) in the first snapshot
             self._scale = np.ones(new.shape[0])
             for lo, hi in self._blocks:
@@ -411,7 +420,6 @@ class ReducedModel:
         q = q[:, np.abs(np.diag(rr)) > 1e-10]  # what is left of unit columns: drop below 1e-10
         self._scaled.append(q)
         self._extend(q / self._scale[:, None])
-        return direct
 
     def _extend(self, q: np.ndarray) -> None:
         """Append the columns ``q`` to the basis V and the reduced affine parts V^T K V,
@@ -446,17 +454,23 @@ class ReducedModel:
             # a small change: checks (self.checks) at the worst candidates, else a batch
             check = est.max() <= CHECK_CHANGE
             picks = self._pick(est, cand_re, kap, self.checks if check else self.batch, check)
-            errors = []
+            errors, solved = [], []
             for i, j in picks:
                 before = complex(current[i, j])
-                direct = self._add_snapshot(float(cand_re[j]), float(kap[i]))
+                cols, direct = self._snapshot(float(cand_re[j]), float(kap[i]))
+                solved.append(cols)
                 err = float(_relative_change(np.array([before]), np.array([direct]))[0])
                 self.history.append((float(cand_re[j]), float(kap[i]), float(est[i, j]), err))
                 errors.append((err, float(cand_re[j]), float(kap[i])))
             err, r, k = max(errors)
-            if err <= self.tol:  # the model before these snapshots was within tol there
+            if err <= self.tol:  # the model before these solves was within tol at each: they
+                # were the closing checks, and the model is returned as checked (without them)
+                self.checked.extend(self.snapshots[-len(solved):])
+                del self.snapshots[-len(solved):], self._direct[-len(solved):]
                 self.final_check = (r, k, err)
                 return
+            for cols in solved:
+                self._absorb(cols)
             previous = current
         raise SolverError(f"the reduced model did not reach tol = {self.tol:g} with "
                            f"{max_snapshots} snapshots (last estimate {best:.2e})")
@@ -479,6 +493,11 @@ class ReducedModel:
         return chosen
 
     # ---------------------------------------------------------------- online
+    @property
+    def factorisations(self) -> int:
+        """Factorisations the model cost: its snapshots and its closing checks."""
+        return len(self.snapshots) + len(self.checked)
+
     @property
     def size(self) -> int:
         """Dimension of the reduced basis (real columns)."""

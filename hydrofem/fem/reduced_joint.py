@@ -42,6 +42,9 @@ from .reduced import DEFAULT_TOL, ReducedModel, _Columns, _csr_parts, _pruned
 #: Columns whose part left after projection on the basis (unit columns) is below this norm
 #: are dropped (as :class:`ReducedModel`).
 _DROP = 1e-10
+#: A second orthonormalisation round is needed only when a kept direction was this small
+#: (squared, relative to a unit column) before normalising.
+_WELL_KEPT = 1e-8
 
 
 class JointReducedModel(ReducedModel):
@@ -174,9 +177,8 @@ class JointReducedModel(ReducedModel):
             out[:, j] = solved
         return out
 
-    def _add_snapshot(self, re: float, kappa: float) -> complex:
-        """Factorise at (Re, kappa), extend V_U (with supremizers) and V_p; the direct Gamma."""
-        cols, direct = self._snapshot(re, kappa)
+    def _absorb(self, cols: np.ndarray) -> None:
+        """Extend V_U (with supremizers) and V_p by the columns of one snapshot."""
         qp = _orthonormal(cols[self._pdofs], self._pre.array, self._mp)
         sup = [self._solve_x(bt @ qp) for bt in self._bt] if qp.shape[1] else []
         qu = _orthonormal(np.column_stack([cols[self._vfree], *sup]), self._vel.array, self._x)
@@ -194,7 +196,6 @@ class JointReducedModel(ReducedModel):
         cond = self.condition() if self._monitor else math.nan
         self.monitor_seconds += time.perf_counter() - t0
         self.stability.append((len(self.snapshots), self.size, beta, cond))
-        return direct
 
     def condition(self) -> float:
         """Largest 2-norm condition number of the reduced matrix at the corners
@@ -280,7 +281,8 @@ class JointReducedModel(ReducedModel):
 def _orthonormal(new: np.ndarray, basis: np.ndarray, gram) -> np.ndarray:
     """Columns of ``new`` orthonormalised against ``basis`` and each other in the inner product
     of the SPD matrix ``gram`` (projection twice, then eigen-decomposition of the small Gram
-    matrix, twice); directions below :data:`_DROP` of a unit column are dropped."""
+    matrix; all that once more if a kept direction was below :data:`_WELL_KEPT`); directions
+    below :data:`_DROP` of a unit column are dropped."""
     norms = np.sqrt(np.maximum(np.einsum("ij,ij->j", new, gram @ new), 0.0))
     keep = norms > 0
     q = new[:, keep] / norms[keep]
@@ -294,4 +296,6 @@ def _orthonormal(new: np.ndarray, basis: np.ndarray, gram) -> np.ndarray:
         lam, vec = np.linalg.eigh(0.5 * (g + g.T))
         good = lam > (_DROP**2 if rnd == 0 else 0.5)
         q = (q @ vec[:, good]) / np.sqrt(lam[good])
+        if not good.any() or lam[good].min() >= _WELL_KEPT:
+            break  # the round-off left along the basis is at most ~1e-16 / sqrt(lam): small
     return q

@@ -69,6 +69,12 @@ _DIRECT_SOLVERS = ("sparsecholesky", "umfpack")
 DEFAULT_ORDER = 4
 #: Default static condensation: keeps the pivot-free LDL^T (``sparsecholesky``) stable.
 DEFAULT_CONDENSE = True
+#: Static condensation of the 2.5D operator (kappa > 0). Its LDL^T is unpinned and needs none
+#: (P3, P4, P5 on the paper's section: residual ~1e-14 without; P2 falls back to umfpack
+#: either way), and uncondensed its three affine parts are combined per (Re, kappa) in place
+#: instead of re-assembled: one 2.5D solve of the paper's section (P4) took 1.6x the 2D solve
+#: instead of 1.9x, with Gamma equal to 3e-14 (validation/benchmark_fem.py).
+CONDENSE_AXIAL = False
 #: Default steps of iterative refinement after each 2.5D direct solve (kappa > 0). The 2D solve
 #: (kappa = 0) keeps today's single correction by default: bit-for-bit the earlier Gamma and
 #: speed; refinement=2 moves it by ~1.5e-7 on the paper's graded corner mesh (LDL^T round-off).
@@ -94,7 +100,7 @@ class _Operator:
             if axial else [vel]
         self.space = ngs.FESpace([*parts, pre])
         self.axial = axial
-        self.condense = solver.condense
+        self.condense = solver.condense and (CONDENSE_AXIAL or not axial)
         self.n_velocity = sum(s.ndof for s in parts)
         trial, test = self.space.TnT()
         u, p, v, q = trial[0], trial[-1], test[0], test[-1]
@@ -192,9 +198,9 @@ class StokesSolver:
         ``"sparsecholesky"`` (default; fast LDL^T, falls back to ``umfpack`` if it breaks down)
         or ``"umfpack"``.
     condense : bool, optional
-        Statically condense the velocity element bubbles (re-assembles per Re; default
-        :data:`DEFAULT_CONDENSE` = True, without which ``sparsecholesky`` breaks down for
-        P2/P3).
+        Statically condense the velocity element bubbles of the 2D operator (re-assembles per
+        Re; default :data:`DEFAULT_CONDENSE` = True, without which ``sparsecholesky`` breaks
+        down for P2/P3). The 2.5D operator is uncondensed unless :data:`CONDENSE_AXIAL`.
     threads : int
         NGSolve worker threads for assembly and factorisation (1 = serial; use 1 when many
         processes solve in parallel).
