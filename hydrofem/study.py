@@ -68,6 +68,7 @@ __all__ = [
     "model_result",
     "ringdown_window",
     "shared_reference",
+    "table_requests",
     "solve",
 ]
 
@@ -334,6 +335,18 @@ def _geometry_key(case: Case) -> str:
 
     return canonical_json({"section": SectionInfo.from_section(case.fem_section()).as_dict(),
                            "wall_gap": case.wall_gap, "fem": dict(case.fem)})
+
+
+def table_requests(case) -> list:
+    """The Gamma tables that :func:`solve` of ``case`` builds, as
+    :class:`hydrofem.tables.prefetch.TableRequest` (for :func:`hydrofem.tables.prefetch.prefetch`:
+    several studies' tables solved in one pool)."""
+    from .tables.prefetch import TableRequest
+
+    case = _as_case(case)
+    kappas = axial_wavenumbers_of(case) if case.axial_flow else None
+    return [TableRequest(case.fem_section(), case.wall_gap, tuple(case.floor_gaps),
+                         case.reynolds_grid(), dict(case.fem), kappas)]
 
 
 def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory) -> list:

@@ -38,7 +38,8 @@ from ..diagnostics import diagnostics_from_spectrum
 from ..io import atomic_output_dir, check_output_path, to_jsonable
 from ..parallel import serial_blas
 from ..results import Results, run_case
-from ..study import shared_reference
+from ..study import shared_reference, table_requests
+from ..tables.prefetch import prefetch
 from ..timedomain import static_compliance
 from ..units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from . import paper
@@ -500,20 +501,25 @@ def _compute(files, progress, workers, model_factory, cache, air_case, water_cas
     as it is computed, to be written while the next one runs."""
     t0 = time.perf_counter()
     timings, results, axial_results = {}, {}, {}
+    runs = []
+    for key, case in (("water", water_case), ("air", air_case)):
+        runs.append((key, key, case, results, case.name))
+        if axial is not None:
+            runs.append((key, f"{key}-axial", dataclasses.replace(case, hydrodynamics=axial),
+                         axial_results, f"{case.name}-axial"))
+    if cache:  # every missing table of the four runs in one pool, the longest first
+        prefetch([r for *_, run, _, _ in runs for r in table_requests(run)], workers=workers,
+                 progress=progress, model_factory=model_factory)
+        timings["prefetch.table"] = time.perf_counter() - t0
     with shared_reference():  # the Sader-blade reference once per fluid (2D and axial runs)
-        for key, case in (("water", water_case), ("air", air_case)):
-            runs = [(key, case, results, case.name)]
-            if axial is not None:
-                runs.append((f"{key}-axial", dataclasses.replace(case, hydrodynamics=axial),
-                             axial_results, f"{case.name}-axial"))
-            for label, run, store, name in runs:
-                t = time.perf_counter()
-                store[key] = run_case(run, progress=progress, workers=workers,
-                                      model_factory=model_factory, cache=cache)
-                timings.update({f"{label}.{k}": v for k, v in store[key].timings.items()})
-                timings[f"{label}.total"] = time.perf_counter() - t
-                if files is not None:
-                    files.submit(name, store[key])
+        for key, label, run, store, name in runs:
+            t = time.perf_counter()
+            store[key] = run_case(run, progress=progress, workers=workers,
+                                  model_factory=model_factory, cache=cache)
+            timings.update({f"{label}.{k}": v for k, v in store[key].timings.items()})
+            timings[f"{label}.total"] = time.perf_counter() - t
+            if files is not None:
+                files.submit(name, store[key])
     timings["compute"] = time.perf_counter() - t0
     return build_report(results["air"], results["water"], timings,
                         axial_results if axial is not None else None)

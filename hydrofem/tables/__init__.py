@@ -24,6 +24,8 @@ Modules
   and :meth:`GammaTable.build_gaps`);
 * :mod:`~hydrofem.tables.axial` -- Gamma(Re, kappa) over axial wavenumbers
   (:class:`AxialGammaTable`, :meth:`AxialGammaTable.build`) for axial flow;
+* :mod:`~hydrofem.tables.prefetch` -- the missing tables of several studies in one pool
+  (:func:`prefetch`, :class:`TableRequest`);
 * :mod:`~hydrofem.tables.store` -- the stored section description (:class:`SectionInfo`),
   file formats and the per-gap disk cache.
 """
@@ -32,9 +34,12 @@ from .asymptotes import ExtrapolationRange, HighReAsymptote, LowReAsymptote
 from .axial import AxialGammaTable, AxialGammaTableModel
 from .build import BuildResult
 from .grid import reynolds_grid, reynolds_grid_for
+from .prefetch import TableRequest, prefetch
 from .table import GammaTable, GammaTableModel, SectionInfo
 
 __all__ = [
+    "TableRequest",
+    "prefetch",
     "AxialGammaTable",
     "AxialGammaTableModel",
     "BuildResult",
