@@ -75,7 +75,7 @@ def per_kappa(model, re, kappas):
         models = [ReducedModel(model.solver, re, [k], tol=AXIAL_TABLE_TOL) for k in kappas]
         table = np.array([m.gamma(re, k) for m, k in zip(models, kappas, strict=True)])
     seconds = time.perf_counter() - t0
-    snaps = [s for m in models for s in m.snapshots + m.checked]  # every factorisation
+    snaps = [s for m in models for s in m.snapshots]
     return table, seconds, snaps
 
 
@@ -114,7 +114,7 @@ def main():
         jt, js, jm = joint(model, re, kappas)
         print(f"joint: {js:.1f} s (+ {jm.monitor_seconds:.1f} s monitoring), "
               f"{jm.factorisations} factorisations", flush=True)
-        snaps = list(jm.snapshots + jm.checked)
+        snaps = list(jm.snapshots)
         compare = n == 0 and not args.no_per_kappa
         if compare:
             pt, ps, psnaps = per_kappa(model, re, kappas)

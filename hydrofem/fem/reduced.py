@@ -47,7 +47,7 @@ with the snapshot's direct Gamma (:attr:`ReducedModel.history`). The greedy stop
 checks all meet ``tol``: the change estimate lags one model behind (it is the error of the
 previous model), so the stopping decision rests on these direct checks at points that were not
 snapshots (:attr:`ReducedModel.final_check`, the worst of the last step); the returned model
-is the one these checks were made on (their solves are not added to it: :attr:`checked`).
+also contains those snapshots.
 """
 
 from __future__ import annotations
@@ -242,9 +242,6 @@ class ReducedModel:
     final_check : (Re, kappa, error) or None
         The closing check: the worst direct check of the last greedy step (a point that was
         not a snapshot), within ``tol``.
-    checked : list of (Re, kappa)
-        The points of the closing step's direct checks (solved, compared, not added: the model
-        returned is the one they checked).
     refinement_steps : list of int
         GMRES steps used to refine each snapshot (one back-substitution each).
     """
@@ -299,7 +296,6 @@ class ReducedModel:
         self.snapshots: list[tuple[float, float]] = []
         self.history: list[tuple[float, float, float, float]] = []
         self.final_check = None
-        self.checked: list[tuple[float, float]] = []
         self.refinement_steps: list[int] = []
         self._basis = _Columns(n)
         self._scaled = _Columns(n)  # the basis in weighted coordinates (orthonormal)
@@ -462,15 +458,12 @@ class ReducedModel:
                 err = float(_relative_change(np.array([before]), np.array([direct]))[0])
                 self.history.append((float(cand_re[j]), float(kap[i]), float(est[i, j]), err))
                 errors.append((err, float(cand_re[j]), float(kap[i])))
+            for cols in solved:  # the closing checks too: measured, leaving them out of the
+                self._absorb(cols)  # model cost 1e-11 -> 5e-8 (2D) and 8e-6 (joint 2.5D)
             err, r, k = max(errors)
-            if err <= self.tol:  # the model before these solves was within tol at each: they
-                # were the closing checks, and the model is returned as checked (without them)
-                self.checked.extend(self.snapshots[-len(solved):])
-                del self.snapshots[-len(solved):], self._direct[-len(solved):]
+            if err <= self.tol:  # the model before these snapshots was within tol there
                 self.final_check = (r, k, err)
                 return
-            for cols in solved:
-                self._absorb(cols)
             previous = current
         raise SolverError(f"the reduced model did not reach tol = {self.tol:g} with "
                            f"{max_snapshots} snapshots (last estimate {best:.2e})")
@@ -495,8 +488,8 @@ class ReducedModel:
     # ---------------------------------------------------------------- online
     @property
     def factorisations(self) -> int:
-        """Factorisations the model cost: its snapshots and its closing checks."""
-        return len(self.snapshots) + len(self.checked)
+        """Factorisations the model cost (one per snapshot, the closing checks included)."""
+        return len(self.snapshots)
 
     @property
     def size(self) -> int:

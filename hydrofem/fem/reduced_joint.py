@@ -94,12 +94,12 @@ class JointReducedModel(ReducedModel):
     #: worst candidate was seen to pass (1.9e-7) while another table point was off by 1.4e-6
     #: (tol 1e-6); the greedy stops when checks at three separated candidates all meet tol.
     checks = 3
-    #: Two Taylor coefficients in Re per snapshot (eq. R3): the field-split basis with
-    #: supremizers stays stable with them (the whole-vector basis did not, see
-    #: :data:`hydrofem.fem.reduced.MOMENTS`) and the greedy needs fewer factorisations
-    #: (paper water box, l_f = 5 um, tol 1e-6: 11 instead of 14, 11.0 s instead of 15.0 s;
-    #: errors against direct solves <= 5e-9 at 6 table points either way).
-    moments = 2
+    #: One Taylor coefficient in Re per snapshot over (Re, kappa) (:data:`MOMENTS`). Two cut
+    #: the factorisations (paper air box, l_f = 10 um, J = 128: 11 instead of 14), but the
+    #: greedy then closed while a table point was 1.5e-6 off (tol 1e-6; 24 off-snapshot
+    #: checks, validation/benchmark_axial_reduced.py); stricter closing checks (0.1 tol)
+    #: took 17-20 factorisations, slower than one coefficient.
+    moments = None
     #: The 2D space (kappas = [0]): one check closes the greedy along the Re axis, and with
     #: three Taylor coefficients per snapshot one snapshot per greedy step is best (paper
     #: section, l_f = 2 and 10 um, Re 1e-3 ... 1e2 x 41, tol 1e-8: 5 factorisations instead

@@ -409,13 +409,14 @@ def _payload(plan, i: int, kappas: np.ndarray) -> dict:
 def _tabulation(factory) -> str:
     """How a factory's values are computed (part of the cache key): the FEM's joint reduced
     model (:mod:`hydrofem.fem.reduced_joint`, with its tolerance) or one solve per point."""
+    from ..fem.reduced import MOMENTS
     from ..fem.reduced_joint import JointReducedModel
     from .build import _fem_model_factory, tabulation
 
     two_d = f"kappa = 0: the 2D table ({tabulation(factory)})"
     if factory is _fem_model_factory or callable(getattr(factory, "gamma_table", None)):
         return (f"joint (Re, kappa) field-split reduced model with supremizers, "
-                f"{JointReducedModel.moments} Taylor terms per factorisation, tol "
+                f"{JointReducedModel.moments or MOMENTS[True]} Taylor terms per factorisation, tol "
                 f"{AXIAL_TABLE_TOL:g}; {two_d}")
     return f"one solve per point; {two_d}"
 
