@@ -78,7 +78,9 @@ SNAPSHOT_RESIDUAL = 1e-9
 #: Taylor coefficients in Re added per snapshot (eq. R3; each costs one back-substitution).
 #: More were tried and rejected: on the paper section 3 (5) of them cut the snapshots from 9-10
 #: to 7 (5), but on the coarse P3 test mesh the reduced saddle-point system then lost accuracy
-#: (errors 1e-2 with umfpack in 2D, 1e-5 in 2.5D, where 1 coefficient gives 1e-14).
+#: (errors 1e-2 with umfpack in 2D, 1e-5 in 2.5D, where 1 coefficient gives 1e-14). That was
+#: this whole-vector basis; the field-split basis of :mod:`hydrofem.fem.reduced_joint` (the
+#: default 2D tables) stays stable with 3 (``JointReducedModel.moments_2d``).
 MOMENTS = {False: 1, True: 1}
 #: Candidate points per decade of Re for the greedy search.
 CANDIDATES_PER_DECADE = 8
