@@ -53,7 +53,6 @@ also contains those snapshots.
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 
@@ -284,11 +283,13 @@ class ReducedModel:
         op = self.op
         parts = [m for m in op.affine_parts() if m is not None]  # K0, M (, K1)
         data, (cols, ptr, n) = _common_nonzeros(*_csr_parts(parts))
+        if len(data) == 2:  # the 2D space has no axial coupling: K1 = 0 (one code path)
+            data.append(np.zeros_like(data[0]))
         self._data = data
         self._pattern = (cols, ptr, n)
         self._mats = [_pruned(sps.csr_matrix((d, cols, ptr), shape=(n, n))) for d in data]
         self._mass = self._mats[1].astype(complex)  # M applied to complex vectors
-        self._coupling = self._mats[2].astype(complex) if len(self._mats) > 2 else None
+        self._coupling = self._mats[2].astype(complex)
         free = np.array(list(op.space.FreeDofs(False)), dtype=bool)
         if not self.axial:
             free[op.n_velocity] = False  # the pinned pressure dof (StokesSolver, k = 0)
@@ -312,18 +313,16 @@ class ReducedModel:
 
     def _coefficients(self, re: float, kap: float):
         """Weights of (K0, M, K1) in A(Re, kap) (eq. R1)."""
-        return (1.0, kap * kap - 1j * re, kap)[:len(self._mats)]
+        return (1.0, kap * kap - 1j * re, kap)
 
     def _matrix(self, re: float, kap: float):
         """A(Re, kap) of eq. R1 as one complex CSR matrix (one matvec per product)."""
         import scipy.sparse as sps
 
-        k0, mass, *k1 = self._data
+        k0, mass, k1 = self._data
         values = np.empty(k0.size, dtype=complex)
-        values.real = k0 + (kap * kap) * mass  # K0 + kap K1 + kap^2 M ...
-        if k1:
-            values.real += kap * k1[0]
-        values.imag = -re * mass               # ... - i Re M
+        values.real = k0 + (kap * kap) * mass + kap * k1  # K0 + kap K1 + kap^2 M ...
+        values.imag = -re * mass                          # ... - i Re M
         cols, ptr, n = self._pattern
         return sps.csr_matrix((values, cols, ptr), shape=(n, n))
 
@@ -378,13 +377,8 @@ class ReducedModel:
         kap = 0.5 * kappa
         x, vectors, residual, force = self._solve(re, kap)
         if not self._good(x, vectors, residual) and self.solver.inverse == "sparsecholesky":
-            warnings.warn(
-                f"sparsecholesky (LDL^T without pivoting) broke down at Re = {re:.3g}, kappa = "
-                f"{kappa:.3g} (refined residual {residual:.1e}); switching this solver to "
-                "umfpack", RuntimeWarning, stacklevel=5)
-            self.solver.inverse = "umfpack"
-            for o in self.solver._ops.values():
-                o.factors.clear()
+            self.solver._switch_to_umfpack(f" at Re = {re:.3g}, kappa = {kappa:.3g} (refined "
+                                           f"residual {residual:.1e})", stacklevel=6)
             x, vectors, residual, force = self._solve(re, kap)
         if not self._good(x, vectors, residual):
             raise FloatingPointError(f"the snapshot solve failed at Re = {re!r}, "

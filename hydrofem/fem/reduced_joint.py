@@ -133,20 +133,12 @@ class JointReducedModel(ReducedModel):
 
         op = self.op
         nv = op.n_velocity
-        n = self._lift.size
-        if not self.axial:  # the 2D space: K1 = 0, so that the 2.5D algebra below applies
-            zero = sps.csr_matrix((n, n))
-            self._mats.append(zero)
-            self._reduced.append(np.zeros((0, 0)))
-            self._lifted.append(np.zeros(n))
-            self._vl.append(np.zeros(0))
-            self._ll.append(0.0)
         self._vfree = np.flatnonzero(self._free[:nv])           # free velocity dofs
         self._pdofs = np.flatnonzero(self._free[nv:]) + nv      # free pressure dofs (2D: pin)
         k0 = self._mats[0]
         self._x = _pruned(k0[self._vfree][:, self._vfree].tocsr())  # X: Laplacian (eq. J1)
         self._bt = [_pruned(m[self._vfree][:, self._pdofs].tocsr())  # B0^T, B1^T (vel. x p)
-                    for m in (k0, self._mats[2])[:2 if self.axial else 1]]
+                    for m in (k0, self._mats[2])[:2 if self.axial else 1]]  # 2D: K1 = 0
         trial, test = op.space.TnT()
         mp = ngs.BilinearForm(trial[-1] * test[-1] * ngs.dx).Assemble()
         (data,), (cols, ptr, size) = _csr_parts([mp.mat])
@@ -162,10 +154,6 @@ class JointReducedModel(ReducedModel):
         self._pre = _Columns(self._pdofs.size)  # V_p on the pressure dofs
         self._kind = np.zeros(0, dtype=bool)          # True for the pressure columns
         self.stability: list[tuple[int, int, float, float]] = []
-
-    def _coefficients(self, re: float, kap: float):
-        """Weights of (K0, M, K1) in A(Re, kap) (eq. R1; K1 = 0 in the 2D space)."""
-        return (1.0, kap * kap - 1j * re, kap)
 
     def _solve_x(self, rhs: np.ndarray) -> np.ndarray:
         """X^{-1} rhs (columns; rhs on the free velocity dofs), by the factorisation of X."""

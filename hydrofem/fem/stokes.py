@@ -287,12 +287,7 @@ class StokesSolver:
             value = self._solve_force(op, pin, self._steps(kappa))
         if not math.isfinite(value.real) or not math.isfinite(value.imag):
             if self.inverse == "sparsecholesky":
-                warnings.warn(
-                    "sparsecholesky (LDL^T without pivoting) broke down; switching this solver "
-                    "to umfpack", RuntimeWarning, stacklevel=2)
-                self.inverse = "umfpack"
-                for o in self._ops.values():
-                    o.factors.clear()
+                self._switch_to_umfpack("", stacklevel=3)
                 with _threads(self.threads):
                     value = self._solve_force(op, pin, self._steps(kappa))
             if not math.isfinite(value.real) or not math.isfinite(value.imag):
@@ -300,6 +295,15 @@ class StokesSolver:
                     f"the unsteady Stokes factorisation failed at Re = {re!r}, kappa = "
                     f"{kappa!r} (non-finite force)")
         return value
+
+    def _switch_to_umfpack(self, where: str, stacklevel: int) -> None:
+        """After a breakdown of the pivot-free LDL^T (``where``: its circumstances, for the
+        warning): this solver factorises with umfpack from now on (every operator)."""
+        warnings.warn(f"sparsecholesky (LDL^T without pivoting) broke down{where}; switching "
+                      "this solver to umfpack", RuntimeWarning, stacklevel=stacklevel)
+        self.inverse = "umfpack"
+        for o in self._ops.values():
+            o.factors.clear()
 
     def _solve_force(self, op: _Operator, pin: bool, steps: int = 0) -> complex:
         mat = op.a.mat
