@@ -64,3 +64,8 @@ def test_a_failing_gap_is_left_to_its_study(tmp_path, monkeypatch):
 def test_bad_request():
     with pytest.raises(ValueError, match="floor_gaps"):
         prefetch([TableRequest(SECTION, 5 * B, (-1e-6,), RE, {})], workers=1, progress=False)
+    with pytest.raises(ValueError, match="axial_wavenumbers"):
+        prefetch([TableRequest(SECTION, 5 * B, GAPS, RE, {}, np.array([0.0, -1.0]))],
+                 workers=1, progress=False)
+    with pytest.raises(ValueError, match="workers"):
+        prefetch([], workers=0, progress=False)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import parallel
+from .._validation import require_count
 from . import axial, build, store
 from .table import GammaTable
 
@@ -69,7 +70,15 @@ def prefetch(requests, *, workers=None, progress: bool = True, model_factory=Non
     -------
     int
         The number of cache entries written.
+
+    Raises
+    ------
+    ValueError
+        A request the table builds reject (sizes <= 0, a bad Re grid or kappa < 0, naming
+        the parameter), or ``workers`` < 1.
     """
+    if workers is not None:
+        require_count("workers", workers)  # also when every table is cached already
     twod, ax = {}, {}  # cache path -> (plan, gap index[, kappas])
     for req in requests:
         plan = build._BuildPlan.create(req.section, req.wall_gap, req.floor_gaps, req.reynolds,
