@@ -42,6 +42,9 @@ from .reduced import DEFAULT_TOL, ReducedModel, _Columns, _csr_parts, _pruned
 #: Columns whose part left after projection on the basis (unit columns) is below this norm
 #: are dropped (as :class:`ReducedModel`).
 _DROP = 1e-10
+#: A column that kept at least this fraction of its norm in the projection on the basis is
+#: not projected a second time ("twice is enough": it is orthogonal to ~1e-15 after one).
+_KEPT_ONCE = 0.1
 #: A second orthonormalisation round is needed only when a kept direction was this small
 #: (squared, relative to a unit column) before normalising.
 _WELL_KEPT = 1e-8
@@ -152,6 +155,22 @@ class JointReducedModel(ReducedModel):
         self._xin, self._xout = x_mat.CreateColVector(), x_mat.CreateColVector()
         self._vel = _Columns(self._vfree.size)  # V_U on the free velocity dofs
         self._pre = _Columns(self._pdofs.size)  # V_p on the pressure dofs
+        self._xv = _Columns(self._vfree.size)   # X V_U and M_p V_p (the projections)
+        self._mpv = _Columns(self._pdofs.size)
+        # the affine parts by field blocks (velocity u = (u, w) on the free dofs, pressure p),
+        # None where a block is empty (M lives on (u, u) only, K1 on (u, p) only, no (p, p)):
+        # the reduced blocks are formed from these (_extend), never from whole vectors
+        def block(m, rows, cols):
+            sub = _pruned(m[rows][:, cols].tocsr())
+            return sub if sub.nnz else None
+
+        v, p = self._vfree, self._pdofs
+        self._uu = [block(m, v, v) for m in self._mats]
+        self._pu = [block(m, p, v) for m in self._mats]  # K_up = K_pu^T (symmetric parts)
+        self._pp = [block(m, p, p) for m in self._mats]
+        self._pv = [None if b is None else _Columns(p.size) for b in self._pu]  # K_pu V_U
+        self._lifted_u = [kl[v] for kl in self._lifted]
+        self._lifted_p = [kl[p] for kl in self._lifted]
         self._kind = np.zeros(0, dtype=bool)          # True for the pressure columns
         self.stability: list[tuple[int, int, float, float]] = []
 
@@ -167,23 +186,55 @@ class JointReducedModel(ReducedModel):
 
     def _absorb(self, cols: np.ndarray) -> None:
         """Extend V_U (with supremizers) and V_p by the columns of one snapshot."""
-        qp = _orthonormal(cols[self._pdofs], self._pre.array, self._mp)
+        qp = _orthonormal(cols[self._pdofs], self._pre.array, self._mp, self._mpv.array)
         sup = [self._solve_x(bt @ qp) for bt in self._bt] if qp.shape[1] else []
-        qu = _orthonormal(np.column_stack([cols[self._vfree], *sup]), self._vel.array, self._x)
-        self._vel.append(qu)
-        self._pre.append(qp)
-        n = self._lift.size
-        q = np.zeros((n, qu.shape[1] + qp.shape[1]))
-        q[self._vfree, :qu.shape[1]] = qu
-        q[self._pdofs, qu.shape[1]:] = qp
-        self._extend(q)
+        qu = _orthonormal(np.column_stack([cols[self._vfree], *sup]), self._vel.array, self._x,
+                          self._xv.array)
+        xq = self._x @ qu  # = K0_uu qu (the first block of _extend_blocks)
+        self._extend_blocks(qu, qp, xq)
+        self._xv.append(xq)
+        self._mpv.append(self._mp @ qp)
         self._kind = np.concatenate([self._kind, np.zeros(qu.shape[1], bool),
                                      np.ones(qp.shape[1], bool)])
-        beta = min(self.inf_sup(k) for k in self._kappa_set) if self._kind.any() else 0.0
+        beta = self._min_inf_sup(self._kappa_set) if self._kind.any() else 0.0
         t0 = time.perf_counter()
         cond = self.condition() if self._monitor else math.nan
         self.monitor_seconds += time.perf_counter() - t0
         self.stability.append((len(self.snapshots), self.size, beta, cond))
+
+    def _extend_blocks(self, qu: np.ndarray, qp: np.ndarray, xq: np.ndarray) -> None:
+        """Append qu to V_U and qp to V_p, and their rows and columns to the reduced affine
+        parts V^T K V and V^T K l (V = blockdiag(V_U, V_p), columns in the order added).
+
+        The same numbers as :meth:`ReducedModel._extend` of the scattered columns, from the
+        field blocks of K: per block one product with the new columns; V_U^T K_up qp as
+        (K_pu V_U)^T qp, with K_pu V_U kept as the basis grows (n_p rows instead of n_u).
+        ``xq`` is X qu = K0_uu qu, known from the orthonormalisation."""
+        vel, pre = self._vel.array, self._pre.array
+        u_old, cu, cp = ~self._kind, qu.shape[1], qp.shape[1]
+        r = self._kind.size
+        for i in range(len(self._mats)):
+            uu, pu, pp, pv = self._uu[i], self._pu[i], self._pp[i], self._pv[i]
+            new = np.zeros((r + cu + cp, cu + cp))  # the new columns of V^T K V
+            rows_u = np.flatnonzero(np.concatenate([u_old, np.ones(cu, bool), np.zeros(cp, bool)]))
+            rows_p = np.flatnonzero(np.concatenate([~u_old, np.zeros(cu, bool), np.ones(cp, bool)]))
+            if uu is not None:  # (u, u): V_U^T K_uu qu, qu^T K_uu qu
+                kq = xq if i == 0 else uu @ qu
+                new[rows_u, :cu] = np.vstack([vel.T @ kq, qu.T @ kq])
+            if pu is not None:  # (p, u) and (u, p): K_pu qu and (K_pu V_U)^T qp
+                kq = pu @ qu
+                new[rows_p, :cu] = np.vstack([pre.T @ kq, qp.T @ kq])
+                new[rows_u, cu:] = np.vstack([pv.array.T @ qp, kq.T @ qp])
+                pv.append(kq)
+            if pp is not None:  # (p, p)
+                kq = pp @ qp
+                new[rows_p, cu:] = np.vstack([pre.T @ kq, qp.T @ kq])
+            old = self._reduced[i]
+            self._reduced[i] = np.block([[old, new[:r]], [new[:r].T, new[r:]]])
+            self._vl[i] = np.concatenate([self._vl[i], qu.T @ self._lifted_u[i],
+                                          qp.T @ self._lifted_p[i]])
+        self._vel.append(qu)
+        self._pre.append(qp)
 
     def condition(self) -> float:
         """Largest 2-norm condition number of the reduced matrix at the corners
@@ -254,11 +305,25 @@ class JointReducedModel(ReducedModel):
 
     def inf_sup(self, kappa: float) -> float:
         """The reduced inf-sup constant beta_r(kappa) of eq. J1 (current basis)."""
+        return self._min_inf_sup([kappa])
+
+    def _min_inf_sup(self, kappas) -> float:
+        """min over ``kappas`` of beta_r (eq. J1): with b(kap) = b0 + kap b1 (the reduced
+        (p, u) blocks of K0 and K1, kap = kappa / 2), b b^T is a quadratic in kap of three
+        products formed once."""
         u, p = ~self._kind, self._kind
         k0, _, k1 = self._reduced
-        b = k0[np.ix_(p, u)] + 0.5 * float(kappa) * k1[np.ix_(p, u)]
+        b0, b1 = k0[np.ix_(p, u)], k1[np.ix_(p, u)]
         with serial_blas():
-            return float(math.sqrt(max(np.linalg.eigvalsh(b @ b.T)[0], 0.0)))
+            c00, c01, c11 = b0 @ b0.T, b0 @ b1.T, b1 @ b1.T
+            lam = min(np.linalg.eigvalsh(c00 + kap * (c01 + c01.T) + kap * kap * c11)[0]
+                      for kap in 0.5 * np.asarray(kappas, dtype=float).ravel())
+        return float(math.sqrt(max(lam, 0.0)))
+
+    @property
+    def size(self) -> int:
+        """Dimension of the reduced basis (real columns of V_U and V_p)."""
+        return int(self._kind.size)
 
     @property
     def sizes(self) -> tuple[int, int]:
@@ -266,21 +331,32 @@ class JointReducedModel(ReducedModel):
         return int(np.sum(~self._kind)), int(np.sum(self._kind))
 
 
-def _orthonormal(new: np.ndarray, basis: np.ndarray, gram) -> np.ndarray:
+def _orthonormal(new: np.ndarray, basis: np.ndarray, gram, gram_basis=None) -> np.ndarray:
     """Columns of ``new`` orthonormalised against ``basis`` and each other in the inner product
-    of the SPD matrix ``gram`` (projection twice, then eigen-decomposition of the small Gram
-    matrix; all that once more if a kept direction was below :data:`_WELL_KEPT`); directions
-    below :data:`_DROP` of a unit column are dropped."""
+    of the SPD matrix ``gram``: projection, once more for the columns that kept less than
+    :data:`_KEPT_ONCE` of their norm, then eigen-decomposition of the small Gram matrix; all
+    that once more if a kept direction was below :data:`_WELL_KEPT`; directions below
+    :data:`_DROP` of a unit column are dropped. ``gram_basis``: gram @ basis if known (then
+    the projections cost no sparse products)."""
+    if gram_basis is None:
+        gram_basis = gram @ basis if basis.shape[1] else basis
     norms = np.sqrt(np.maximum(np.einsum("ij,ij->j", new, gram @ new), 0.0))
     keep = norms > 0
     q = new[:, keep] / norms[keep]
     for rnd in range(2):
-        for _ in range(2):
-            if basis.shape[1]:
-                q = q - basis @ (basis.T @ (gram @ q))
+        gq = None
+        if basis.shape[1]:
+            q = q - basis @ (gram_basis.T @ q)
+            gq = gram @ q
+            # a column that kept a fraction f of its unit norm is orthogonal to the basis to
+            # ~eps / f after one projection: project again only where f < _KEPT_ONCE
+            again = np.flatnonzero(np.einsum("ij,ij->j", q, gq) < _KEPT_ONCE**2)
+            if again.size:
+                q[:, again] -= basis @ (gram_basis.T @ q[:, again])
+                gq[:, again] = gram @ q[:, again]
         if q.shape[1] == 0:
             return q
-        g = q.T @ (gram @ q)
+        g = q.T @ (gram @ q if gq is None else gq)
         lam, vec = np.linalg.eigh(0.5 * (g + g.T))
         good = lam > (_DROP**2 if rnd == 0 else 0.5)
         q = (q @ vec[:, good]) / np.sqrt(lam[good])

@@ -126,7 +126,8 @@ class _Operator:
         else:  # assemble K0, K1, M once; combine per (Re, kappa) in place (same sparsity)
             forms = [stiff, mass] + ([coupling] if coupling is not None else [])
             self._parts = [ngs.BilinearForm(f * ngs.dx).Assemble() for f in forms]
-            self.a = ngs.BilinearForm(form * ngs.dx).Assemble()
+            self.a = None  # A(Re, kappa): a matrix of K0's sparsity, formed by set()
+            self._mat = self._parts[0].mat.CreateMatrix()
         self.freedofs = {}
         for pin in (True, False) if axial else (True,):
             free = ngs.BitArray(self.space.FreeDofs(self.condense))
@@ -137,6 +138,11 @@ class _Operator:
         lift = ngs.GridFunction(self.space)
         lift.components[0].Set(ngs.CF((0, 1)), definedon=mesh.Boundaries("section"))
         self.lift = lift.vec
+
+    @property
+    def mat(self):
+        """The matrix A(Re, kappa) of the last :meth:`set` (condensed: the Schur complement)."""
+        return self._mat if self.a is None else self.a.mat
 
     def free_mask(self, pin: bool) -> np.ndarray:
         """The free dofs of the factorisation ``pin`` as a boolean array (cached)."""
@@ -167,7 +173,7 @@ class _Operator:
             self._kap.Set(kap)
             self.a.Assemble()
             return
-        values = self.a.mat.AsVector()
+        values = self._mat.AsVector()
         stiff, mass, *coupling = (f.mat.AsVector() for f in self._parts)
         values.data = stiff + (kap * kap - 1j * re) * mass
         if coupling:
@@ -178,7 +184,7 @@ class _Operator:
         if inv is not None and inverse == "sparsecholesky":
             inv.Update()
         else:
-            inv = self.factors[pin] = self.a.mat.Inverse(self.freedofs[pin], inverse=inverse)
+            inv = self.factors[pin] = self.mat.Inverse(self.freedofs[pin], inverse=inverse)
         return inv
 
 
@@ -306,7 +312,7 @@ class StokesSolver:
             o.factors.clear()
 
     def _solve_force(self, op: _Operator, pin: bool, steps: int = 0) -> complex:
-        mat = op.a.mat
+        mat = op.mat
         inv = op.factor(pin, self.inverse)
         x = op.lift.CreateVector()
         x.data = op.lift
@@ -346,7 +352,7 @@ class StokesSolver:
             gf.vec.data = op.lift
             r = gf.vec.CreateVector()
             for _ in range(1 + self._steps(kappa)):
-                r.data = -op.a.mat * gf.vec
+                r.data = -op.mat * gf.vec
                 gf.vec.data += inv * r
         comps = gf.components[:-1]
         order = 2 * self.order + 2  # a few bonus orders for curved and graded cells
