@@ -37,7 +37,7 @@ import time
 import numpy as np
 
 from ..parallel import serial_blas
-from .reduced import DEFAULT_TOL, ReducedModel, _Columns, _csr_parts, _pruned
+from .reduced import DEFAULT_TOL, ReducedModel, _Columns, _csr_parts
 
 #: Columns whose part left after projection on the basis (unit columns) is below this norm
 #: are dropped (as :class:`ReducedModel`).
@@ -138,36 +138,38 @@ class JointReducedModel(ReducedModel):
         nv = op.n_velocity
         self._vfree = np.flatnonzero(self._free[:nv])           # free velocity dofs
         self._pdofs = np.flatnonzero(self._free[nv:]) + nv      # free pressure dofs (2D: pin)
-        k0 = self._mats[0]
-        self._x = _pruned(k0[self._vfree][:, self._vfree].tocsr())  # X: Laplacian (eq. J1)
-        self._bt = [_pruned(m[self._vfree][:, self._pdofs].tocsr())  # B0^T, B1^T (vel. x p)
-                    for m in (k0, self._mats[2])[:2 if self.axial else 1]]  # 2D: K1 = 0
-        trial, test = op.space.TnT()
-        mp = ngs.BilinearForm(trial[-1] * test[-1] * ngs.dx).Assemble()
-        (data,), (cols, ptr, size) = _csr_parts([mp.mat])
-        self._mp = sps.csr_matrix((data, cols, ptr), shape=(size, size))[self._pdofs][
-            :, self._pdofs].tocsr()
-        # X is real: a real LDL^T of it (NGSolve's, as the snapshots) is ~3x faster per
-        # supremizer than that of the complex space's matrix
-        x = self._x.tocoo()
-        x_mat = ngs.la.SparseMatrixd.CreateFromCOO(x.row, x.col, x.data, *x.shape)
-        self._x_inv = x_mat.Inverse(inverse="sparsecholesky")
-        self._xin, self._xout = x_mat.CreateColVector(), x_mat.CreateColVector()
-        self._vel = _Columns(self._vfree.size)  # V_U on the free velocity dofs
-        self._pre = _Columns(self._pdofs.size)  # V_p on the pressure dofs
-        self._xv = _Columns(self._vfree.size)   # X V_U and M_p V_p (the projections)
-        self._mpv = _Columns(self._pdofs.size)
         # the affine parts by field blocks (velocity u = (u, w) on the free dofs, pressure p),
         # None where a block is empty (M lives on (u, u) only, K1 on (u, p) only, no (p, p)):
-        # the reduced blocks are formed from these (_extend), never from whole vectors
+        # the reduced blocks are formed from these (_extend_blocks), never from whole vectors
         def block(m, rows, cols):
-            sub = _pruned(m[rows][:, cols].tocsr())
+            sub = m[rows][:, cols].tocsr()  # a new matrix: pruned in place
+            sub.eliminate_zeros()
             return sub if sub.nnz else None
 
         v, p = self._vfree, self._pdofs
         self._uu = [block(m, v, v) for m in self._mats]
         self._pu = [block(m, p, v) for m in self._mats]  # K_up = K_pu^T (symmetric parts)
         self._pp = [block(m, p, p) for m in self._mats]
+        self._x = self._uu[0]  # X: the Laplacian (eq. J1)
+        self._bt = [b.T.tocsr() for b in (self._pu[0], self._pu[2]) if b is not None]  # B^T
+        trial, test = op.space.TnT()
+        mp = ngs.BilinearForm(trial[-1] * test[-1] * ngs.dx).Assemble()
+        (data,), (cols, ptr, size) = _csr_parts([mp.mat])
+        self._mp = sps.csr_matrix((data, cols, ptr), shape=(size, size))[p][:, p].tocsr()
+        # X is real: a real LDL^T of it (NGSolve's, as the snapshots) is ~3x faster per
+        # supremizer than that of the complex space's matrix; assembled on the real velocity
+        # space (the same dofs as the first n_velocity ones of the space)
+        x_mat, x_free = op.velocity_laplacian()
+        if x_mat.height != nv or not np.array_equal(np.array(list(x_free), dtype=bool),
+                                                    self._free[:nv]):
+            raise RuntimeError("the real velocity space does not match the Stokes space")
+        self._x_inv = x_mat.Inverse(x_free, inverse="sparsecholesky")
+        self._xin, self._xout = x_mat.CreateColVector(), x_mat.CreateColVector()
+        self._xin.FV().NumPy()[:] = 0.0
+        self._vel = _Columns(v.size)   # V_U on the free velocity dofs
+        self._pre = _Columns(p.size)   # V_p on the pressure dofs
+        self._xv = _Columns(v.size)    # X V_U and M_p V_p (the projections)
+        self._mpv = _Columns(p.size)
         self._pv = [None if b is None else _Columns(p.size) for b in self._pu]  # K_pu V_U
         self._lifted_u = [kl[v] for kl in self._lifted]
         self._lifted_p = [kl[p] for kl in self._lifted]
@@ -179,9 +181,9 @@ class JointReducedModel(ReducedModel):
         out = np.empty_like(rhs)
         given, solved = self._xin.FV().NumPy(), self._xout.FV().NumPy()
         for j in range(rhs.shape[1]):
-            given[:] = rhs[:, j]
+            given[self._vfree] = rhs[:, j]  # the Dirichlet entries stay 0
             self._xout.data = self._x_inv * self._xin
-            out[:, j] = solved
+            out[:, j] = solved[self._vfree]
         return out
 
     def _absorb(self, cols: np.ndarray) -> None:

@@ -94,10 +94,9 @@ class _Operator:
         import ngsolve as ngs
 
         mesh, order, unit = solver.mesh, solver.order, solver.length_unit
-        vel = ngs.VectorH1(mesh, order=order, dirichlet="section|wall", complex=True)
+        self._mesh, self._order = mesh, order
+        parts = self._velocity_spaces(complex_=True, axial=axial)
         pre = ngs.H1(mesh, order=order - 1, complex=True)
-        parts = [vel, ngs.H1(mesh, order=order, dirichlet="section|wall", complex=True)] \
-            if axial else [vel]
         self.space = ngs.FESpace([*parts, pre])
         self.axial = axial
         self.condense = solver.condense and (CONDENSE_AXIAL or not axial)
@@ -138,6 +137,33 @@ class _Operator:
         lift = ngs.GridFunction(self.space)
         lift.components[0].Set(ngs.CF((0, 1)), definedon=mesh.Boundaries("section"))
         self.lift = lift.vec
+
+    def _velocity_spaces(self, complex_: bool, axial: bool) -> list:
+        """The velocity components: u = (u_y, u_z) (VectorH1) and, in 2.5D, w (H1)."""
+        import ngsolve as ngs
+
+        spaces = [ngs.VectorH1(self._mesh, order=self._order, dirichlet="section|wall",
+                               complex=complex_)]
+        if axial:
+            spaces.append(ngs.H1(self._mesh, order=self._order, dirichlet="section|wall",
+                                 complex=complex_))
+        return spaces
+
+    def velocity_laplacian(self):
+        """(X, free): the real matrix of the velocity block of K0 (the Laplacian of each
+        velocity component) on the velocity dofs, numbered as the first :attr:`n_velocity`
+        dofs of :attr:`space`, and its free dofs (an NGSolve BitArray)."""
+        import ngsolve as ngs
+
+        parts = self._velocity_spaces(complex_=False, axial=self.axial)
+        space = ngs.FESpace(parts) if len(parts) > 1 else parts[0]
+        trial, test = space.TnT()
+        if len(parts) == 1:
+            form = ngs.InnerProduct(ngs.grad(trial), ngs.grad(test))
+        else:
+            form = (ngs.InnerProduct(ngs.grad(trial[0]), ngs.grad(test[0]))
+                    + ngs.grad(trial[1]) * ngs.grad(test[1]))
+        return ngs.BilinearForm(form * ngs.dx).Assemble().mat, space.FreeDofs()
 
     @property
     def mat(self):
