@@ -77,7 +77,7 @@ from .beam import Beam
 from .constants import BOLTZMANN
 from .fluid import Fluid
 from .hydrodynamics.base import check_width, gamma_at, supports_axial_flow
-from .spectrum import Peak, _refine_maximum, mass_loading
+from .spectrum import Peak, _bracket, _refine_maxima, mass_loading
 
 HYDRODYNAMICS = ("full", "uncoupled", "diagonal")
 OWN_WAVENUMBERS = ("beta", "harmonic")
@@ -341,43 +341,67 @@ class CoupledSpectrum:
         else:  # H once on the grid: the total, the modal terms and the nodes' unit terms
             h_grid = self._response(grid)
             total, diag = self._from_response(grid, h_grid)
-        own = []
-        for n in range(self.n_modes):
+        modes = np.arange(self.n_modes)
+        brackets = []
+        for n in modes:
             sel = np.flatnonzero((grid >= fn[n] / 50.0) & (grid <= fn[n] * 1.5))
             if node[n]:  # where the mode would peak: its unit-stiffness term
-                unit = (self._unit_term(n, grid[sel]) if h_grid is None else
+                term = (self._unit_term(n, grid[sel]) if h_grid is None else
                         np.abs(h_grid[sel, n, n].imag) / grid[sel])
-                j = int(sel[np.argmax(unit)])
-                own.append((_refine_maximum(lambda f, n=n: self._unit_term(n, f), grid, j), 0.0))
-                continue
-            j = int(sel[np.argmax(diag[n, sel])])
-            f_own = _refine_maximum(lambda f, n=n: self.evaluate(f)[1][n], grid, j)
-            own.append((f_own, float(self.evaluate(f_own)[1][n, 0])))
+            else:
+                term = diag[n, sel]
+            brackets.append(_bracket(grid, int(sel[np.argmax(term)])))
+        f_own = _refine_maxima(lambda f, active: self._own_terms(f, modes[active], node),
+                               brackets)
+        g_own = np.where(node, 0.0, self._own_terms(f_own, modes, node))
         finite = [n for n in range(self.n_modes) if not node[n]]
-        out = []
-        for n in range(self.n_modes):
-            f_own, g_own = own[n]
-            if node[n]:
-                out.append(Peak(n + 1, f_own, 0.0, False, self._quality(f_own, n), is_node=True))
-                continue
-            i = finite.index(n)
-            lo = np.sqrt(own[finite[i - 1]][0] * f_own) if i > 0 else f_own / 4.0
-            hi = np.sqrt(own[finite[i + 1]][0] * f_own) if i + 1 < len(finite) else f_own * 4.0
+        windows = []
+        for i, n in enumerate(finite):
+            lo = np.sqrt(f_own[finite[i - 1]] * f_own[n]) if i > 0 else f_own[n] / 4.0
+            hi = (np.sqrt(f_own[finite[i + 1]] * f_own[n]) if i + 1 < len(finite)
+                  else f_own[n] * 4.0)
             sel = np.flatnonzero((grid > lo) & (grid < hi))
             v = total[sel]
             interior = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
-            if interior.size == 0:
-                out.append(Peak(n + 1, f_own, g_own, False, self._quality(f_own, n)))
-                continue
-            j = int(sel[interior[np.argmax(v[interior])]])
-            f_p = _refine_maximum(lambda f: self.evaluate(f)[0], grid, j)
-            out.append(Peak(n + 1, f_p, float(self.evaluate(f_p)[0][0]), True,
-                            self._quality(f_p, n)))
+            if interior.size:
+                windows.append((n, _bracket(grid, int(sel[interior[np.argmax(v[interior])]]))))
+        f_p = _refine_maxima(lambda f, _: self.evaluate(f)[0], [b for _, b in windows])
+        g_p = self.evaluate(f_p)[0] if windows else np.empty(0)
+        found = {n: (f, g) for (n, _), f, g in zip(windows, f_p, g_p, strict=True)}
+        f_all = np.array([found[n][0] if n in found else f_own[n] for n in modes])
+        quality = self._qualities(f_all)
+        out = []
+        for n in modes:
+            q = float(quality[n])
+            if node[n]:
+                out.append(Peak(n + 1, float(f_own[n]), 0.0, False, q, is_node=True))
+            elif n in found:
+                out.append(Peak(n + 1, float(found[n][0]), float(found[n][1]), True, q))
+            else:
+                out.append(Peak(n + 1, float(f_own[n]), float(g_own[n]), False, q))
         return out
 
-    def _quality(self, f: float, n: int) -> float:
-        g = self.gamma_matrix([f])[0, n, n]
-        return float((1.0 / mass_loading(self.beam, self.fluid) + g.real) / g.imag)
+    def _own_terms(self, f: np.ndarray, modes: np.ndarray, node: np.ndarray) -> np.ndarray:
+        """Mode modes[i]'s own-peak objective at f[i] (Hz), one evaluation of H for all: its
+        diagonal contribution, or for a node its unit term (:meth:`_unit_term`)."""
+        rows = np.arange(f.size)
+        if self.hydrodynamics == "diagonal":
+            out = self.evaluate(f)[1][modes, rows]
+            if node[modes].any():
+                unit = np.abs(response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))[
+                    rows, modes, modes].imag) / f
+                out = np.where(node[modes], unit, out)
+            return out
+        h = self._response(f)
+        out = self._from_response(f, h)[1][modes, rows]
+        return np.where(node[modes], np.abs(h[rows, modes, modes].imag) / f, out)
+
+    def _qualities(self, f: np.ndarray) -> np.ndarray:
+        """:meth:`_quality` of mode n at f[n] (Hz) for every mode, in one evaluation."""
+        g = self.gamma_matrix(f)
+        n = np.arange(f.size)
+        g = g[n, n, n]
+        return (1.0 / mass_loading(self.beam, self.fluid) + g.real) / g.imag
 
     def _unit_term(self, n: int, f: np.ndarray) -> np.ndarray:
         """|Im H_nn| / f at f: where a mode with a node at x0 would peak."""

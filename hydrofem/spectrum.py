@@ -31,7 +31,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ._validation import require_count, require_position, require_positive, require_positive_array
 from .beam import Beam
@@ -217,66 +216,207 @@ class Spectrum:
         geometric midpoints to the neighbouring modes' own peaks (this is what the paper's
         tables report), refined to machine-level precision with a bounded scalar search.
         """
-        own = [self._own_peak(n) for n in range(self.n_modes)]
+        own = self._own_peaks()
         finite = [n for n in range(self.n_modes) if np.isfinite(self.spring_constants[n])]
+        windows = {}
+        for i, n in enumerate(finite):
+            f_own = own[n][0]
+            lo = np.sqrt(own[finite[i - 1]][0] * f_own) if i > 0 else f_own / 4.0
+            hi = np.sqrt(own[finite[i + 1]][0] * f_own) if i + 1 < len(finite) else f_own * 4.0
+            windows[n] = (lo, hi)
+        found = self._total_maxima(windows)
+        f_all = np.array([found[n][0] if n in found else own[n][0] for n in range(self.n_modes)])
+        quality = self.quality_factors(f_all)
         out = []
         for n in range(self.n_modes):
             f_own, g_own = own[n]
-            if n not in finite:
-                out.append(Peak(n + 1, f_own, 0.0, False, float(self.quality_factors(f_own)[0]),
-                                is_node=True))
-                continue
-            i = finite.index(n)
-            lo = np.sqrt(own[finite[i - 1]][0] * f_own) if i > 0 else f_own / 4.0
-            hi = np.sqrt(own[finite[i + 1]][0] * f_own) if i + 1 < len(finite) else f_own * 4.0
-            found = self._total_maximum(lo, hi)
-            if found is None:
-                out.append(Peak(n + 1, f_own, g_own, False, float(self.quality_factors(f_own)[0])))
+            if n not in windows:
+                out.append(Peak(n + 1, f_own, 0.0, False, float(quality[n]), is_node=True))
+            elif n not in found:
+                out.append(Peak(n + 1, f_own, g_own, False, float(quality[n])))
             else:
-                out.append(Peak(n + 1, found[0], found[1], True,
-                                float(self.quality_factors(found[0])[0])))
+                out.append(Peak(n + 1, found[n][0], found[n][1], True, float(quality[n])))
         return out
 
     # ------------------------------------------------------------------ internals
     def _own_peak(self, n: int) -> tuple[float, float]:
         """Frequency (Hz) and value of the maximum of mode n's own term (node: value 0)."""
-        fn = self.natural_frequencies[n]
-        grid = np.geomspace(fn * OWN_PEAK_SEARCH[0], fn * OWN_PEAK_SEARCH[1], 3001)
+        return self._own_peaks()[n]
+
+    def _own_peaks(self) -> list[tuple[float, float]]:
+        """:meth:`_own_peak` of every mode, the searches batched (computed once, kept)."""
+        memo = self.__dict__.get("_own_memo")
+        if memo is not None:
+            return memo
+        fn = self.natural_frequencies
+        modes = np.arange(self.n_modes)
         k = self.spring_constants.copy()
-        node = not np.isfinite(k[n])
-        if node:  # locate where the mode *would* peak, with a unit stiffness
-            k[n] = 1.0
+        node = ~np.isfinite(k)
+        k[node] = 1.0  # locate where a node's mode *would* peak, with a unit stiffness
+        wn = 2.0 * np.pi * fn
 
-        def term(f):
-            omega = 2.0 * np.pi * np.atleast_1d(f)
-            return modal_psd(omega, np.atleast_1d(self.gamma(np.atleast_1d(f))),
-                             2.0 * np.pi * self.natural_frequencies[n : n + 1], k[n : n + 1],
-                             self.mass_loading, self.temperature)[0]
+        def terms(f, active):  # mode active[i]'s own term at f[i]
+            f = np.atleast_1d(f)
+            omega = 2.0 * np.pi * f
+            return modal_psd(omega, np.atleast_1d(self.gamma(f)), wn[active], k[active],
+                             self.mass_loading, self.temperature)[np.arange(f.size), np.arange(
+                                 f.size)]
 
-        values = term(grid)
-        f_best = _refine_maximum(term, grid, int(np.argmax(values)))
-        return f_best, 0.0 if node else float(term(f_best)[0])
+        grids = np.array([np.geomspace(fn[n] * OWN_PEAK_SEARCH[0], fn[n] * OWN_PEAK_SEARCH[1],
+                                       3001) for n in modes])
+        omega = 2.0 * np.pi * grids
+        gamma = np.asarray(self.gamma(grids.ravel())).reshape(grids.shape)
+        values = np.array([modal_psd(omega[n], gamma[n], wn[n : n + 1], k[n : n + 1],
+                                     self.mass_loading, self.temperature)[0] for n in modes])
+        best = np.argmax(values, axis=1)
+        f_best = _refine_maxima(lambda f, active: terms(f, modes[active]),
+                                [_bracket(grids[n], int(best[n])) for n in modes])
+        g_best = np.where(node, 0.0, terms(f_best, modes))
+        memo = [(float(f), float(g)) for f, g in zip(f_best, g_best, strict=True)]
+        object.__setattr__(self, "_own_memo", memo)
+        return memo
 
     def _total(self, f) -> np.ndarray:
         return self.evaluate(np.atleast_1d(f)).sum(axis=0)
 
-    def _total_maximum(self, lo: float, hi: float):
-        grid = np.geomspace(lo, hi, 4001)
-        values = self._total(grid)
-        interior = np.flatnonzero((values[1:-1] > values[:-2]) & (values[1:-1] >= values[2:])) + 1
-        if interior.size == 0:
-            return None
-        j = int(interior[np.argmax(values[interior])])
-        f_best = _refine_maximum(self._total, grid, j)
-        return f_best, float(self._total(f_best)[0])
+    def _total_maxima(self, windows: dict) -> dict:
+        """{mode: (f, G_W)} of the highest interior maximum of the total in each mode's
+        window (lo, hi) in Hz (a 4001-point log grid, refined); modes without one are left
+        out."""
+        if not windows:
+            return {}
+        modes = list(windows)
+        grids = np.array([np.geomspace(lo, hi, 4001) for lo, hi in windows.values()])
+        values = self._total(grids.ravel()).reshape(grids.shape)
+        brackets, found = [], []
+        for i, n in enumerate(modes):
+            v = values[i]
+            interior = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
+            if interior.size:
+                brackets.append(_bracket(grids[i], int(interior[np.argmax(v[interior])])))
+                found.append(n)
+        if not found:
+            return {}
+        f_best = _refine_maxima(lambda f, _: self._total(f), brackets)
+        g_best = self._total(f_best)
+        return {n: (float(f), float(g)) for n, f, g in zip(found, f_best, g_best, strict=True)}
+
+
+# ------------------------------------------------------------------ the peak search
+_GOLDEN = 0.5 * (3.0 - np.sqrt(5.0))
+_SQRT_EPS = np.sqrt(2.2e-16)
+#: Absolute tolerance in ln f of the bounded Brent search of every peak.
+PEAK_XATOL = 1e-12
+_MAX_EVALUATIONS = 500
+
+
+def _bounded_brent(lo: float, hi: float, xatol: float = PEAK_XATOL):
+    """Brent's bounded minimisation on [lo, hi] as a generator: yields the abscissae to
+    evaluate, is sent the function's values, returns the minimiser.
+
+    Step for step the algorithm of ``scipy.optimize.minimize_scalar(method="bounded")``
+    (Brent 1973, ch. 5; golden-section and parabolic steps, tolerance sqrt(eps) |x| +
+    xatol / 3, at most 500 evaluations): the same values give the same iterates, so
+    :func:`_refine_maxima` can advance many searches in lockstep, one batched evaluation per
+    step.
+    """
+    a, b = lo, hi
+    fulc = a + _GOLDEN * (b - a)
+    nfc = xf = fulc
+    rat = e = 0.0
+    fx = yield xf
+    num = 1
+    ffulc = fnfc = fx
+    xm = 0.5 * (a + b)
+    tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    while abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+        golden = True
+        if abs(e) > tol1:  # try a parabolic step
+            golden = False
+            r = (xf - nfc) * (fx - ffulc)
+            q = (xf - fulc) * (fx - fnfc)
+            p = (xf - fulc) * q - (xf - nfc) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            r = e
+            e = rat
+            if abs(p) < abs(0.5 * q * r) and q * (a - xf) < p < q * (b - xf):
+                rat = (p + 0.0) / q
+                x = xf + rat
+                if (x - a) < tol2 or (b - x) < tol2:
+                    rat = tol1 * (np.sign(xm - xf) + ((xm - xf) == 0))
+            else:
+                golden = True
+        if golden:
+            e = (a - xf) if xf >= xm else (b - xf)
+            rat = _GOLDEN * e
+        x = xf + (np.sign(rat) + (rat == 0)) * max(abs(rat), tol1)
+        fu = yield x
+        num += 1
+        if fu <= fx:
+            if x >= xf:
+                a = xf
+            else:
+                b = xf
+            fulc, ffulc = nfc, fnfc
+            nfc, fnfc = xf, fx
+            xf, fx = x, fu
+        else:
+            if x < xf:
+                a = x
+            else:
+                b = x
+            if fu <= fnfc or nfc == xf:
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = x, fu
+            elif fu <= ffulc or fulc == xf or fulc == nfc:
+                fulc, ffulc = x, fu
+        xm = 0.5 * (a + b)
+        tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num >= _MAX_EVALUATIONS:
+            break
+    return xf
+
+
+def _refine_maxima(func, brackets) -> np.ndarray:
+    """Maxima in f of several functions at once, each in its bracket, in log f.
+
+    ``func(f, active)`` takes frequencies f (Hz, one per active search) and the indices
+    ``active`` of those searches into ``brackets`` and returns the values, one per
+    search; ``brackets`` is a sequence of (f_lo, f_hi) in Hz. Every search is
+    :func:`_bounded_brent` of -func in ln f; all advance together, so func is called once per
+    step (~40 times) instead of once per step and search. Returns the maximisers in Hz.
+    """
+    searches = [_bounded_brent(float(np.log(a)), float(np.log(b))) for a, b in brackets]
+    out = np.empty(len(searches))
+    active = list(range(len(searches)))
+    x = {k: next(searches[k]) for k in active}
+    while active:
+        idx = np.array(active)
+        values = np.asarray(func(np.exp(np.array([x[k] for k in active])), idx), dtype=float)
+        still = []
+        for k, v in zip(active, values, strict=True):
+            try:
+                x[k] = searches[k].send(-float(v))
+                still.append(k)
+            except StopIteration as stop:
+                out[k] = np.exp(stop.value)
+        active = still
+    return out
 
 
 def _refine_maximum(func, grid: np.ndarray, j: int) -> float:
     """Refine a grid maximum at index j of func (in log f) with a bounded Brent search."""
-    a, b = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
-    res = minimize_scalar(lambda s: -func(np.exp(s))[0], bounds=(np.log(a), np.log(b)),
-                          method="bounded", options={"xatol": 1e-12})
-    return float(np.exp(res.x))
+    return float(_refine_maxima(lambda f, _: func(f), [_bracket(grid, j)])[0])
+
+
+def _bracket(grid: np.ndarray, j: int) -> tuple[float, float]:
+    """The neighbours of grid point j (the bracket of a grid maximum)."""
+    return grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
 
 
 def noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float, frequencies,
