@@ -170,32 +170,23 @@ def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
         acc = _cosine_sums(coef, f, w)
         out[idx] = g[-1] * np.sin(w * f[-1]) / w + acc / w**2
     idx = np.flatnonzero(~safe)
-    # panel j: 2 h_j [mean_j cos(w c_j) sinc(x) - s_j h_j sin(w c_j) J(x)], x = w h_j, summed
-    # over j as two matrix-vector products
+    # by parts on each panel, the cosine differences as products (no cancellation):
+    #   C(t) = G_N sin(w f_N)/w - (2/w^2) sum_j s_j sin(w c_j) sin(w h_j),
+    # c_j, h_j the panel's centre and half-width; at w = 0 sin(w c) sin(w h)/w^2 = c h. The
+    # terms are ~|G_{j+1} - G_j| f_j, so the round-off is ~eps * sum_j |G_{j+1} - G_j| f_j
+    # (~Q eps of a peak's integral), for two sines per panel and time
     centre, half = 0.5 * (f[1:] + f[:-1]), 0.5 * np.diff(f)
-    even, odd = (g[1:] + g[:-1]) * half, 2.0 * half**2 * slope
     chunk = max(1, int(1e6 // f.size))
     for start in range(0, idx.size, chunk):
         sel = idx[start : start + chunk]
-        w = omega[sel, None]
-        x = w * half
-        sx = np.sin(x)
-        small = x < 1e-3
-        with np.errstate(invalid="ignore", divide="ignore"):
-            sinc = sx / x
-            jfun = sx - x * np.cos(x)
-            jfun /= x * x
-        if small.any():  # the series where the quotients lose digits (or are 0/0)
-            xs = x[small]
-            sinc[small] = 1.0 - xs**2 / 6.0
-            jfun[small] = xs / 3.0 - xs**3 / 30.0
-        wc = w * centre
-        sinc *= np.cos(wc)
-        jfun *= np.sin(wc)
-        w0 = w[:, 0] * f[0]
-        sinc0 = np.where(w0 < 1e-8, 1.0 - w0**2 / 6.0, np.sin(w0) / np.maximum(w0, 1e-300))
-        low = g[0] * f[0] * sinc0
-        out[sel] = sinc @ even - jfun @ odd + low
+        w = omega[sel]
+        zero = w == 0.0
+        wz = np.where(zero, 1.0, w)[:, None]
+        prod = _sines(wz[:, 0], centre)
+        prod *= _sines(wz[:, 0], half)
+        acc = prod @ slope
+        out[sel] = np.where(zero, g[-1] * f[-1] - 2.0 * np.dot(slope, centre * half),
+                            g[-1] * np.sin(wz[:, 0] * f[-1]) / wz[:, 0] - 2.0 * acc / wz[:, 0]**2)
     return out
 
 
@@ -211,10 +202,8 @@ def _cosine_sums(coef: np.ndarray, f: np.ndarray, w: np.ndarray) -> np.ndarray:
     Other time axes are summed directly, in chunks.
     """
     n = w.size
-    step = (w[-1] - w[0]) / (n - 1) if n > 1 else 0.0
-    uniform = n > 8 and np.max(np.abs(w - (w[0] + step * np.arange(n)))) <= 4 * np.finfo(
-        float).eps * np.max(np.abs(w))
-    if not uniform:
+    step = _uniform_step(w)
+    if step is None:
         out = np.empty(n)
         chunk = max(1, int(4e6 // f.size))
         for start in range(0, n, chunk):
@@ -230,6 +219,37 @@ def _cosine_sums(coef: np.ndarray, f: np.ndarray, w: np.ndarray) -> np.ndarray:
         p = coef * np.exp(1j * (w[0] + step * block * a)[:, None] * f[None, :])
         out[start * block : (a[-1] + 1) * block] = (p @ q).real.ravel()
     return out[:n]
+
+
+def _uniform_step(w: np.ndarray):
+    """The step of an equally spaced w (to round-off, > 8 samples), else None."""
+    n = w.size
+    step = (w[-1] - w[0]) / (n - 1) if n > 1 else 0.0
+    uniform = n > 8 and np.max(np.abs(w - (w[0] + step * np.arange(n)))) <= 4 * np.finfo(
+        float).eps * np.max(np.abs(w))
+    return step if uniform else None
+
+
+def _sines(w: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """sin(w_k x_j), shape (len(w), len(x)).
+
+    For equally spaced w_k = w_0 + (K a + b) dw (as :func:`_cosine_sums`) the imaginary part of
+    e^{i (w_0 + K a dw) x_j} e^{i b dw x_j}: ~2 sqrt(len(w)) len(x) exponentials and two
+    products per entry instead of a sine per entry. Both factors are rounded like the direct
+    w_k x_j (relative eps); for w_k x_j < pi / 2 the two products are positive, so a small
+    sine keeps its relative accuracy.
+    """
+    step = _uniform_step(w)
+    if step is None:
+        return np.sin(w[:, None] * x)
+    n = w.size
+    block = int(np.ceil(np.sqrt(n)))
+    rows = int(np.ceil(n / block))
+    q = np.exp(1j * (step * np.arange(block))[:, None] * x)  # (K, len(x))
+    p = np.exp(1j * (w[0] + step * block * np.arange(rows))[:, None] * x)  # (rows, len(x))
+    out = p.real[:, None, :] * q.imag
+    out += p.imag[:, None, :] * q.real
+    return out.reshape(rows * block, x.size)[:n]
 
 
 def _validated_times(times) -> np.ndarray:
