@@ -291,8 +291,89 @@ def save_dataset(ds, path) -> Path:
 
 
 def load_dataset(path):
-    """Read a netCDF file into memory (an :class:`xarray.Dataset`; the file is closed)."""
+    """Read a netCDF file into memory (an :class:`xarray.Dataset`; the file is closed).
+
+    A plain file (every variable floating point with at most a NaN fill value, no groups, no
+    attribute that xarray's CF decoding acts on: the Gamma tables of the cache) is read with
+    h5py directly (:func:`_load_plain`; ~1 ms instead of ~20 ms, and no backend start-up);
+    any other file through ``xarray.open_dataset``. Both give the same Dataset.
+    """
+    plain = _load_plain(path)
+    if plain is not None:
+        return plain
     import xarray as xr
 
     with xr.open_dataset(path, engine=netcdf_engine()) as ds:
         return ds.load()
+
+
+#: HDF5 attributes of the netCDF-4 layout (dimension scales, ids), not netCDF attributes.
+_NETCDF4_INTERNAL = frozenset({"CLASS", "NAME", "REFERENCE_LIST", "DIMENSION_LIST",
+                               "_Netcdf4Dimid", "_Netcdf4Coordinates", "_NCProperties",
+                               "_nc3_strict", "_FillValue"})
+#: Variable attributes that make xarray decode the values (scaling, masking, times, types).
+_CF_DECODED = frozenset({"scale_factor", "add_offset", "missing_value", "_Unsigned", "dtype",
+                         "calendar", "_Encoding", "flag_values", "flag_meanings", "bounds"})
+#: The marker netCDF-4 puts in the NAME of a dimension without a coordinate variable.
+_PHONY_DIMENSION = b"This is a netCDF dimension but not a netCDF variable"
+
+
+def _load_plain(path):
+    """The Dataset of a plain netCDF-4 file (see :func:`load_dataset`) read with h5py, or None
+    if the file is not plain or h5py is missing (the caller then uses xarray)."""
+    try:
+        import h5py
+    except ImportError:
+        return None
+    try:
+        with h5py.File(path, "r") as fh:
+            return _plain_dataset(fh, h5py)
+    except OSError:
+        return None  # not HDF5 (e.g. netCDF-3): xarray reads it or says why not
+
+
+def _attr_value(value):
+    if isinstance(value, bytes):
+        return value.decode("utf-8")
+    if isinstance(value, np.ndarray) and value.shape == (1,) and value.dtype.kind != "O":
+        return value[0]
+    return value
+
+
+def _plain_dataset(fh, h5py):
+    """Body of :func:`_load_plain` for an open h5py File (None: not plain)."""
+    import xarray as xr
+
+    variables, coord_names = {}, set()
+    for name, obj in fh.items():
+        if not isinstance(obj, h5py.Dataset) or obj.dtype.kind != "f":
+            return None
+        attrs = dict(obj.attrs)
+        fill = attrs.get("_FillValue")
+        if fill is not None and not np.all(np.isnan(np.asarray(fill, dtype=float))):
+            return None
+        if _CF_DECODED & set(attrs) or " since " in str(attrs.get("units", "")):
+            return None
+        if bytes(np.asarray(attrs.get("NAME", b""))).startswith(_PHONY_DIMENSION):
+            continue  # a dimension only
+        if attrs.get("CLASS") is not None and bytes(np.asarray(attrs["CLASS"])) == \
+                b"DIMENSION_SCALE":
+            dims = (name,)
+        elif obj.ndim == 0:
+            dims = ()
+        elif "DIMENSION_LIST" in attrs:
+            dims = tuple(fh[refs[0]].name.lstrip("/") for refs in attrs["DIMENSION_LIST"])
+        else:
+            return None
+        coord_names.update(str(_attr_value(attrs.get("coordinates", ""))).split())
+        user = {k: _attr_value(v) for k, v in attrs.items()
+                if k not in _NETCDF4_INTERNAL and k != "coordinates"}
+        variables[name] = xr.Variable(dims, obj[()], user)
+    globals_ = {k: _attr_value(v) for k, v in fh.attrs.items() if k not in _NETCDF4_INTERNAL}
+    coord_names.update(str(globals_.pop("coordinates", "")).split())
+    coord_names |= {n for n, v in variables.items() if v.dims == (n,)}
+    if not coord_names <= set(variables):
+        return None
+    return xr.Dataset({n: v for n, v in variables.items() if n not in coord_names},
+                      coords={n: variables[n] for n in variables if n in coord_names},
+                      attrs=globals_)

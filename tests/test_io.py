@@ -166,6 +166,70 @@ def test_save_and_load_dataset(tmp_path, umask_027):
     assert [p.name for p in tmp_path.iterdir()] == []
 
 
+def _xarray_load(path):
+    import xarray as xr
+
+    with xr.open_dataset(path, engine=hio.netcdf_engine()) as ds:
+        return ds.load()
+
+
+def test_plain_files_are_read_by_h5py_as_xarray_reads_them(tmp_path):
+    """A Gamma-table-like file (float variables, a non-dimension coordinate, string and number
+    attributes) goes the h5py path and gives the Dataset xarray gives, attribute types too."""
+    import xarray as xr
+
+    h5py = pytest.importorskip("h5py")
+    rng = np.random.default_rng(1)
+    ds = xr.Dataset(
+        {"gamma_real": (("gap", "re"), rng.random((2, 5)), {"long_name": "G'"}),
+         "gamma_imag": (("gap", "re"), rng.random((2, 5)))},
+        coords={"re": ("re", np.geomspace(1e-3, 1e2, 5), {"long_name": "Re"}),
+                "gap": ("gap", [2e-6, 1e-5], {"units": "m"}),
+                "gap_over_width": ("gap", [2.2, 11.1], {"units": "1"})},
+        attrs={"title": "t", "metadata_json": '{"a": 1}', "width_m": 9e-7, "version": 1})
+    path = hio.save_dataset(ds, tmp_path / "plain.nc")
+    with h5py.File(path, "r") as fh:
+        plain = hio._plain_dataset(fh, h5py)
+    assert plain is not None  # the fast path was taken
+    reference = _xarray_load(path)
+    for loaded in (plain, hio.load_dataset(path)):
+        xr.testing.assert_identical(loaded, reference)
+        assert list(loaded.variables) == list(reference.variables)
+        assert {k: type(v) for k, v in loaded.attrs.items()} == \
+            {k: type(v) for k, v in reference.attrs.items()}
+        for name in reference.variables:
+            assert loaded[name].attrs == reference[name].attrs
+            assert loaded[name].dtype == reference[name].dtype
+
+
+@pytest.mark.parametrize("extra", ["bool", "int", "time", "scaled", "dimension-only"])
+def test_files_xarray_decodes_are_left_to_xarray(tmp_path, extra):
+    """Variables xarray decodes (booleans, integers, times, scale factors) or a dimension
+    without a coordinate variable: not plain, read by xarray (same Dataset as before)."""
+    import xarray as xr
+
+    h5py = pytest.importorskip("h5py")
+    ds = xr.Dataset({"g": (("re",), np.array([1.0, 2.0]))}, coords={"re": [0.1, 1.0]})
+    if extra == "bool":
+        ds["failed"] = ("re", np.array([True, False]))
+    elif extra == "int":
+        ds["n"] = ("re", np.array([1, 2]))
+    elif extra == "time":
+        ds["t"] = ("re", np.array(["2020-01-01", "2020-01-02"], dtype="datetime64[ns]"))
+    elif extra == "scaled":
+        ds["g"].encoding.update(scale_factor=0.5, dtype="int16", _FillValue=-1)
+    else:
+        ds["h"] = (("mode",), np.array([3.0, 4.0, 5.0]))
+    path = hio.save_dataset(ds, tmp_path / "d.nc")
+    with h5py.File(path, "r") as fh:
+        plain = hio._plain_dataset(fh, h5py)
+    if extra == "dimension-only":  # plain, with the dimension but no coordinate
+        assert plain is not None and "mode" not in plain.coords
+    else:
+        assert plain is None
+    xr.testing.assert_identical(hio.load_dataset(path), _xarray_load(path))
+
+
 def test_atomic_output_dir_removes_its_own_stale_files(tmp_path):
     """A second write replaces the first run's files: what it no longer writes (the figure of
     an x0 not asked for again) is removed, a file the user put there is kept."""
