@@ -26,6 +26,7 @@ that accounts for the floor, gray / red dashed for the odd / even modal terms
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -123,6 +124,12 @@ def _new_figure(width: float, height: float, **kwargs) -> Figure:
 #: renderer makes its own, and its parse cache is per parser, so each figure would parse every
 #: label with math (the log-axis tick labels, ~10 ms each) again.
 _MATHTEXT_PARSER = MathTextParser("path")
+if hasattr(os, "register_at_fork"):
+    # A parsed expression holds its FreeType fonts, whose file handles (and read offsets) a
+    # forked process shares with its parent: two processes drawing with the parent's parses
+    # corrupt each other's glyph loads ("FT_Load_Glyph ... too many hints"). matplotlib
+    # clears its own font cache in the child likewise (font_manager._get_font).
+    os.register_at_fork(after_in_child=MathTextParser._parse_cached.cache_clear)
 
 #: Space (inches) between the decorations of the axes (tick and axis labels, title) or the
 #: legend and the figure's edge, in :func:`_fixed_layout`.

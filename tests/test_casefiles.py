@@ -48,6 +48,32 @@ def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
     assert sorted(p.name for p in forked.iterdir()) == sorted(written["a"] + written["b"])
 
 
+def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_path):
+    """While the caller computes one process at a time (the caller keeps a core); in finish
+    a case left alone with two free slots is written in two halves (PARTS), with the same
+    files and names in the same order as in one process."""
+    _, results = air
+    here, split = tmp_path / "here", tmp_path / "split"
+    here.mkdir()
+    split.mkdir()
+    with CaseFiles(here, workers=0) as files:
+        files.submit("b", results)
+        plain = files.finish()
+    with CaseFiles(split, workers=2) as files:
+        files.submit("a", results)
+        files.submit("b", results)
+        assert len(files._running) == 1 and len(files._pending) == 1  # one while computing
+        for _, proc in list(files._running.values()):
+            proc.join()  # "a" done: "b" is alone with two free slots in finish
+        written = files.finish()
+        assert "b" in files._parts and "a" not in files._parts
+    assert list(written) == ["a", "b"] and written["b"] == plain["b"]
+    for name in plain["b"]:
+        if not name.endswith(".nc"):
+            assert (split / name).read_bytes() == (here / name).read_bytes(), name
+    assert sorted(p.name for p in split.iterdir()) == sorted(written["a"] + written["b"])
+
+
 def test_a_failing_case_raises_in_the_caller(tmp_path, monkeypatch):
     # in a forked process, or in this one where fork is not used (NGSolve already loaded here)
     with pytest.raises(AttributeError), CaseFiles(tmp_path, workers=2) as files:

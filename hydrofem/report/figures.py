@@ -17,7 +17,27 @@ from ..study import INITIAL_DEFLECTION
 from ..timedomain import static_compliance
 from .summary import summary_dict, summary_markdown
 
-__all__ = ["write_figures", "write_gamma_figure", "write_results"]
+__all__ = ["FIGURE_KINDS", "data_file_names", "write_data_files", "write_figures",
+           "write_gamma_figure", "write_results"]
+
+
+#: The figures of every x0 (:func:`write_figures`), in the order they are written.
+FIGURE_KINDS = ("ringdown", "spectrum", "closeup")
+
+
+def data_file_names(prefix: str = "") -> list[str]:
+    """The data files of :func:`write_results` (after the figures), in the order written."""
+    return [f"{prefix}results.nc", f"{prefix}summary.json", f"{prefix}summary.md"]
+
+
+def write_data_files(results, directory: Path, prefix: str = "") -> list[str]:
+    """``results.nc``, ``summary.json`` and ``summary.md`` of ``results``; their names."""
+    ds = results.dataset
+    names = data_file_names(prefix)
+    save_dataset(ds, directory / names[0])
+    write_json(directory / names[1], summary_dict(ds))
+    (directory / names[2]).write_text(summary_markdown(ds), encoding="utf-8")
+    return names
 
 
 def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool = True,
@@ -44,29 +64,22 @@ def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool
         The names of the files written.
     """
     names = write_figures(results, directory, prefix, gamma_figure=gamma_figure) if figures else []
-    ds = results.dataset
-    save_dataset(ds, directory / f"{prefix}results.nc")
-    write_json(directory / f"{prefix}summary.json", summary_dict(ds))
-    (directory / f"{prefix}summary.md").write_text(summary_markdown(ds), encoding="utf-8")
-    return [*names, f"{prefix}results.nc", f"{prefix}summary.json", f"{prefix}summary.md"]
+    return names + write_data_files(results, directory, prefix)
 
 
-def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool = True
-                  ) -> list[str]:
+def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool = True,
+                  kinds=FIGURE_KINDS) -> list[str]:
     """Ring-down, spectrum and close-up figures for every x0, and the Gamma table; file names.
 
     One naming scheme for every command: ``[<prefix>]<what>[_x0-<x0>].<ext>``, e.g.
     ``spectrum_x0-0.25.png`` (``hydrofem spectrum`` uses it as well). Colours:
     :func:`hydrofem.plotting.floor_gap_colours` (red l_f = l_w, blue the near floor, black the
-    theory)."""
-    from ..plotting import (
-        THEORY_COLOUR,
-        floor_gap_colours,
-        floor_gap_label,
-        plot_ringdowns,
-        plot_spectrum,
-        x0_text,
-    )
+    theory). ``kinds``: the figures of every x0 to draw, a subset of :data:`FIGURE_KINDS`
+    (the names keep their order)."""
+    unknown = set(kinds) - set(FIGURE_KINDS)
+    if unknown:
+        raise ValueError(f"kinds must be a subset of {FIGURE_KINDS}, got {sorted(unknown)}")
+    from ..plotting import floor_gap_colours, floor_gap_label, plot_spectrum
 
     case = results.case
     gaps = sorted(results.floor_gaps, reverse=True)
@@ -75,26 +88,20 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
     for x0 in results.x0:
         tag = f"x0-{x0:g}"
         blade = results.blade[x0]
-        curves = {floor_gap_label(g): (results.fem[(g, x0)].ringdown, colours[g])
-                  for g in gaps}
-        curves["Sader blade (theory)"] = (blade.ringdown, THEORY_COLOUR)
-        force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
-        title = f"{case.name}: {case.fluid.name}, {x0_text(x0)}"
-        inset = (0.0, 3.0) if blade.peaks[0].quality_factor > 5 else None
-        name = f"{prefix}ringdown_{tag}.png"
-        plot_ringdowns(results.times, curves, force, case.temperature, results.tau1,
-                       directory / name, title=title + " (ring-down, autocorrelation)",
-                       inset=inset)
-        names.append(name)
-        comparison = {floor_gap_label(g): results.fem[(g, x0)].spectrum for g in gaps}
-        name = f"{prefix}spectrum_{tag}.png"
-        plot_spectrum(blade.spectrum, directory / name, title=title + " (noise spectrum)",
-                      comparison=comparison, label="Sader blade (theory)",
-                      colours={floor_gap_label(g): colours[g] for g in gaps})
-        names.append(name)
-        name = f"{prefix}closeup_{tag}.png"
-        _closeup(results, x0, directory / name, title + " (close-up, floor effect)")
-        names.append(name)
+        if "ringdown" in kinds:
+            names.append(_ringdown(results, x0, blade, directory / f"{prefix}ringdown_{tag}.png"))
+        if "spectrum" in kinds:
+            name = f"{prefix}spectrum_{tag}.png"
+            comparison = {floor_gap_label(g): results.fem[(g, x0)].spectrum for g in gaps}
+            plot_spectrum(blade.spectrum, directory / name, title=_title(case, x0) +
+                          " (noise spectrum)", comparison=comparison,
+                          label="Sader blade (theory)",
+                          colours={floor_gap_label(g): colours[g] for g in gaps})
+            names.append(name)
+        if "closeup" in kinds:
+            name = f"{prefix}closeup_{tag}.png"
+            _closeup(results, x0, directory / name, _title(case, x0) + " (close-up, floor effect)")
+            names.append(name)
     if gamma_figure:
         name = f"{prefix}gamma.png"
         write_gamma_figure(results.table, directory / name,
@@ -102,6 +109,28 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
                                  f"Sader's blade")
         names.append(name)
     return names
+
+
+def _title(case, x0: float) -> str:
+    from ..plotting import x0_text
+
+    return f"{case.name}: {case.fluid.name}, {x0_text(x0)}"
+
+
+def _ringdown(results, x0: float, blade, path: Path) -> str:
+    """The ring-downs at ``x0`` (paper Figs. 2a-5a); the file name."""
+    from ..plotting import THEORY_COLOUR, floor_gap_colours, floor_gap_label, plot_ringdowns
+
+    case = results.case
+    gaps = sorted(results.floor_gaps, reverse=True)
+    colours = floor_gap_colours(gaps)
+    curves = {floor_gap_label(g): (results.fem[(g, x0)].ringdown, colours[g]) for g in gaps}
+    curves["Sader blade (theory)"] = (blade.ringdown, THEORY_COLOUR)
+    force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
+    inset = (0.0, 3.0) if blade.peaks[0].quality_factor > 5 else None
+    plot_ringdowns(results.times, curves, force, case.temperature, results.tau1, path,
+                   title=_title(case, x0) + " (ring-down, autocorrelation)", inset=inset)
+    return path.name
 
 
 def write_gamma_figure(table, path: Path, title: str):

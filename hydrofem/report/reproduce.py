@@ -46,6 +46,7 @@ from . import paper
 from .casefiles import CaseFiles
 from .notes import Notes, axial_notes, axial_share
 from .summary import first_minimum, rel_percent
+from .views import ReportView
 
 __all__ = ["AXIAL_HYDRODYNAMICS", "Report", "Table", "build_report", "paper_cases", "reproduce"]
 
@@ -399,6 +400,11 @@ def build_report(air: Results, water: Results, timings: Mapping | None = None,
             raise ValueError(f"axial results must share one axial hydrodynamics (not '2d'), "
                              f"got {sorted(choices)}")
         choice = choices.pop()
+    results = {air.case.name: air, water.case.name: water}
+    if axial is not None:
+        results.update({f"{axial[k].case.name}-axial": axial[k] for k in ("air", "water")})
+        axial = {k: ReportView(axial[k]) for k in ("air", "water")}
+    air, water = ReportView(air), ReportView(water)  # peaks without evaluating the spectra
     ax_air = None if axial is None else axial["air"]
     notes = Notes.compute(air, water)
     tables = (_fn_kn_table(air.case.beam, notes), _fluid_table(air, water, notes, axial),
@@ -407,9 +413,6 @@ def build_report(air: Results, water: Results, timings: Mapping | None = None,
               _air_peak_table(air, 10, "gwn", notes, ax_air),
               _air_peak_table(air, 2, "gwn", notes, ax_air),
               _quoted_table(air, water, notes))
-    results = {air.case.name: air, water.case.name: water}
-    if axial is not None:
-        results.update({f"{axial[k].case.name}-axial": axial[k] for k in ("air", "water")})
     return Report(tables=_notes_once(tables), results=results, timings=dict(timings or {}),
                   axial=choice)
 
