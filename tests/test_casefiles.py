@@ -52,6 +52,10 @@ def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_p
     """While the caller computes one process at a time (the caller keeps a core); in finish
     a case left alone with two free slots is written in two halves (PARTS), with the same
     files and names in the same order as in one process."""
+    from hydrofem.parallel import pool_context
+
+    if pool_context().get_start_method() != "fork":  # NGSolve loaded by an earlier test
+        pytest.skip("no fork here: every case is written in this process")
     _, results = air
     here, split = tmp_path / "here", tmp_path / "split"
     here.mkdir()
