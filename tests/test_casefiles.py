@@ -27,14 +27,26 @@ def air(tmp_path_factory):
     return case, run_case(case, progress=False, workers=1, model_factory=FACTORY, cache=False)
 
 
-def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
+def _in_process(air, tmp_path, key, name):
+    """The files of case ``key`` written in this process into ``tmp_path / "here"``, and a new
+    empty directory ``tmp_path / name``: (results, here, that directory, {key: names})."""
     _, results = air
-    here, forked = tmp_path / "here", tmp_path / "forked"
+    here, there = tmp_path / "here", tmp_path / name
     here.mkdir()
-    forked.mkdir()
+    there.mkdir()
     with CaseFiles(here, workers=0) as files:
-        files.submit("a", results)
-        plain = files.finish()
+        files.submit(key, results)
+        return results, here, there, files.finish()
+
+
+def _assert_same_files(names, here, there):
+    for name in names:
+        if not name.endswith(".nc"):  # figures and summaries byte for byte (netCDF: timestamps)
+            assert (there / name).read_bytes() == (here / name).read_bytes(), name
+
+
+def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
+    results, here, forked, plain = _in_process(air, tmp_path, "a", "forked")
     with CaseFiles(forked, workers=2) as files:
         files.submit("a", results)
         files.submit("b", results)
@@ -42,9 +54,7 @@ def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
     assert list(written) == ["a", "b"] and written["a"] == plain["a"]
     assert written["b"] == [n.replace("a_", "b_", 1) for n in plain["a"]]
     assert any(n.endswith(".png") for n in plain["a"]) and "a_results.nc" in plain["a"]
-    for name in plain["a"]:
-        if not name.endswith(".nc"):  # figures and summaries byte for byte (netCDF: timestamps)
-            assert (forked / name).read_bytes() == (here / name).read_bytes(), name
+    _assert_same_files(plain["a"], here, forked)
     assert sorted(p.name for p in forked.iterdir()) == sorted(written["a"] + written["b"])
 
 
@@ -56,13 +66,7 @@ def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_p
 
     if pool_context().get_start_method() != "fork":  # NGSolve loaded by an earlier test
         pytest.skip("no fork here: every case is written in this process")
-    _, results = air
-    here, split = tmp_path / "here", tmp_path / "split"
-    here.mkdir()
-    split.mkdir()
-    with CaseFiles(here, workers=0) as files:
-        files.submit("b", results)
-        plain = files.finish()
+    results, here, split, plain = _in_process(air, tmp_path, "b", "split")
     with CaseFiles(split, workers=2) as files:
         files.submit("a", results)
         files.submit("b", results)
@@ -72,9 +76,7 @@ def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_p
         written = files.finish()
         assert "b" in files._parts and "a" not in files._parts
     assert list(written) == ["a", "b"] and written["b"] == plain["b"]
-    for name in plain["b"]:
-        if not name.endswith(".nc"):
-            assert (split / name).read_bytes() == (here / name).read_bytes(), name
+    _assert_same_files(plain["b"], here, split)
     assert sorted(p.name for p in split.iterdir()) == sorted(written["a"] + written["b"])
 
 
