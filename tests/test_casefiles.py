@@ -27,14 +27,26 @@ def air(tmp_path_factory):
     return case, run_case(case, progress=False, workers=1, model_factory=FACTORY, cache=False)
 
 
-def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
+def _in_process(air, tmp_path, key, name):
+    """The files of case ``key`` written in this process into ``tmp_path / "here"``, and a new
+    empty directory ``tmp_path / name``: (results, here, that directory, {key: names})."""
     _, results = air
-    here, forked = tmp_path / "here", tmp_path / "forked"
+    here, there = tmp_path / "here", tmp_path / name
     here.mkdir()
-    forked.mkdir()
+    there.mkdir()
     with CaseFiles(here, workers=0) as files:
-        files.submit("a", results)
-        plain = files.finish()
+        files.submit(key, results)
+        return results, here, there, files.finish()
+
+
+def _assert_same_files(names, here, there):
+    for name in names:
+        if not name.endswith(".nc"):  # figures and summaries byte for byte (netCDF: timestamps)
+            assert (there / name).read_bytes() == (here / name).read_bytes(), name
+
+
+def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
+    results, here, forked, plain = _in_process(air, tmp_path, "a", "forked")
     with CaseFiles(forked, workers=2) as files:
         files.submit("a", results)
         files.submit("b", results)
@@ -42,10 +54,30 @@ def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
     assert list(written) == ["a", "b"] and written["a"] == plain["a"]
     assert written["b"] == [n.replace("a_", "b_", 1) for n in plain["a"]]
     assert any(n.endswith(".png") for n in plain["a"]) and "a_results.nc" in plain["a"]
-    for name in plain["a"]:
-        if not name.endswith(".nc"):  # figures and summaries byte for byte (netCDF: timestamps)
-            assert (forked / name).read_bytes() == (here / name).read_bytes(), name
+    _assert_same_files(plain["a"], here, forked)
     assert sorted(p.name for p in forked.iterdir()) == sorted(written["a"] + written["b"])
+
+
+def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_path):
+    """While the caller computes one process at a time (the caller keeps a core); in finish
+    a case left alone with two free slots is written in two halves (PARTS), with the same
+    files and names in the same order as in one process."""
+    from hydrofem.parallel import pool_context
+
+    if pool_context().get_start_method() != "fork":  # NGSolve loaded by an earlier test
+        pytest.skip("no fork here: every case is written in this process")
+    results, here, split, plain = _in_process(air, tmp_path, "b", "split")
+    with CaseFiles(split, workers=2) as files:
+        files.submit("a", results)
+        files.submit("b", results)
+        assert len(files._running) == 1 and len(files._pending) == 1  # one while computing
+        for _, proc in list(files._running.values()):
+            proc.join()  # "a" done: "b" is alone with two free slots in finish
+        written = files.finish()
+        assert "b" in files._parts and "a" not in files._parts
+    assert list(written) == ["a", "b"] and written["b"] == plain["b"]
+    _assert_same_files(plain["b"], here, split)
+    assert sorted(p.name for p in split.iterdir()) == sorted(written["a"] + written["b"])
 
 
 def test_a_failing_case_raises_in_the_caller(tmp_path, monkeypatch):
