@@ -5,6 +5,9 @@ each against the plain path."""
 from __future__ import annotations
 
 import dataclasses
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -39,13 +42,34 @@ def _in_process(air, tmp_path, key, name):
         return results, here, there, files.finish()
 
 
+def _rerun_where_fork_is_used(request) -> bool:
+    """True if this test was run (and passed) in a fresh interpreter instead: once an earlier
+    test has loaded NGSolve, this process no longer forks (hydrofem.parallel.pool_context), and
+    the test would only see the in-process path."""
+    from hydrofem.parallel import pool_context
+
+    if pool_context().get_start_method() == "fork":
+        return False
+    if os.environ.get("HYDROFEM_TEST_FRESH"):
+        pytest.fail("a fresh interpreter does not fork either")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                           request.node.nodeid], cwd=request.config.rootpath,
+                          env={**os.environ, "HYDROFEM_TEST_FRESH": "1"},
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    assert "1 passed" in proc.stdout
+    return True
+
+
 def _assert_same_files(names, here, there):
     for name in names:
         if not name.endswith(".nc"):  # figures and summaries byte for byte (netCDF: timestamps)
             assert (there / name).read_bytes() == (here / name).read_bytes(), name
 
 
-def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
+def test_forked_case_files_equal_those_written_in_process(air, tmp_path, request):
+    if _rerun_where_fork_is_used(request):
+        return
     results, here, forked, plain = _in_process(air, tmp_path, "a", "forked")
     with CaseFiles(forked, workers=2) as files:
         files.submit("a", results)
@@ -58,14 +82,12 @@ def test_forked_case_files_equal_those_written_in_process(air, tmp_path):
     assert sorted(p.name for p in forked.iterdir()) == sorted(written["a"] + written["b"])
 
 
-def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_path):
+def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_path, request):
     """While the caller computes one process at a time (the caller keeps a core); in finish
     a case left alone with two free slots is written in two halves (PARTS), with the same
     files and names in the same order as in one process."""
-    from hydrofem.parallel import pool_context
-
-    if pool_context().get_start_method() != "fork":  # NGSolve loaded by an earlier test
-        pytest.skip("no fork here: every case is written in this process")
+    if _rerun_where_fork_is_used(request):
+        return
     results, here, split, plain = _in_process(air, tmp_path, "b", "split")
     with CaseFiles(split, workers=2) as files:
         files.submit("a", results)
