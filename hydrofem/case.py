@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -318,14 +319,25 @@ class Case:
 
     def reynolds_grid(self) -> np.ndarray:
         """Re grid of the case's Gamma tables: ``reynolds``, else ``[table]``, else one covering
-        the spectrum (:func:`hydrofem.tables.reynolds_grid_for`, 40 points)."""
+        the spectrum: :func:`hydrofem.tables.reynolds_grid_for` (40 points from 0.3 x the
+        estimated first peak to 2 f_N), widened at its spacing to the Re of the case's lowest
+        and highest frequency, so that no frequency of the spectrum reads an extrapolated
+        Gamma (a squeeze film near the floor moves the first peak below the estimate)."""
         if self.reynolds is not None:
             return np.array(self.reynolds)
         if self.table:
             return _table_grid(self.table)
-        from .tables import reynolds_grid_for
+        from .tables import reynolds_grid, reynolds_grid_for
 
-        return reynolds_grid_for(self.beam, self.fluid, self.n_modes)
+        grid = reynolds_grid_for(self.beam, self.fluid, self.n_modes)
+        f = self.frequencies()
+        re_f = self.fluid.reynolds(2.0 * np.pi * np.array([f.min(), f.max()]), self.beam.width)
+        lo, hi = min(grid[0], float(re_f[0])), max(grid[-1], float(re_f[1]))
+        if lo == grid[0] and hi == grid[-1]:
+            return grid
+        step = math.log(grid[-1] / grid[0]) / (grid.size - 1)
+        return reynolds_grid(lo, hi, grid.size + math.ceil(
+            (math.log(grid[0] / lo) + math.log(hi / grid[-1])) / step))
 
     def fem_section(self):
         """FEM cross-section: the section object, or for a shape name

@@ -288,7 +288,17 @@ def test_from_parameters_defaults_and_paper_case():
     assert case.name == "custom" and case.floor_gaps == () and case.x0 == (0.25,)
     assert case.n_modes == 11 and case.temperature == 298.0 and case.n_frequencies == 3000
     assert case.section == "rectangle" and dict(case.fem) == {} and case.boxes() == ()
-    assert case.reynolds_grid().size == 40
+    # the default Re grid: reynolds_grid_for's 40 points (0.3 x the estimated first peak to
+    # 2 f_N), widened at the same log spacing to the Re of f_min = 1e5 Hz, well below it
+    from hydrofem.tables import reynolds_grid_for
+
+    grid, base = case.reynolds_grid(), reynolds_grid_for(PAPER_BEAM, AIR, 11)
+    re_f = AIR.reynolds(2 * np.pi * np.array([1e5, 6e7]), PAPER_BEAM.width)
+    assert grid[0] == pytest.approx(re_f[0], rel=1e-12) and grid[-1] == base[-1] > re_f[1]
+    assert grid.size > base.size == 40
+    spacing = np.diff(np.log(grid))
+    assert np.allclose(spacing, spacing[0]) and spacing[0] <= np.log(base[1] / base[0])
+    assert spacing[0] > 0.95 * np.log(base[1] / base[0])
     paper = load_case("paper-air")
     rebuilt = Case.from_parameters(
         paper.beam, paper.fluid, wall_gap=paper.wall_gap, x0=paper.x0,

@@ -12,6 +12,7 @@ import pytest
 from hydrofem import run_case, solve
 from hydrofem.case import load_case
 from hydrofem.modal import sine_coefficients
+from hydrofem.report.summary import summary_dict
 from hydrofem.tables import GammaTable
 from hydrofem.tables.axial import AxialGammaTable
 from hydrofem.tables.grid import axial_wavenumber_grid
@@ -69,6 +70,10 @@ def test_schema_and_attrs_are_those_of_2d(case, flat):
         assert name in full and full[name].dims == two[name].dims, name
     assert full.attrs["hydrodynamics"] == "full" and full.attrs["n_harmonics"] == J
     assert flat["diagonal"].attrs["n_harmonics"] == 0 and two.attrs["hydrodynamics"] == "2d"
+    # summary.json: J, or null where no harmonic sum is used (netCDF attrs hold 0 there)
+    assert summary_dict(full)["n_harmonics"] == J
+    assert summary_dict(flat["diagonal"])["n_harmonics"] is None
+    assert summary_dict(two)["n_harmonics"] is None
 
 
 def test_diagonal_and_full_differ_where_couplings_exist(case):

@@ -261,7 +261,7 @@ def summary_dict(ds) -> dict:
         "n_modes": int(a["n_modes"]),
         "fem": json.loads(a["discretisation_json"]),
         "hydrodynamics": a.get("hydrodynamics", "2d"),
-        "n_harmonics": int(a.get("n_harmonics", 0)),
+        "n_harmonics": int(a.get("n_harmonics", 0)) or None,  # null: no harmonic sum (J)
         "table": {"reynolds_min": float(re[0]), "reynolds_max": float(re[-1]), "n": int(re.size),
                   "model": a["hydrodynamic_model"]},
         "units": "SI (Hz, m^2/Hz, m, s); null = infinite or undefined",
