@@ -387,6 +387,42 @@ def plot_gamma(reynolds, floor_gaps: Mapping, path=None, title: str | None = Non
     return fig
 
 
+def plot_axial_relief(reynolds, curves: Mapping, path=None, title: str | None = None) -> Figure:
+    """Gamma(Re, kappa) / Gamma(Re, 0), real and imaginary parts, in two panels (Re log,
+    ratio linear): how much axial flow lowers the added mass and the damping of a mode.
+
+    Parameters
+    ----------
+    reynolds : array_like
+        Re of every curve.
+    curves : Mapping[str, (complex array, colour, linestyle)]
+        label -> (the ratio on ``reynolds``, its colour, its line style).
+    path : str or Path, optional
+        Where to save the PNG.
+    title : str, optional
+        Figure title.
+    """
+    re = np.asarray(reynolds, dtype=float)
+    fig = _new_figure(9.5, 4.2)
+    ax_re, ax_im = fig.subplots(1, 2, sharex=True)
+    for name, (ratio, colour, ls) in curves.items():
+        ratio = np.asarray(ratio)
+        if ratio.shape != re.shape:
+            raise ValueError(f"curve {name!r}: Re {re.shape} and ratio {ratio.shape} differ")
+        ax_re.semilogx(re, ratio.real, color=colour, ls=ls, lw=1.3, label=name)
+        ax_im.semilogx(re, ratio.imag, color=colour, ls=ls, lw=1.3, label="_nolegend_")
+    ax_re.set_ylabel(r"$\Gamma'(\mathrm{Re}, \kappa) / \Gamma'(\mathrm{Re}, 0)$ (added mass)")
+    ax_im.set_ylabel(r"$\Gamma''(\mathrm{Re}, \kappa) / \Gamma''(\mathrm{Re}, 0)$ (damping)")
+    for ax in (ax_re, ax_im):
+        ax.set_xlabel(r"$\mathrm{Re} = \rho_f \omega b^2 / (4 \mu_f)$")
+        ax.grid(True, which="major", alpha=0.3)
+    _legend(fig, ax_re, loc="outside lower center", ncols=min(len(curves), 3))
+    if title:
+        fig.suptitle(title)
+    _save(fig, path)
+    return fig
+
+
 #: Inset of :func:`plot_ringdowns` in axes fractions (x, y, width, height) and the part of the
 #: main axes (y fraction) the data is confined to below it, so that the inset with its tick
 #: and axis labels never covers the main curves.

@@ -151,9 +151,12 @@ def test_first_minimum_refines_a_sampled_cosine():
 def test_default_reynolds_grid_covers_the_peaks():
     case = dataclasses.replace(load_case("paper-water"), table={})
     re = case.reynolds_grid()
-    assert re.size == 40
+    assert re.size >= 40  # reynolds_grid_for's 40 points, widened to the frequency grid
     f_peak1 = 0.5478e6  # water f_p,1 (blade)
     assert re[0] < 0.6 * case.fluid.reynolds(2 * np.pi * f_peak1, case.beam.width)
+    f = case.frequencies()  # no frequency of the spectrum reads an extrapolated Gamma
+    re_f = case.fluid.reynolds(2 * np.pi * np.array([f.min(), f.max()]), case.beam.width)
+    assert re[0] <= re_f[0] * (1 + 1e-12) and re[-1] >= re_f[1] * (1 - 1e-12)
 
 
 # ------------------------------------------------------------------------------ files

@@ -159,6 +159,36 @@ def test_run_case_views_and_summary(case):
     assert res.to_dict()["hydrodynamics"] == "full" and res.to_dict()["n_harmonics"] == J
 
 
+def test_axial_relief_figure_draws_the_table_ratios(case, tmp_path):
+    # gamma_axial.png of an axial run (hydrofem run): per floor gap and mode n in {1, 3, 5},
+    # Gamma(Re, kappa_n) / Gamma(Re, 0) part by part, read back from the drawn lines against
+    # the run's own axial table; a 2D run draws no such figure
+    from hydrofem.modal import mode_wavenumbers
+    from hydrofem.report.figures import write_axial_relief_figure
+
+    res = run_case(dataclasses.replace(case, hydrodynamics="diagonal", x0=(0.25,)),
+                   model_factory=AXIAL, **QUIET)
+    (tmp_path / "axial").mkdir()
+    (tmp_path / "flat").mkdir()
+    names = res.write_files(tmp_path / "axial")
+    assert "gamma_axial.png" in names and (tmp_path / "axial" / "gamma_axial.png").stat().st_size
+    fig = write_axial_relief_figure(res, None)
+    ax_re, ax_im = fig.axes[:2]
+    kappa = mode_wavenumbers(case.beam, case.n_modes)
+    lines = iter(zip(ax_re.get_lines(), ax_im.get_lines(), strict=True))
+    for g in sorted(res.floor_gaps, reverse=True):
+        model = res.axial_table.at_floor_gap(g)
+        for n in (1, 3, 5):
+            real, imag = next(lines)
+            re = real.get_xdata()
+            gamma, two_d = model.gamma(re, axial_wavenumber=kappa[n - 1]), model.gamma(re)
+            np.testing.assert_allclose(real.get_ydata(), gamma.real / two_d.real, rtol=1e-12)
+            np.testing.assert_allclose(imag.get_ydata(), gamma.imag / two_d.imag, rtol=1e-12)
+    flat_names = run_case(dataclasses.replace(case, x0=(0.25,)), model_factory=AXIAL,
+                          **QUIET).write_files(tmp_path / "flat")
+    assert "gamma.png" in flat_names and "gamma_axial.png" not in flat_names
+
+
 def test_cli_sweep_carries_the_hydrodynamics(tmp_path, capsys):
     import argparse
 

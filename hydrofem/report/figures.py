@@ -17,8 +17,8 @@ from ..study import INITIAL_DEFLECTION
 from ..timedomain import static_compliance
 from .summary import summary_dict, summary_markdown
 
-__all__ = ["FIGURE_KINDS", "data_file_names", "write_data_files", "write_figures",
-           "write_gamma_figure", "write_results"]
+__all__ = ["FIGURE_KINDS", "data_file_names", "write_axial_relief_figure", "write_data_files",
+           "write_figures", "write_gamma_figure", "write_results"]
 
 
 #: The figures of every x0 (:func:`write_figures`), in the order they are written.
@@ -108,7 +108,44 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
                            title=f"{case.name}: $\\Gamma$ of the section in the box vs "
                                  f"Sader's blade")
         names.append(name)
+        if results.axial_table is not None:
+            name = f"{prefix}gamma_axial.png"
+            write_axial_relief_figure(results, directory / name)
+            names.append(name)
     return names
+
+
+def _relief_modes(n_modes: int) -> list[int]:
+    """The modes whose own wavenumber the axial-relief figure shows: first, middle, last."""
+    return sorted({1, (n_modes + 1) // 2, n_modes})
+
+
+def write_axial_relief_figure(results, path: Path):
+    """Gamma(Re, kappa_n) / Gamma(Re, 0) of an axial-flow run at the own wavenumbers
+    kappa_n = beta_n b / L (eq. M6) of its first, middle and last mode, one colour per floor
+    gap (``gamma_axial.png`` of ``hydrofem run``): the fluid that escapes along the beam
+    lowers the added mass and the damping of the shorter modes (van Eysden & Sader 2007)."""
+    from ..modal import mode_wavenumbers
+    from ..plotting import floor_gap_colours, floor_gap_label, plot_axial_relief
+
+    case, table = results.case, results.axial_table
+    re = np.geomspace(table.reynolds[0], table.reynolds[-1], 200)
+    modes = _relief_modes(case.n_modes)
+    kappa = mode_wavenumbers(case.beam, case.n_modes)[np.array(modes) - 1]
+    gaps = sorted(results.floor_gaps, reverse=True)
+    colours = floor_gap_colours(gaps)
+    curves = {}
+    for g in gaps:
+        model = table.at_floor_gap(g)
+        two_d = model.gamma(re, axial_wavenumber=0.0)
+        for n, k, ls in zip(modes, kappa, ("-", "--", ":"), strict=False):
+            gamma = model.gamma(re, axial_wavenumber=float(k))
+            ratio = gamma.real / two_d.real + 1j * (gamma.imag / two_d.imag)  # part by part
+            curves[f"{floor_gap_label(g)}, mode {n} ($\\kappa_n$ = {k:.2g})"] = (
+                ratio, colours[g], ls)
+    title = (f"{case.name}: axial flow, "
+             r"$\Gamma(\mathrm{Re}, \kappa_n) / \Gamma(\mathrm{Re}, 0)$ part by part")
+    return plot_axial_relief(re, curves, path, title=title)
 
 
 def _title(case, x0: float) -> str:
