@@ -82,7 +82,21 @@ def is_quick(args: argparse.Namespace) -> bool:
 
 
 def fem_available(section, box, **discretisation) -> tuple[bool, str]:
-    """(usable, reason): does hydrofem.fem solve one small problem with positive Gamma?"""
+    """(usable, reason): does hydrofem.fem solve one small problem with positive Gamma?
+
+    Asked in a forked child where this process has not loaded NGSolve yet, so that it stays
+    as a ``hydrofem`` command is when its table builds start: their process pools fork
+    (``hydrofem.parallel.pool_context``); after an NGSolve import here they would spawn, each
+    worker paying its own imports (~1-2 s), which the benchmarks would then time."""
+    import multiprocessing
+
+    if sys.platform.startswith("linux") and "ngsolve" not in sys.modules:
+        with multiprocessing.get_context("fork").Pool(1) as pool:
+            return pool.apply(_fem_available_here, (section, box), discretisation)
+    return _fem_available_here(section, box, **discretisation)
+
+
+def _fem_available_here(section, box, **discretisation) -> tuple[bool, str]:
     try:
         from hydrofem.fem import FEMModel
 
