@@ -375,12 +375,18 @@ def plot_gamma(reynolds, floor_gaps: Mapping, path=None, title: str | None = Non
         for ax, part in ((ax_re, gamma.real), (ax_im, gamma.imag)):
             ax.loglog(re, np.where(part > 0, part, np.nan), color=colour,
                       label=name if ax is ax_re else "_nolegend_", **style)
-    ax_re.set_ylabel(r"$\Gamma'$ (added mass)")
-    ax_im.set_ylabel(r"$\Gamma''$ (damping)")
-    for ax in (ax_re, ax_im):
+    return _finish_re_panels(fig, (r"$\Gamma'$ (added mass)", r"$\Gamma''$ (damping)"),
+                             len(styles), title, path)
+
+
+def _finish_re_panels(fig: Figure, ylabels, entries: int, title, path) -> Figure:
+    """Labels, grids, the legend below (up to 3 columns), title and PNG of a figure with the
+    (Gamma', Gamma'') panels over Re of :func:`plot_gamma` and :func:`plot_axial_relief`."""
+    for ax, ylabel in zip(fig.axes[:2], ylabels, strict=True):
+        ax.set_ylabel(ylabel)
         ax.set_xlabel(r"$\mathrm{Re} = \rho_f \omega b^2 / (4 \mu_f)$")
         ax.grid(True, which="major", alpha=0.3)
-    _legend(fig, ax_re, loc="outside lower center", ncols=min(len(styles), 3))
+    _legend(fig, fig.axes[0], loc="outside lower center", ncols=min(entries, 3))
     if title:
         fig.suptitle(title)
     _save(fig, path)
@@ -411,16 +417,10 @@ def plot_axial_relief(reynolds, curves: Mapping, path=None, title: str | None = 
             raise ValueError(f"curve {name!r}: Re {re.shape} and ratio {ratio.shape} differ")
         ax_re.semilogx(re, ratio.real, color=colour, ls=ls, lw=1.3, label=name)
         ax_im.semilogx(re, ratio.imag, color=colour, ls=ls, lw=1.3, label="_nolegend_")
-    ax_re.set_ylabel(r"$\Gamma'(\mathrm{Re}, \kappa) / \Gamma'(\mathrm{Re}, 0)$ (added mass)")
-    ax_im.set_ylabel(r"$\Gamma''(\mathrm{Re}, \kappa) / \Gamma''(\mathrm{Re}, 0)$ (damping)")
-    for ax in (ax_re, ax_im):
-        ax.set_xlabel(r"$\mathrm{Re} = \rho_f \omega b^2 / (4 \mu_f)$")
-        ax.grid(True, which="major", alpha=0.3)
-    _legend(fig, ax_re, loc="outside lower center", ncols=min(len(curves), 3))
-    if title:
-        fig.suptitle(title)
-    _save(fig, path)
-    return fig
+    return _finish_re_panels(
+        fig, (r"$\Gamma'(\mathrm{Re}, \kappa) / \Gamma'(\mathrm{Re}, 0)$ (added mass)",
+              r"$\Gamma''(\mathrm{Re}, \kappa) / \Gamma''(\mathrm{Re}, 0)$ (damping)"),
+        len(curves), title, path)
 
 
 #: Inset of :func:`plot_ringdowns` in axes fractions (x, y, width, height) and the part of the

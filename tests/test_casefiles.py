@@ -61,6 +61,12 @@ def _rerun_where_fork_is_used(request) -> bool:
     return True
 
 
+def _submit_a_and_b(files, results) -> None:
+    """The same results as two cases, "a" then "b"."""
+    files.submit("a", results)
+    files.submit("b", results)
+
+
 def _assert_same_files(names, here, there):
     for name in names:
         if not name.endswith(".nc"):  # figures and summaries byte for byte (netCDF: timestamps)
@@ -72,8 +78,7 @@ def test_forked_case_files_equal_those_written_in_process(air, tmp_path, request
         return
     results, here, forked, plain = _in_process(air, tmp_path, "a", "forked")
     with CaseFiles(forked, workers=2) as files:
-        files.submit("a", results)
-        files.submit("b", results)
+        _submit_a_and_b(files, results)
         written = files.finish()
     assert list(written) == ["a", "b"] and written["a"] == plain["a"]
     assert written["b"] == [n.replace("a_", "b_", 1) for n in plain["a"]]
@@ -90,8 +95,7 @@ def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_p
         return
     results, here, split, plain = _in_process(air, tmp_path, "b", "split")
     with CaseFiles(split, workers=2) as files:
-        files.submit("a", results)
-        files.submit("b", results)
+        _submit_a_and_b(files, results)
         assert len(files._running) == 1 and len(files._pending) == 1  # one while computing
         for _, proc in list(files._running.values()):
             proc.join()  # "a" done: "b" is alone with two free slots in finish
