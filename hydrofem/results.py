@@ -128,19 +128,21 @@ class Results:
         prefix = "unbounded_" if floor_gap is None else ""
         if floor_gap is not None:
             ds = ds.sel(floor_gap=floor_gap)
-            model, label = self.table.at_floor_gap(floor_gap), gap_label(floor_gap)
-        else:
-            model, label = SaderBlade(), REFERENCE_LABEL
+        label = REFERENCE_LABEL if floor_gap is None else gap_label(floor_gap)
+        return _StoredResult(lambda: self._spectrum(floor_gap, x0), label=label, x0=x0,
+                             floor_gap=floor_gap, spectrum=None,
+                             peaks=peaks_of(self.dataset, x0, floor_gap), times=self.times,
+                             ringdown=ds[f"{prefix}ringdown"].values,
+                             autocorrelation=ds[f"{prefix}autocorrelation"].values)
+
+    def _spectrum(self, floor_gap, x0):
+        """The spectrum of a view, evaluated again from the case and the stored table."""
         case = self.case
         if floor_gap is not None and case.axial_flow:
-            spectrum = self._axial_spectrum(floor_gap, x0)
-        else:
-            spectrum = noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
-                                      case.n_modes, case.temperature)
-        return ModelResult(label=label, x0=x0, floor_gap=floor_gap, spectrum=spectrum,
-                           peaks=peaks_of(self.dataset, x0, floor_gap), times=self.times,
-                           ringdown=ds[f"{prefix}ringdown"].values,
-                           autocorrelation=ds[f"{prefix}autocorrelation"].values)
+            return self._axial_spectrum(floor_gap, x0)
+        model = SaderBlade() if floor_gap is None else self.table.at_floor_gap(floor_gap)
+        return noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
+                              case.n_modes, case.temperature)
 
     def _axial_spectrum(self, floor_gap, x0):
         """The coupled spectrum of an axial-flow run at (floor gap, x0), from its table."""
@@ -205,6 +207,27 @@ class Results:
 
         return write_results(self, Path(directory), prefix, gamma_figure=gamma_figure,
                              figures=figures)
+
+
+class _StoredResult(ModelResult):
+    """A :class:`ModelResult` read from the Dataset: the peaks and time series as stored, the
+    spectrum evaluated on first access (``build()``; the coupled spectrum of an axial-flow
+    view costs ~0.1 s, and what reads only the peaks, e.g. the reproduce report's tables,
+    never pays it)."""
+
+    def __init__(self, build, **fields):
+        self.__dict__["_build"] = build
+        super().__init__(**fields)
+
+    @property
+    def spectrum(self):
+        if self.__dict__.get("_spectrum") is None:
+            self.__dict__["_spectrum"] = self.__dict__["_build"]()
+        return self.__dict__["_spectrum"]
+
+    @spectrum.setter
+    def spectrum(self, value):  # the dataclass __init__ (None: not evaluated yet)
+        self.__dict__["_spectrum"] = value
 
 
 class _Views(Mapping):

@@ -409,11 +409,6 @@ def _refine_maxima(func, brackets) -> np.ndarray:
     return out
 
 
-def _refine_maximum(func, grid: np.ndarray, j: int) -> float:
-    """Refine a grid maximum at index j of func (in log f) with a bounded Brent search."""
-    return float(_refine_maxima(lambda f, _: func(f), [_bracket(grid, j)])[0])
-
-
 def _bracket(grid: np.ndarray, j: int) -> tuple[float, float]:
     """The neighbours of grid point j (the bracket of a grid maximum)."""
     return grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]

@@ -181,12 +181,12 @@ def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
         sel = idx[start : start + chunk]
         w = omega[sel]
         zero = w == 0.0
-        wz = np.where(zero, 1.0, w)[:, None]
-        prod = _sines(wz[:, 0], centre)
-        prod *= _sines(wz[:, 0], half)
+        wz = np.where(zero, 1.0, w)
+        prod = _sines(wz, centre)
+        prod *= _sines(wz, half)
         acc = prod @ slope
         out[sel] = np.where(zero, g[-1] * f[-1] - 2.0 * np.dot(slope, centre * half),
-                            g[-1] * np.sin(wz[:, 0] * f[-1]) / wz[:, 0] - 2.0 * acc / wz[:, 0]**2)
+                            g[-1] * np.sin(wz * f[-1]) / wz - 2.0 * acc / wz**2)
     return out
 
 

@@ -89,6 +89,19 @@ def test_results_hold_every_gap_and_position(air):
         air.times = None
 
 
+def test_views_evaluate_their_spectrum_only_when_asked(air):
+    # the peaks and time series are the Dataset's; the spectrum is evaluated on first access
+    # (the reproduce report reads only the peaks) and equals the stored PSD
+    key = next(iter(air.fem))
+    fresh = air._view(*key)
+    assert fresh.peaks == air.fem[key].peaks and fresh.__dict__["_spectrum"] is None
+    psd = air.dataset["psd"].sel(floor_gap=key[0], x0=key[1]).values
+    np.testing.assert_allclose(fresh.spectrum.psd, psd, rtol=1e-12)
+    assert fresh.__dict__["_spectrum"] is fresh.spectrum  # evaluated once, kept
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fresh.label = "other"
+
+
 def test_ringdown_window_is_40_periods_in_air(air):
     """The paper's 40 tau_1 in air (from the unbounded Q_1); the synthetic channel damps less
     than the FEM (which keeps 40 tau_1: its tails are <= 1.1 %), so the study doubled the

@@ -184,9 +184,15 @@ def test_axial_relief_figure_draws_the_table_ratios(case, tmp_path):
             gamma, two_d = model.gamma(re, axial_wavenumber=kappa[n - 1]), model.gamma(re)
             np.testing.assert_allclose(real.get_ydata(), gamma.real / two_d.real, rtol=1e-12)
             np.testing.assert_allclose(imag.get_ydata(), gamma.imag / two_d.imag, rtol=1e-12)
-    flat_names = run_case(dataclasses.replace(case, x0=(0.25,)), model_factory=AXIAL,
-                          **QUIET).write_files(tmp_path / "flat")
+    flat = run_case(dataclasses.replace(case, x0=(0.25,)), model_factory=AXIAL, **QUIET)
+    flat_names = flat.write_files(tmp_path / "flat")
     assert "gamma.png" in flat_names and "gamma_axial.png" not in flat_names
+    with pytest.raises(ValueError, match="axial-flow run"):
+        write_axial_relief_figure(flat, None)
+    from hydrofem.plotting import plot_axial_relief
+
+    with pytest.raises(ValueError, match="differ"):
+        plot_axial_relief([1.0, 2.0], {"c": (np.ones(3), "k", "-")})
 
 
 def test_cli_sweep_carries_the_hydrodynamics(tmp_path, capsys):

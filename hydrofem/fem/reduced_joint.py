@@ -215,11 +215,11 @@ class JointReducedModel(ReducedModel):
         vel, pre = self._vel.array, self._pre.array
         u_old, cu, cp = ~self._kind, qu.shape[1], qp.shape[1]
         r = self._kind.size
+        rows_u = np.flatnonzero(np.concatenate([u_old, np.ones(cu, bool), np.zeros(cp, bool)]))
+        rows_p = np.flatnonzero(np.concatenate([~u_old, np.zeros(cu, bool), np.ones(cp, bool)]))
         for i in range(len(self._mats)):
             uu, pu, pp, pv = self._uu[i], self._pu[i], self._pp[i], self._pv[i]
             new = np.zeros((r + cu + cp, cu + cp))  # the new columns of V^T K V
-            rows_u = np.flatnonzero(np.concatenate([u_old, np.ones(cu, bool), np.zeros(cp, bool)]))
-            rows_p = np.flatnonzero(np.concatenate([~u_old, np.zeros(cu, bool), np.ones(cp, bool)]))
             if uu is not None:  # (u, u): V_U^T K_uu qu, qu^T K_uu qu
                 kq = xq if i == 0 else uu @ qu
                 new[rows_u, :cu] = np.vstack([vel.T @ kq, qu.T @ kq])
@@ -333,15 +333,13 @@ class JointReducedModel(ReducedModel):
         return int(np.sum(~self._kind)), int(np.sum(self._kind))
 
 
-def _orthonormal(new: np.ndarray, basis: np.ndarray, gram, gram_basis=None) -> np.ndarray:
+def _orthonormal(new: np.ndarray, basis: np.ndarray, gram, gram_basis) -> np.ndarray:
     """Columns of ``new`` orthonormalised against ``basis`` and each other in the inner product
     of the SPD matrix ``gram``: projection, once more for the columns that kept less than
     :data:`_KEPT_ONCE` of their norm, then eigen-decomposition of the small Gram matrix; all
     that once more if a kept direction was below :data:`_WELL_KEPT`; directions below
-    :data:`_DROP` of a unit column are dropped. ``gram_basis``: gram @ basis if known (then
-    the projections cost no sparse products)."""
-    if gram_basis is None:
-        gram_basis = gram @ basis if basis.shape[1] else basis
+    :data:`_DROP` of a unit column are dropped. ``gram_basis`` is gram @ basis (kept as the
+    basis grows: the projections cost no sparse products)."""
     norms = np.sqrt(np.maximum(np.einsum("ij,ij->j", new, gram @ new), 0.0))
     keep = norms > 0
     q = new[:, keep] / norms[keep]

@@ -94,11 +94,10 @@ class _Operator:
         import ngsolve as ngs
 
         mesh, order, unit = solver.mesh, solver.order, solver.length_unit
-        self._mesh, self._order = mesh, order
-        parts = self._velocity_spaces(complex_=True, axial=axial)
+        self._mesh, self._order, self.axial = mesh, order, axial
+        parts = self._velocity_spaces(complex_=True)
         pre = ngs.H1(mesh, order=order - 1, complex=True)
         self.space = ngs.FESpace([*parts, pre])
-        self.axial = axial
         self.condense = solver.condense and (CONDENSE_AXIAL or not axial)
         self.n_velocity = sum(s.ndof for s in parts)
         trial, test = self.space.TnT()
@@ -114,11 +113,11 @@ class _Operator:
         mass = mass / unit**2  # eq. N5 in mesh units: Re -> Re / L^2, kappa/2 -> kappa/(2 L)
         self._forms = (stiff, mass, coupling)
         self._affine = None
-        self._re, self._kap = ngs.Parameter(1.0), ngs.Parameter(0.0)
-        form = stiff + (self._kap * self._kap - 1j * self._re) * mass
-        if coupling is not None:
-            form = form + self._kap * coupling
-        if self.condense:
+        if self.condense:  # re-assembled per (Re, kappa) through two parameters
+            self._re, self._kap = ngs.Parameter(1.0), ngs.Parameter(0.0)
+            form = stiff + (self._kap * self._kap - 1j * self._re) * mass
+            if coupling is not None:
+                form = form + self._kap * coupling
             self.a = ngs.BilinearForm(self.space, condense=True)
             self.a += form * ngs.dx
             self._parts = None
@@ -138,13 +137,13 @@ class _Operator:
         lift.components[0].Set(ngs.CF((0, 1)), definedon=mesh.Boundaries("section"))
         self.lift = lift.vec
 
-    def _velocity_spaces(self, complex_: bool, axial: bool) -> list:
+    def _velocity_spaces(self, complex_: bool) -> list:
         """The velocity components: u = (u_y, u_z) (VectorH1) and, in 2.5D, w (H1)."""
         import ngsolve as ngs
 
         spaces = [ngs.VectorH1(self._mesh, order=self._order, dirichlet="section|wall",
                                complex=complex_)]
-        if axial:
+        if self.axial:
             spaces.append(ngs.H1(self._mesh, order=self._order, dirichlet="section|wall",
                                  complex=complex_))
         return spaces
@@ -155,7 +154,7 @@ class _Operator:
         dofs of :attr:`space`, and its free dofs (an NGSolve BitArray)."""
         import ngsolve as ngs
 
-        parts = self._velocity_spaces(complex_=False, axial=self.axial)
+        parts = self._velocity_spaces(complex_=False)
         space = ngs.FESpace(parts) if len(parts) > 1 else parts[0]
         trial, test = space.TnT()
         if len(parts) == 1:

@@ -129,6 +129,10 @@ def write_axial_relief_figure(results, path: Path):
     from ..plotting import floor_gap_colours, floor_gap_label, plot_axial_relief
 
     case, table = results.case, results.axial_table
+    if table is None:
+        raise ValueError(f"results: the axial-relief figure needs an axial-flow run "
+                         f"(hydrodynamics 'diagonal' or 'full' with the 'gamma' output), got "
+                         f"hydrodynamics {case.hydrodynamics!r}")
     re = np.geomspace(table.reynolds[0], table.reynolds[-1], 200)
     modes = _relief_modes(case.n_modes)
     kappa = mode_wavenumbers(case.beam, case.n_modes)[np.array(modes) - 1]

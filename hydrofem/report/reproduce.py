@@ -46,7 +46,6 @@ from . import paper
 from .casefiles import CaseFiles
 from .notes import Notes, axial_notes, axial_share
 from .summary import first_minimum, rel_percent
-from .views import ReportView
 
 __all__ = ["AXIAL_HYDRODYNAMICS", "Report", "Table", "build_report", "paper_cases", "reproduce"]
 
@@ -403,8 +402,6 @@ def build_report(air: Results, water: Results, timings: Mapping | None = None,
     results = {air.case.name: air, water.case.name: water}
     if axial is not None:
         results.update({f"{axial[k].case.name}-axial": axial[k] for k in ("air", "water")})
-        axial = {k: ReportView(axial[k]) for k in ("air", "water")}
-    air, water = ReportView(air), ReportView(water)  # peaks without evaluating the spectra
     ax_air = None if axial is None else axial["air"]
     notes = Notes.compute(air, water)
     tables = (_fn_kn_table(air.case.beam, notes), _fluid_table(air, water, notes, axial),
