@@ -211,6 +211,13 @@ class Case:
         put("table", MappingProxyType(_validated_table(self.table)))
         put("reynolds", _validated_reynolds(self.reynolds))
 
+    def __reduce__(self):
+        """Pickle as the constructor's arguments (the read-only ``fem`` and ``table`` mappings
+        as dicts), so that a case can be sent to another process."""
+        kwargs = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.init}
+        kwargs.update(fem=dict(self.fem), table=dict(self.table))
+        return (_case_from_arguments, (kwargs,))
+
     @classmethod
     def from_parameters(cls, beam: Beam, fluid: Fluid, *, wall_gap: float, x0,
                         floor_gaps=(), frequencies=None, f_min: float | None = None,
@@ -515,3 +522,8 @@ def load_case(path_or_name=None) -> Case:
         return _load_text(BUILTIN_CASES[key], name=key, source=f"built-in:{key}")
     raise CaseError(f"case file {str(path)!r} not found, and it is not a built-in case "
                     f"({', '.join(BUILTIN_CASES)})")
+
+
+def _case_from_arguments(kwargs: dict) -> Case:
+    """:class:`Case` from its constructor's arguments (unpickling, :meth:`Case.__reduce__`)."""
+    return Case(**kwargs)

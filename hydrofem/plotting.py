@@ -181,7 +181,8 @@ def _save(fig: Figure, path) -> None:
 
 def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None,
                   show_modes: bool = True, label: str = "total",
-                  colours: Mapping[str, str] | None = None) -> Figure:
+                  colours: Mapping[str, str] | None = None,
+                  linestyles: Mapping[str, str] | None = None) -> Figure:
     """Noise spectrum G_W(x0, f) with its modal contributions, log-log.
 
     Parameters
@@ -204,6 +205,9 @@ def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None
     colours : Mapping[str, str], optional
         Colour of each comparison label (e.g. from :func:`floor_gap_colours`); default
         :data:`CYCLE_COLOURS` in order.
+    linestyles : Mapping[str, str], optional
+        Matplotlib line style of a comparison label (default solid), e.g. ``"--"`` for a
+        second model drawn in the colours of the first.
 
     Returns
     -------
@@ -231,7 +235,8 @@ def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None
         values = psd * PSD_TO_NM2_PER_GHZ
         top = max(top, float(np.max(values)))
         colour = (colours or {}).get(name, CYCLE_COLOURS[j % len(CYCLE_COLOURS)])
-        ax.loglog(freqs * HZ_TO_MHZ, values, lw=1.2, color=colour, label=name)
+        ax.loglog(freqs * HZ_TO_MHZ, values, lw=1.2, color=colour, label=name,
+                  ls=(linestyles or {}).get(name, "-"))
     bottom = max(float(np.min(total[total > 0])) / 3.0, top * PSD_DYNAMIC_RANGE)
     ax.set_ylim(bottom, top * 3.0)
     ax.set_xlim(f_mhz[0], f_mhz[-1])
@@ -453,8 +458,8 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
     ----------
     times : ndarray
         t in s.
-    curves : Mapping[str, (ndarray, colour)]
-        label -> (W in m, matplotlib colour).
+    curves : Mapping[str, (ndarray, colour) or (ndarray, colour, linestyle)]
+        label -> (W in m, matplotlib colour[, matplotlib line style, default solid]).
     force : float
         F0 in N (W(x0, 0) / static compliance).
     temperature : float
@@ -473,8 +478,9 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
     x, xlabel = _time_axis(times, tau)
     fig = _new_figure(7.5, 4.4, layout="fixed")
     ax = fig.add_subplot()
-    for label, (w, colour) in curves.items():
-        ax.plot(x, np.asarray(w) * M_TO_NM, color=colour, lw=1.0, label=label)
+    curves = {label: (*curve, "-")[:3] for label, curve in curves.items()}
+    for label, (w, colour, ls) in curves.items():
+        ax.plot(x, np.asarray(w) * M_TO_NM, color=colour, lw=1.0, ls=ls, label=label)
     ax.axhline(0.0, color="0.6", lw=0.6, ls="--")
     ax.set_xlim(x[0], x[-1])
     ax.set_xlabel(xlabel)
@@ -499,12 +505,13 @@ def _inset(ax, x, curves: Mapping, window) -> None:
     lo, hi = ax.get_ylim()
     # the curves under the inset and its labels (from ~0.12 axes widths left of it)
     under = x >= x[0] + (x_lo - 0.14) * (x[-1] - x[0])
-    top_under = max(float(np.nanmax(np.asarray(w)[under])) * M_TO_NM for w, _ in curves.values())
+    top_under = max(float(np.nanmax(np.asarray(w)[under])) * M_TO_NM
+                    for w, *_ in curves.values())
     ax.set_ylim(lo, max(hi, lo + (top_under - lo) / INSET_DATA_TOP))
     sub = ax.inset_axes(list(INSET_BOUNDS))
     sel = (x >= window[0]) & (x <= window[1])
-    for w, colour in curves.values():
-        sub.plot(x[sel], np.asarray(w)[sel] * M_TO_NM, color=colour, lw=0.9)
+    for w, colour, ls in curves.values():
+        sub.plot(x[sel], np.asarray(w)[sel] * M_TO_NM, color=colour, lw=0.9, ls=ls)
     sub.set_xlim(window[0], window[1])
     sub.tick_params(labelsize="x-small")
     sub.set_xlabel(r"$t/\tau_1$", fontsize="x-small", labelpad=1)
@@ -520,7 +527,7 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
     frequencies : ndarray
         f in Hz.
     curves : Mapping[str, (psd, colour, style)]
-        label -> (G_W in m^2/Hz on ``frequencies``, colour, "line" or "markers").
+        label -> (G_W in m^2/Hz on ``frequencies``, colour, "line", "dashed" or "markers").
     path : path-like, optional
         PNG to write.
     title : str, optional
@@ -534,8 +541,12 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
         if style == "markers":
             ax.semilogy(f, g, ls="none", marker="o", ms=2.5, markevery=12, color=colour,
                         label=label)
+        elif style in ("line", "dashed"):
+            ax.semilogy(f, g, color=colour, lw=1.4 if style == "line" else 1.1,
+                        ls="-" if style == "line" else "--", label=label)
         else:
-            ax.semilogy(f, g, color=colour, lw=1.4, label=label)
+            raise ValueError(f"curves: style of {label!r} must be 'line', 'dashed' or "
+                             f"'markers', got {style!r}")
     ax.set_xlabel("$f$ (MHz)")
     ax.set_ylabel(r"$G_W(x_0, f)$ (nm$^2$/GHz)")
     if title:

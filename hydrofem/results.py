@@ -47,6 +47,10 @@ class Results:
     case: Case
     dataset: object = field(repr=False)
 
+    def __reduce__(self):
+        """Pickle the case and the Dataset only (the views are rebuilt from them)."""
+        return (Results, (self.case, self.dataset))
+
     # ---- access ------------------------------------------------------------------------
     @property
     def floor_gaps(self) -> tuple[float, ...]:

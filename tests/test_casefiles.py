@@ -8,6 +8,7 @@ import dataclasses
 import os
 import subprocess
 import sys
+import types
 
 import numpy as np
 import pytest
@@ -89,21 +90,39 @@ def test_forked_case_files_equal_those_written_in_process(air, tmp_path, request
 
 def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_path, request):
     """While the caller computes one process at a time (the caller keeps a core); in finish
-    a case left alone with two free slots is written in two halves (PARTS), with the same
-    files and names in the same order as in one process."""
+    the units left (per x0 and the data files, casefiles.UNITS) run two at a time, with the
+    same files and names in the same order as in one process."""
     if _rerun_where_fork_is_used(request):
         return
     results, here, split, plain = _in_process(air, tmp_path, "b", "split")
     with CaseFiles(split, workers=2) as files:
         _submit_a_and_b(files, results)
-        assert len(files._running) == 1 and len(files._pending) == 1  # one while computing
-        for _, proc in list(files._running.values()):
-            proc.join()  # "a" done: "b" is alone with two free slots in finish
         written = files.finish()
-        assert "b" in files._parts and "a" not in files._parts
+    before = [w for w in files.writers if not w[3]]
+    assert before and all(concurrent == 1 for _, _, concurrent, _ in before)
+    assert max(concurrent for _, _, concurrent, _ in files.writers) == 2
+    assert len({pid for key, pid, _, _ in files.writers if key == "b"}) >= 2
     assert list(written) == ["a", "b"] and written["b"] == plain["b"]
     _assert_same_files(plain["b"], here, split)
     assert sorted(p.name for p in split.iterdir()) == sorted(written["a"] + written["b"])
+
+
+def test_an_overlay_is_drawn_into_the_figures_and_parts_add_up(air, tmp_path, request):
+    """A case's data files first, its figures later with another run drawn dashed into them
+    (what reproduce does with the axial run): the names of one full submission, the figures
+    differ from those without the overlay; a part submitted twice is refused."""
+    if _rerun_where_fork_is_used(request):
+        return
+    results, here, there, plain = _in_process(air, tmp_path, "a", "overlay")
+    with CaseFiles(there, workers=2) as files:
+        files.submit("a", results, part=("data",))
+        files.submit("a", results, part=("ringdown", "spectrum", "closeup"), overlay=results)
+        with pytest.raises(ValueError, match="twice"):
+            files.submit("a", results, part=("spectrum",))
+        written = files.finish()
+    assert written["a"] == plain["a"]
+    figures = [n for n in plain["a"] if n.endswith(".png")]
+    assert figures and all((there / n).read_bytes() != (here / n).read_bytes() for n in figures)
 
 
 def test_a_failing_case_raises_in_the_caller(tmp_path, monkeypatch):
@@ -115,8 +134,8 @@ def test_a_failing_case_raises_in_the_caller(tmp_path, monkeypatch):
         CaseFiles(tmp_path, workers=-1)
     monkeypatch.setattr(hydrofem.report.casefiles, "_write_case", lambda *a: [])
     with pytest.raises(ValueError, match="twice"), CaseFiles(tmp_path, workers=1) as files:
-        files.submit("y", object())
-        files.submit("y", object())
+        files.submit("y", types.SimpleNamespace(x0=(0.5,)))  # what the units need of it
+        files.submit("y", types.SimpleNamespace(x0=(0.5,)))
     with pytest.raises(ValueError, match="different names"):  # files of one prefix
         reproduce(tmp_path / "r", progress=False, air="paper-air", water="paper-air")
     assert not (tmp_path / "r").exists()
@@ -152,3 +171,29 @@ def test_shared_reference_is_computed_once_and_equal(monkeypatch):
     for name in reference:
         for ds in (first, axial):
             np.testing.assert_array_equal(ds[name].values, plain[name].values)
+
+
+def test_figure_overlay_and_positions_are_checked(air, tmp_path):
+    from hydrofem.report.figures import write_figures
+
+    case, results = air
+    with pytest.raises(ValueError, match="positions"):
+        write_figures(results, tmp_path, kinds=("ringdown",), positions=(0.3,))
+    other = run_case(dataclasses.replace(case, x0=(0.5,)), progress=False, workers=1,
+                     model_factory=FACTORY, cache=False)
+    with pytest.raises(ValueError, match="overlay"):
+        write_figures(results, tmp_path, kinds=("ringdown",), overlay=other)
+    assert not list(tmp_path.iterdir())  # nothing drawn before the check
+    with pytest.raises(ValueError, match="part"), CaseFiles(tmp_path, workers=0) as files:
+        files.submit("a", results, part=("figures",))
+
+
+def test_cases_and_results_pickle_to_equal_objects(air):
+    # the case-file server receives each case's Results pickled (hydrofem.report.casefiles)
+    import pickle
+
+    case, results = air
+    again = pickle.loads(pickle.dumps(results))
+    assert again.case == case and again.dataset.identical(results.dataset)
+    assert dict(again.case.fem) == dict(case.fem) and isinstance(again.case.fem, type(case.fem))
+    assert again.fem[(10e-6, 0.25)].peaks == results.fem[(10e-6, 0.25)].peaks

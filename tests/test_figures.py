@@ -158,6 +158,14 @@ def test_timeseries_and_closeup_are_not_clipped():
                                                     "line")})
     assert_not_clipped(fig)
     assert_legend_off_the_axes(fig)
+    # a second model drawn dashed in the colours of the first (reproduce's axial overlay)
+    fig = plot_closeup(f, {"a": (np.ones(100) * 1e-26, "C1", "markers"),
+                           "a + axial": (np.ones(100) * 2e-26, "C1", "dashed")})
+    dashed = [line for line in fig.axes[0].get_lines() if line.get_label() == "a + axial"]
+    assert dashed[0].get_linestyle() == "--" and same_color(dashed[0].get_color(), "C1")
+    assert_not_clipped(fig)
+    with pytest.raises(ValueError, match="style"):
+        plot_closeup(f, {"a": (np.ones(100), "C1", "dotted")})
 
 
 def test_gamma_of_a_single_gap_is_red_and_not_clipped():

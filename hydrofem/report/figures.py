@@ -17,8 +17,8 @@ from ..study import INITIAL_DEFLECTION
 from ..timedomain import static_compliance
 from .summary import summary_dict, summary_markdown
 
-__all__ = ["FIGURE_KINDS", "data_file_names", "write_axial_relief_figure", "write_data_files",
-           "write_figures", "write_gamma_figure", "write_results"]
+__all__ = ["FIGURE_KINDS", "OVERLAY_LABEL", "data_file_names", "write_axial_relief_figure",
+           "write_data_files", "write_figures", "write_gamma_figure", "write_results"]
 
 
 #: The figures of every x0 (:func:`write_figures`), in the order they are written.
@@ -67,40 +67,58 @@ def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool
     return names + write_data_files(results, directory, prefix)
 
 
+#: Legend prefix of the curves of :func:`write_figures`'s ``overlay`` (drawn dashed).
+OVERLAY_LABEL = "FEM + axial flow"
+
+
 def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool = True,
-                  kinds=FIGURE_KINDS) -> list[str]:
+                  kinds=FIGURE_KINDS, overlay=None, positions=None) -> list[str]:
     """Ring-down, spectrum and close-up figures for every x0, and the Gamma table; file names.
 
     One naming scheme for every command: ``[<prefix>]<what>[_x0-<x0>].<ext>``, e.g.
     ``spectrum_x0-0.25.png`` (``hydrofem spectrum`` uses it as well). Colours:
     :func:`hydrofem.plotting.floor_gap_colours` (red l_f = l_w, blue the near floor, black the
     theory). ``kinds``: the figures of every x0 to draw, a subset of :data:`FIGURE_KINDS`
-    (the names keep their order)."""
+    (the names keep their order). ``overlay``: the :class:`~hydrofem.Results` of the same case
+    with axial flow (the same floor gaps and x0), drawn dashed in the same colours into the
+    same figures, labelled :data:`OVERLAY_LABEL` (``hydrofem reproduce``: one set of figures
+    compares the 2D FEM, the FEM with axial flow and the theory). ``positions``: the x0 to
+    draw, some of the results' (default all)."""
     unknown = set(kinds) - set(FIGURE_KINDS)
     if unknown:
         raise ValueError(f"kinds must be a subset of {FIGURE_KINDS}, got {sorted(unknown)}")
-    from ..plotting import floor_gap_colours, floor_gap_label, plot_spectrum
+    from ..plotting import floor_gap_colours, plot_spectrum
 
     case = results.case
-    gaps = sorted(results.floor_gaps, reverse=True)
-    colours = floor_gap_colours(gaps)
+    _check_overlay(results, overlay)
+    colours = floor_gap_colours(results.floor_gaps)
+    positions = results.x0 if positions is None else tuple(positions)
+    if not set(positions) <= set(results.x0):
+        raise ValueError(f"positions must be some of the results' x0 {list(results.x0)}, got "
+                         f"{list(positions)}")
     names = []
-    for x0 in results.x0:
+    for x0 in positions:
         tag = f"x0-{x0:g}"
         blade = results.blade[x0]
+        models = _fem_curves(results, overlay, x0)
         if "ringdown" in kinds:
-            names.append(_ringdown(results, x0, blade, directory / f"{prefix}ringdown_{tag}.png"))
+            names.append(_ringdown(results, x0, blade, models,
+                                   directory / f"{prefix}ringdown_{tag}.png"))
         if "spectrum" in kinds:
             name = f"{prefix}spectrum_{tag}.png"
-            comparison = {floor_gap_label(g): results.fem[(g, x0)].spectrum for g in gaps}
             plot_spectrum(blade.spectrum, directory / name, title=_title(case, x0) +
-                          " (noise spectrum)", comparison=comparison,
+                          " (noise spectrum)",
+                          comparison={label: view.spectrum for label, (view, _, _) in
+                                      models.items()},
                           label="Sader blade (theory)",
-                          colours={floor_gap_label(g): colours[g] for g in gaps})
+                          colours={label: colours[g] for label, (_, g, _) in models.items()},
+                          linestyles={label: "--" if dashed else "-"
+                                      for label, (_, _, dashed) in models.items()})
             names.append(name)
         if "closeup" in kinds:
             name = f"{prefix}closeup_{tag}.png"
-            _closeup(results, x0, directory / name, _title(case, x0) + " (close-up, floor effect)")
+            _closeup(results, x0, models, directory / name,
+                     _title(case, x0) + " (close-up, floor effect)")
             names.append(name)
     if gamma_figure:
         name = f"{prefix}gamma.png"
@@ -152,20 +170,44 @@ def write_axial_relief_figure(results, path: Path):
     return plot_axial_relief(re, curves, path, title=title)
 
 
+def _check_overlay(results, overlay) -> None:
+    if overlay is None:
+        return
+    if (sorted(overlay.floor_gaps) != sorted(results.floor_gaps)
+            or tuple(overlay.x0) != tuple(results.x0)):
+        raise ValueError(f"overlay: needs the floor gaps {sorted(results.floor_gaps)} m and x0 "
+                         f"{list(results.x0)} of the results, got {sorted(overlay.floor_gaps)} "
+                         f"m and {list(overlay.x0)}")
+
+
+def _fem_curves(results, overlay, x0: float) -> dict:
+    """label -> (view, floor gap, dashed) of the FEM curves at ``x0``: per floor gap (largest
+    first) the results' view, then the overlay's (dashed)."""
+    from ..plotting import floor_gap_label
+
+    curves = {}
+    for g in sorted(results.floor_gaps, reverse=True):
+        curves[floor_gap_label(g)] = (results.fem[(g, x0)], g, False)
+        if overlay is not None:
+            curves[floor_gap_label(g, OVERLAY_LABEL)] = (overlay.fem[(g, x0)], g, True)
+    return curves
+
+
 def _title(case, x0: float) -> str:
     from ..plotting import x0_text
 
     return f"{case.name}: {case.fluid.name}, {x0_text(x0)}"
 
 
-def _ringdown(results, x0: float, blade, path: Path) -> str:
-    """The ring-downs at ``x0`` (paper Figs. 2a-5a); the file name."""
-    from ..plotting import THEORY_COLOUR, floor_gap_colours, floor_gap_label, plot_ringdowns
+def _ringdown(results, x0: float, blade, models: dict, path: Path) -> str:
+    """The ring-downs at ``x0`` (paper Figs. 2a-5a) of ``models`` (:func:`_fem_curves`) and
+    the blade; the file name."""
+    from ..plotting import THEORY_COLOUR, floor_gap_colours, plot_ringdowns
 
     case = results.case
-    gaps = sorted(results.floor_gaps, reverse=True)
-    colours = floor_gap_colours(gaps)
-    curves = {floor_gap_label(g): (results.fem[(g, x0)].ringdown, colours[g]) for g in gaps}
+    colours = floor_gap_colours(results.floor_gaps)
+    curves = {label: (view.ringdown, colours[g], "--" if dashed else "-")
+              for label, (view, g, dashed) in models.items()}
     curves["Sader blade (theory)"] = (blade.ringdown, THEORY_COLOUR)
     force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
     inset = (0.0, 3.0) if blade.peaks[0].quality_factor > 5 else None
@@ -186,9 +228,10 @@ def write_gamma_figure(table, path: Path, title: str):
                       theory={"Sader blade (unbounded, zero thickness)": SaderBlade().gamma(re)})
 
 
-def _closeup(results, x0: float, path: Path, title: str):
-    """Evaluate the spectra round the first peak and draw the close-up (paper Fig. 3)."""
-    from ..plotting import THEORY_COLOUR, floor_gap_colours, floor_gap_label, plot_closeup
+def _closeup(results, x0: float, models: dict, path: Path, title: str):
+    """Evaluate the spectra of the blade and of ``models`` (:func:`_fem_curves`: markers,
+    dashed lines for the overlay) round the first peak and draw the close-up (paper Fig. 3)."""
+    from ..plotting import THEORY_COLOUR, floor_gap_colours, plot_closeup
 
     blade = results.blade[x0]
     f_p = blade.peaks[0].frequency
@@ -198,7 +241,7 @@ def _closeup(results, x0: float, path: Path, title: str):
     curves = {"Sader blade (theory)": (blade.spectrum.evaluate(f).sum(axis=0), THEORY_COLOUR,
                                        "line")}
     colours = floor_gap_colours(results.floor_gaps)
-    for g in sorted(results.floor_gaps, reverse=True):
-        psd = results.fem[(g, x0)].spectrum.evaluate(f).sum(axis=0)
-        curves[floor_gap_label(g)] = (psd, colours[g], "markers")
+    for label, (view, g, dashed) in models.items():
+        psd = view.spectrum.evaluate(f).sum(axis=0)
+        curves[label] = (psd, colours[g], "dashed" if dashed else "markers")
     return plot_closeup(f, curves, path, title)

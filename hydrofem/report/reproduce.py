@@ -44,6 +44,7 @@ from ..timedomain import static_compliance
 from ..units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from . import paper
 from .casefiles import CaseFiles
+from .figures import FIGURE_KINDS
 from .notes import Notes, axial_notes, axial_share
 from .summary import first_minimum, rel_percent
 
@@ -178,7 +179,9 @@ class Report:
         out = Path(out_dir)
         with atomic_output_dir(out) as tmp, CaseFiles(tmp) as files:
             for name, results in self.results.items():
-                files.submit(name, results)
+                if name.endswith(AXIAL_SUFFIX) and name[:-len(AXIAL_SUFFIX)] in self.results:
+                    continue  # drawn into the figures of its 2D case (below)
+                _submit_pair(files, name, results, self.results.get(name + AXIAL_SUFFIX))
             names = self._write_report(tmp)
             names = [n for case in files.finish().values() for n in case] + names
         return [out / n for n in names]
@@ -401,7 +404,8 @@ def build_report(air: Results, water: Results, timings: Mapping | None = None,
         choice = choices.pop()
     results = {air.case.name: air, water.case.name: water}
     if axial is not None:
-        results.update({f"{axial[k].case.name}-axial": axial[k] for k in ("air", "water")})
+        results.update({f"{axial[k].case.name}{AXIAL_SUFFIX}": axial[k]
+                        for k in ("air", "water")})
     ax_air = None if axial is None else axial["air"]
     notes = Notes.compute(air, water)
     tables = (_fn_kn_table(air.case.beam, notes), _fluid_table(air, water, notes, axial),
@@ -430,6 +434,20 @@ def _notes_once(tables) -> tuple[Table, ...]:
                 notes.append(note)
         out.append(dataclasses.replace(t, notes=tuple(notes)))
     return tuple(out)
+
+
+#: The file prefix of a case's axial-flow run is its name and this (``paper-air-axial_...``).
+AXIAL_SUFFIX = "-axial"
+
+
+def _submit_pair(files, name: str, results, axial=None) -> None:
+    """Submit a case's files, with its axial-flow run (if any) drawn dashed into its figures;
+    the axial run's own files are its data files (results.nc, summaries)."""
+    if axial is None:
+        files.submit(name, results)
+        return
+    files.submit(name, results, overlay=axial)
+    files.submit(name + AXIAL_SUFFIX, axial, part=("data",))
 
 
 def _as_case(case) -> Case:
@@ -498,15 +516,18 @@ def _reproduce(out, progress, workers, model_factory, cache, air_case, water_cas
 
 def _compute(files, progress, workers, model_factory, cache, air_case, water_case, axial):
     """The four runs; each case's files submitted to ``files`` (a CaseFiles, or None) as soon
-    as it is computed, to be written while the next one runs."""
+    as it is computed, to be written while the next one runs: a 2D case's data files at once,
+    its figures with its axial-flow run once that is computed (drawn dashed into them)."""
     t0 = time.perf_counter()
     timings, results, axial_results = {}, {}, {}
     runs = []
+    # water first: its figures (the most) are drawn while air computes
     for key, case in (("water", water_case), ("air", air_case)):
         runs.append((key, key, case, results, case.name))
         if axial is not None:
-            runs.append((key, f"{key}-axial", dataclasses.replace(case, hydrodynamics=axial),
-                         axial_results, f"{case.name}-axial"))
+            runs.append((key, f"{key}{AXIAL_SUFFIX}",
+                         dataclasses.replace(case, hydrodynamics=axial), axial_results,
+                         f"{case.name}{AXIAL_SUFFIX}"))
     if cache:  # every missing table of the four runs in one pool, the longest first
         prefetch([r for *_, run, _, _ in runs for r in table_requests(run)], workers=workers,
                  progress=progress, model_factory=model_factory)
@@ -518,8 +539,16 @@ def _compute(files, progress, workers, model_factory, cache, air_case, water_cas
                                   model_factory=model_factory, cache=cache)
             timings.update({f"{label}.{k}": v for k, v in store[key].timings.items()})
             timings[f"{label}.total"] = time.perf_counter() - t
-            if files is not None:
+            if files is None:
+                continue
+            if axial is None:
                 files.submit(name, store[key])
+            elif store is results:  # its figures wait for the axial run
+                files.submit(name, store[key], part=("data",))
+            else:
+                files.submit(name[:-len(AXIAL_SUFFIX)], results[key], part=FIGURE_KINDS,
+                             overlay=store[key])
+                files.submit(name, store[key], part=("data",))
     timings["compute"] = time.perf_counter() - t0
     return build_report(results["air"], results["water"], timings,
                         axial_results if axial is not None else None)
