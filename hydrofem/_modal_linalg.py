@@ -135,13 +135,15 @@ def shared_response(compute, beam: Beam, fluid: Fluid, model, f: np.ndarray, n_m
     the frequencies bit for bit)."""
     if f.size < _SHARED_MIN_SIZE or not _immutable(model):
         return compute(beam, fluid, model, f, n_modes, n_harmonics, uncoupled)
-    key = (id(model), beam, fluid, n_modes, n_harmonics, uncoupled, f.size, f.tobytes())
+    key = (compute, id(model), beam, fluid, n_modes, n_harmonics, uncoupled, f.size,
+           f.tobytes())
     hit = _shared.get(key)
     if hit is not None and hit[0]() is model:
         _shared.move_to_end(key)
         return hit[1]
     h = compute(beam, fluid, model, f, n_modes, n_harmonics, uncoupled)
-    h.flags.writeable = False
+    for array in (h,) if isinstance(h, np.ndarray) else (block for _, block in h):
+        array.flags.writeable = False  # H, or the blocks of H (modal._coupled_response_on_grid)
     _shared[key] = (weakref.ref(model), h)
     while len(_shared) > _SHARED_ENTRIES:
         _shared.popitem(last=False)

@@ -205,27 +205,85 @@ def _coupled_response(beam: Beam, fluid: Fluid, model, f: np.ndarray, n_modes: i
     """
     check_width(model, beam.width)
     f = np.atleast_1d(f)
-    blocks = parity_blocks(beam, n_modes, n_harmonics)
-    g = _axial_gamma(model, _reynolds(beam, fluid, f), harmonic_wavenumbers(beam, n_harmonics))
+    blocks = _gamma_blocks(beam, fluid, model, f, n_modes, n_harmonics, uncoupled)
     if blocks is None:
+        g = _axial_gamma(model, _reynolds(beam, fluid, f), harmonic_wavenumbers(beam,
+                                                                                n_harmonics))
         gm = modal_sum(g, pair_coefficients(beam, n_modes, n_harmonics))
         return response_matrix(beam, fluid, f, gm * np.eye(n_modes) if uncoupled else gm)
-    h = np.zeros((f.size, n_modes, n_modes), dtype=complex)
-    omega2 = (2.0 * np.pi * f) ** 2
-    wn2 = beam.angular_frequencies(n_modes) ** 2
-    t0 = mass_loading(beam, fluid)
+    return _response_from_blocks(beam, fluid, f, n_modes, blocks)
+
+
+#: Nodes per decade of f of the cubic spline (in ln f) through Gamma_nm that gives H on the
+#: 20 000-point peak-search grid of :meth:`CoupledSpectrum.peaks` (spacing 0.023 in ln f).
+GRID_GAMMA_NODES_PER_DECADE = 100
+
+
+def _coupled_response_on_grid(beam: Beam, fluid: Fluid, model, f: np.ndarray, n_modes: int,
+                              n_harmonics: int, uncoupled: bool = False) -> tuple:
+    """The parity blocks of H(omega) of eq. (M4) on a dense ascending grid f (Hz), as
+    ((mode indices, H of the block, m/N, (len(f), n, n)), ...), with Gamma_nm from a cubic
+    spline in ln f through its values at :data:`GRID_GAMMA_NODES_PER_DECADE` nodes per decade.
+
+    For the peak search's grid only, which brackets the maxima (the peaks themselves are
+    refined with exact evaluations): Gamma_nm is smooth in f (the resonances are in H, not in
+    Gamma), so H is ~1e-9 of its largest entry from :func:`_coupled_response`
+    (tests/test_modal.py), for ~1/3 of its cost (128 harmonics at 20 000 points, the full
+    matrix). One block of every mode where the coefficients do not separate.
+    """
+    check_width(model, beam.width)
+    n_nodes = int(np.ceil(np.log10(f[-1] / f[0]) * GRID_GAMMA_NODES_PER_DECADE)) + 1
+    if n_nodes * 4 > f.size or parity_blocks(beam, n_modes, n_harmonics) is None:
+        return ((slice(None), _coupled_response(beam, fluid, model, f, n_modes, n_harmonics,
+                                                uncoupled)),)
+    from scipy.interpolate import CubicSpline
+
+    nodes = np.geomspace(f[0], f[-1], n_nodes)
+    log_f = np.log(f)
+    return tuple((modes, _block_response(beam, fluid, f, n_modes, modes, CubicSpline(
+        np.log(nodes), gamma, axis=0)(log_f))) for modes, gamma in _gamma_blocks(
+        beam, fluid, model, nodes, n_modes, n_harmonics, uncoupled))
+
+
+def _gamma_blocks(beam: Beam, fluid: Fluid, model, f: np.ndarray, n_modes: int,
+                  n_harmonics: int, uncoupled: bool):
+    """[(mode indices, Gamma_nm of the block, (len(f), n, n))] of eq. (M3) per parity class
+    (its diagonal if ``uncoupled``), or None if the coefficients do not separate."""
+    blocks = parity_blocks(beam, n_modes, n_harmonics)
+    if blocks is None:
+        return None
+    g = _axial_gamma(model, _reynolds(beam, fluid, f), harmonic_wavenumbers(beam, n_harmonics))
+    out = []
     for modes, harmonics, pairs in blocks:
         a = modal_sum(g[:, harmonics], pairs)
-        size = a.shape[-1]
-        if uncoupled:
-            a = a * np.eye(size)
-        a *= -t0
-        diag = np.arange(size)
-        a[:, diag, diag] -= 1.0
-        a *= omega2[:, None, None]
-        a[:, diag, diag] += wn2[modes]
-        h[:, modes, modes] = np.linalg.inv(a)
+        out.append((modes, a * np.eye(a.shape[-1]) if uncoupled else a))
+    return out
+
+
+def _response_from_blocks(beam: Beam, fluid: Fluid, f: np.ndarray, n_modes: int, blocks
+                          ) -> np.ndarray:
+    """H(omega) of eq. (M4), m/N, (len(f), N, N), from the parity blocks of Gamma_nm
+    (:func:`_gamma_blocks`)."""
+    h = np.zeros((f.size, n_modes, n_modes), dtype=complex)
+    for modes, gamma in blocks:
+        h[:, modes, modes] = _block_response(beam, fluid, f, n_modes, modes, gamma,
+                                             scaled=False)
     h /= beam.mass
+    return h
+
+
+def _block_response(beam: Beam, fluid: Fluid, f: np.ndarray, n_modes: int, modes, gamma,
+                    scaled: bool = True) -> np.ndarray:
+    """The block of H (m/N; ``scaled=False``: times the beam's mass) of ``modes`` (indices
+    into the first ``n_modes``) from their block of Gamma_nm, (len(f), n, n)."""
+    a = gamma * -mass_loading(beam, fluid)
+    diag = np.arange(a.shape[-1])
+    a[:, diag, diag] -= 1.0
+    a *= ((2.0 * np.pi * f) ** 2)[:, None, None]
+    a[:, diag, diag] += (beam.angular_frequencies(n_modes) ** 2)[modes]
+    h = np.linalg.inv(a)
+    if scaled:
+        h /= beam.mass
     return h
 
 
@@ -315,12 +373,13 @@ class CoupledSpectrum:
         diag = scale[None, :] * (phi[:, None] ** 2 * np.diagonal(h, axis1=1, axis2=2).T.imag)
         return total, diag
 
-    def _response(self, f: np.ndarray) -> np.ndarray:
+    def _response(self, f: np.ndarray, grid: bool = False) -> np.ndarray:
         """H(omega) at f (Hz) for "full" and "uncoupled", shape (len(f), N, N), m/N (read
-        only: it may be shared, ``_modal_linalg.shared_response``)."""
+        only: it may be shared, ``_modal_linalg.shared_response``); ``grid``: on the peak
+        search's grid (:func:`_coupled_response_on_grid`)."""
         args = (self.beam, self.fluid, self.model, np.atleast_1d(f), self.n_modes,
                 self.n_harmonics, self.hydrodynamics == "uncoupled")
-        return shared_response(_coupled_response, *args)
+        return shared_response(_coupled_response_on_grid if grid else _coupled_response, *args)
 
     def peaks(self, grid_points: int = 20_000) -> list[Peak]:
         """One :class:`hydrofem.spectrum.Peak` per mode, on the continuous total spectrum.
@@ -339,15 +398,14 @@ class CoupledSpectrum:
             total, diag = self.evaluate(grid)
             h_grid = None
         else:  # H once on the grid: the total, the modal terms and the nodes' unit terms
-            h_grid = self._response(grid)
-            total, diag = self._from_response(grid, h_grid)
+            total, diag, h_grid = self._grid_terms(grid)
         modes = np.arange(self.n_modes)
         brackets = []
         for n in modes:
             sel = np.flatnonzero((grid >= fn[n] / 50.0) & (grid <= fn[n] * 1.5))
             if node[n]:  # where the mode would peak: its unit-stiffness term
                 term = (self._unit_term(n, grid[sel]) if h_grid is None else
-                        np.abs(h_grid[sel, n, n].imag) / grid[sel])
+                        np.abs(h_grid[sel, n].imag) / grid[sel])
             else:
                 term = diag[n, sel]
             brackets.append(_bracket(grid, int(sel[np.argmax(term)])))
@@ -380,6 +438,20 @@ class CoupledSpectrum:
             else:
                 out.append(Peak(n + 1, float(f_own[n]), float(g_own[n]), False, q))
         return out
+
+    def _grid_terms(self, grid: np.ndarray):
+        """(total, diagonal contributions, H_nn (len(grid), N)) on the peak search's grid,
+        block by block (:func:`_coupled_response_on_grid`), as :meth:`_from_response`."""
+        phi = _phi_at(self.beam, self.x0, self.n_modes)
+        scale = 4.0 * BOLTZMANN * self.temperature / (2.0 * np.pi * grid)
+        total = np.zeros(grid.size)
+        h_diag = np.empty((grid.size, self.n_modes), dtype=complex)
+        for modes, h in self._response(grid, grid=True):
+            p = phi[modes]
+            total += ((h @ p) @ p).imag
+            h_diag[:, modes] = np.diagonal(h, axis1=1, axis2=2)
+        diag = scale[None, :] * (phi[:, None] ** 2 * h_diag.T.imag)
+        return scale * total, diag, h_diag
 
     def _own_terms(self, f: np.ndarray, modes: np.ndarray, node: np.ndarray) -> np.ndarray:
         """Mode modes[i]'s own-peak objective at f[i] (Hz), one evaluation of H for all: its

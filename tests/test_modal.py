@@ -162,3 +162,26 @@ def test_harmonics_convergence_rule():
 def test_bad_input(call, name):
     with pytest.raises(ValueError, match=name):
         call()
+
+
+def test_peak_grid_from_the_gamma_spline_is_close_and_gives_the_same_peaks(monkeypatch):
+    # CoupledSpectrum.peaks takes H on its 20 000-point grid from a cubic spline of Gamma_nm
+    # in ln f (modal._coupled_response_on_grid, 100 nodes per decade); the grid only brackets
+    # the maxima, which are then refined with exact evaluations
+    import hydrofem.modal as modal
+
+    ves = VanEysdenSader()
+    fn = BEAM.natural_frequencies(11)
+    grid = np.geomspace(fn[0] / 50, fn[-1] * 4, 20_000)
+    exact = modal._coupled_response(BEAM, WATER, ves, grid, 11, 64)
+    spline = np.zeros_like(exact)
+    for modes, h in modal._coupled_response_on_grid(BEAM, WATER, ves, grid, 11, 64):
+        spline[:, modes, modes] = h
+    # measured 4.5e-10 of the largest entry (the paper's FEM tables: 2e-10 ... 5e-9); the
+    # margin covers the kinks where a table changes from its spline to its asymptotes
+    assert np.abs(spline - exact).max() < 1e-8 * np.abs(exact).max()
+    got = coupled_spectrum(BEAM, WATER, ves, 0.25, F, n_harmonics=64).peaks()
+    monkeypatch.setattr(modal, "_coupled_response_on_grid", lambda *args: (
+        (slice(None), modal._coupled_response(*args)),))
+    ref = coupled_spectrum(BEAM, WATER, ves, 0.25, F, n_harmonics=64).peaks()
+    assert got == ref

@@ -8,15 +8,17 @@ them while this process computes the next case, so that matplotlib (CPU-bound: ~
 figure) and the netCDF writes run on the second core.
 
 How: a file server process is forked when :class:`CaseFiles` is entered (before any case is
-computed); it imports matplotlib and xarray's netCDF writer at once, on the core this process
-does not use yet. Each submitted case is pickled to it once (a few MB, ~2 ms) and cut into
-units (:data:`UNITS`: per x0, and the data files); the server writes each unit in a process
-forked from itself, which inherits those imports, and starts the next unit as soon as one is
-done, without waiting for this process. At most one unit at a time while this process
-computes (it keeps a core of its own: it is the critical path), :data:`FIGURE_WORKERS` in
-:meth:`CaseFiles.finish`, the longest first. Where fork is not available (not Linux, or
-NGSolve loaded: :func:`hydrofem.parallel.pool_context`) or ``workers=0``, the files are
-written in this process.
+computed); it imports matplotlib and xarray's netCDF writer and draws a first figure at once,
+on the core this process does not use yet. Each submitted case is pickled to it once (through
+a file: a few MB, ~2 ms) and cut into units (:data:`UNITS`: per x0, and the data files),
+which the server writes one after the other as they come, without waiting for this process
+(one unit at a time while this process computes: it keeps a core of its own, it is the
+critical path). What a unit computes or parses stays in the server for the next: the spectra
+of a case's views, the mathtext of the tick labels. In :meth:`CaseFiles.finish` the units
+left are shared out, the longest first, between the server and helpers forked from it
+(:data:`FIGURE_WORKERS` processes in all). Where fork is not available (not Linux, or NGSolve
+loaded: :func:`hydrofem.parallel.pool_context`) or ``workers=0``, the files are written in
+this process.
 """
 
 from __future__ import annotations
@@ -25,7 +27,6 @@ import os
 import pickle
 import sys
 import traceback
-from multiprocessing.connection import wait
 from pathlib import Path
 
 __all__ = ["ALL_PARTS", "FIGURE_WORKERS", "UNITS", "CaseFiles"]
@@ -34,10 +35,10 @@ __all__ = ["ALL_PARTS", "FIGURE_WORKERS", "UNITS", "CaseFiles"]
 FIGURE_WORKERS = 2
 
 
-#: The units a case's files are written in, one process each: per x0 its spectrum and
-#: close-up figures (they share the spectra of that x0), per x0 its ring-downs, and the data
-#: files. Their rough cost in s on the target machine (a paper case; ~1.6x with an overlay)
-#: orders the units left in :meth:`CaseFiles.finish`, the longest first.
+#: The units a case's files are written in: per x0 its spectrum and close-up figures (they
+#: share the spectra of that x0), per x0 its ring-downs, and the data files. Their rough cost
+#: in s on the target machine (a paper case; ~1.6x with an overlay) shares out the units left
+#: in :meth:`CaseFiles.finish`, the longest first.
 UNITS = {("spectrum", "closeup"): 0.4, ("ringdown",): 0.15, ("data",): 0.25}
 #: Every file of a case: its figures of every x0 (:data:`~hydrofem.report.figures.FIGURE_KINDS`)
 #: and its data files (``"data"``: results.nc and the summaries).
@@ -104,9 +105,9 @@ class CaseFiles:
         At most this many processes at a time (default :data:`FIGURE_WORKERS`); 0: every case
         in this process. While the caller still computes (before :meth:`finish`) one fewer
         (at least one), so that the caller keeps a core of its own: it is the critical path.
-        Each case is written in units (:data:`UNITS`: per x0, and its data files), one
-        process each; those left for :meth:`finish` go the longest first, so that the last
-        case's files do not run on one core.
+        Each case is written in units (:data:`UNITS`: per x0, and its data files); those
+        left for :meth:`finish` are shared out between the processes, the longest first, so
+        that the last case's files do not run on one core.
     """
 
     def __init__(self, directory, workers: int | None = None):
@@ -121,7 +122,8 @@ class CaseFiles:
         self._kept: list = []  # the results sent (their ids stay valid)
         self._units = 0  # units submitted to the server and not yet reported
         self._server = None  # (process, connection to it, connection from it)
-        #: (key, pid, units running at the server when it started, finishing) per unit
+        self._spool = None  # the directory of the pickled results on their way to the server
+        #: (key, pid, processes writing units at the time, in finish) per unit written
         self.writers: list[tuple[str, int, int, bool]] = []
 
     def __enter__(self) -> CaseFiles:
@@ -129,15 +131,17 @@ class CaseFiles:
 
         context = pool_context()
         if self.workers > 0 and context.get_start_method() == "fork":
+            import tempfile
+
             to_server, jobs = context.Pipe(duplex=False)
             replies, from_server = context.Pipe(duplex=False)
-            proc = context.Process(target=_serve, args=(to_server, from_server, self.directory,
-                                                        max(self.workers - 1, 1)),
+            proc = context.Process(target=_serve, args=(to_server, from_server, self.directory),
                                    name="hydrofem-files", daemon=True)
             proc.start()
             to_server.close()
             from_server.close()
             self._server = (proc, jobs, replies)
+            self._spool = Path(tempfile.mkdtemp(prefix="hydrofem-cases-"))
         return self
 
     def __exit__(self, exc_type, exc, tb):
@@ -146,12 +150,15 @@ class CaseFiles:
         proc, jobs, replies = self._server
         self._server = None
         if exc_type is not None:
-            proc.terminate()  # its unit processes are stopped with it (see _serve)
+            proc.terminate()  # its helpers are stopped with it (see _serve)
         else:
             _send(jobs, ("stop",))
         proc.join()
         jobs.close()
         replies.close()
+        import shutil
+
+        shutil.rmtree(self._spool, ignore_errors=True)
 
     def submit(self, key: str, results, *, part=None, overlay=None) -> None:
         """Write files of one case (``results``), their names prefixed ``"<key>_"``.
@@ -203,10 +210,13 @@ class CaseFiles:
         if results is None:
             return None
         if id(results) not in self._sent:
-            self._sent[id(results)] = len(self._sent)
+            ref = self._sent[id(results)] = len(self._sent)
             self._kept.append(results)
-            _send(jobs, ("results", self._sent[id(results)],
-                         pickle.dumps(results, protocol=pickle.HIGHEST_PROTOCOL)))
+            # through a file: the pipe would block this process while the server draws
+            path = self._spool / f"{ref}.pickle"
+            with open(path, "wb") as file:
+                pickle.dump(results, file, protocol=pickle.HIGHEST_PROTOCOL)
+            _send(jobs, ("results", ref, str(path)))
         return self._sent[id(results)]
 
     def _collect(self, block: bool) -> None:
@@ -234,17 +244,18 @@ def _send(conn, message) -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# the server (a forked process) and its unit processes
+# the server (a forked process) and its helpers
 # --------------------------------------------------------------------------------------------
-def _serve(jobs, replies, directory: Path, slots: int) -> None:
-    """Receive results and units from ``jobs``; write each unit in a process forked from here
-    (at most ``slots`` at a time, FIFO; after "finish" the given number, the longest first);
-    relay each unit's report to ``replies``; return on "stop"."""
-    import multiprocessing
+def _serve(jobs, replies, directory: Path) -> None:
+    """Receive results and units from ``jobs`` and write the units here, one after the other
+    (what they compute and parse stays for the next: the spectra of a case's views, the
+    mathtext of the tick labels); on ("finish", n) the units left are shared out, the longest
+    first, between this process and n - 1 helpers forked from it. Every unit's report goes to
+    ``replies``; returns on "stop" (or when the caller is gone)."""
     import signal
 
-    context = multiprocessing.get_context("fork")
-    running: dict = {}  # connection from a unit process -> (key, pid)
+    helpers: list[int] = []
+    signal.signal(signal.SIGTERM, lambda *_: _stop(helpers, exit_code=1))
     try:
         # xarray's netCDF writer asks whether a dask.distributed Client schedules the write
         # (to choose its lock) by importing dask.distributed: ~0.3 s of CPU, here where no
@@ -252,71 +263,99 @@ def _serve(jobs, replies, directory: Path, slots: int) -> None:
         # then the one xarray takes without a Client, as before).
         sys.modules.setdefault("distributed", None)
         _warm_up()
-        signal.signal(signal.SIGTERM, lambda *_: _stop(running, exit_code=1))
         results: dict[int, object] = {}
         pending: list[tuple] = []
-        finishing, stopping = False, False
-        while not (stopping and not pending and not running):
-            ready = wait([*([] if stopping else [jobs]), *running])
-            for conn in ready:
-                if conn is not jobs:
-                    key, pid = running.pop(conn)
-                    try:
-                        message = conn.recv()
-                    except EOFError:
-                        message = None
-                    conn.close()
-                    status = os.waitpid(pid, 0)[1]
-                    if message is None:
-                        message = ("error", key, f"the process exited with status {status}",
-                                   None)
-                    replies.send(message)
-                    continue
-                try:
-                    message = pickle.loads(jobs.recv_bytes())
-                except EOFError:
-                    stopping = True  # the caller is gone
-                    pending.clear()
-                    continue
-                if message[0] == "results":
-                    results[message[1]] = pickle.loads(message[2])
-                elif message[0] == "unit":
-                    _, key, ref, part, overlay, positions, cost = message
-                    pending.append((key, results[ref], part,
-                                    None if overlay is None else results[overlay], positions,
-                                    cost))
-                elif message[0] == "finish":
-                    finishing, slots = True, max(int(message[1]), 1)
-                elif message[0] == "stop":
-                    stopping = True
-            if finishing:  # what is left: the longest first (stable: in order otherwise)
-                pending.sort(key=lambda unit: -unit[-1])
-            while pending and len(running) < slots:
-                key, res, part, overlay, positions, _ = pending.pop(0)
-                receive, send = context.Pipe(duplex=False)
-                stats = (len(running) + 1, finishing)
-                pid = os.fork()  # the server is daemonic: no multiprocessing.Process here
-                if pid == 0:
-                    code = 1
-                    try:
-                        receive.close()
-                        jobs.close()
-                        replies.close()
-                        _unit(send, res, directory, key, part, overlay, positions, stats)
-                        code = 0
-                    finally:
-                        os._exit(code)
-                send.close()
-                running[receive] = (key, pid)
+        while True:
+            if pending and not jobs.poll():
+                replies.send(_run_unit(directory, pending.pop(0), concurrent=1,
+                                       finishing=False))
+                continue
+            try:
+                message = pickle.loads(jobs.recv_bytes())
+            except EOFError:
+                return  # the caller is gone
+            if message[0] == "results":
+                with open(message[2], "rb") as file:
+                    results[message[1]] = pickle.load(file)
+                os.unlink(message[2])
+            elif message[0] == "unit":
+                _, key, ref, part, overlay, positions, cost = message
+                pending.append((key, results[ref], part,
+                                None if overlay is None else results[overlay], positions, cost))
+            elif message[0] == "finish":
+                _share_out(directory, pending, max(int(message[1]), 1), replies, helpers)
+                pending = []
+            elif message[0] == "stop":
+                return
     except BaseException:  # noqa: BLE001 - reported to the caller, which raises it
-        _stop(running)
+        _stop(helpers)
         replies.send(("fatal", None, traceback.format_exc(), None))
 
 
+def _share_out(directory: Path, pending: list, processes: int, replies, helpers: list) -> None:
+    """Write ``pending`` with ``processes`` processes (this one and helpers forked from it):
+    the longest unit first to the least loaded; the helpers' reports relayed to ``replies``."""
+    shares: list[list] = [[] for _ in range(min(processes, len(pending)) or 1)]
+    loads = [0.0] * len(shares)
+    for unit in sorted(pending, key=lambda u: -u[-1]):
+        i = loads.index(min(loads))
+        shares[i].append(unit)
+        loads[i] += unit[-1]
+    concurrent = len(shares)
+    pipes = []
+    for share in shares[1:]:
+        receive, send = os.pipe()
+        pid = os.fork()  # the server is daemonic: no multiprocessing.Process here
+        if pid == 0:
+            code = 1
+            try:
+                os.close(receive)
+                with os.fdopen(send, "wb") as out:
+                    for unit in share:
+                        pickle.dump(_run_unit(directory, unit, concurrent, True), out)
+                code = 0
+            finally:
+                os._exit(code)
+        os.close(send)
+        helpers.append(pid)
+        pipes.append((pid, receive))
+    for unit in shares[0]:
+        replies.send(_run_unit(directory, unit, concurrent, True))
+    for pid, receive in pipes:
+        with os.fdopen(receive, "rb") as reports:
+            while True:
+                try:
+                    message = pickle.load(reports)
+                except EOFError:
+                    break
+                replies.send(message)
+            status = os.waitpid(pid, 0)[1]
+            helpers.remove(pid)
+        if status != 0:
+            replies.send(("error", "a helper", f"the process exited with status {status}",
+                          None))
+
+
+def _run_unit(directory: Path, unit: tuple, concurrent: int, finishing: bool) -> tuple:
+    """One unit's files: ("ok", key, names, stats) or ("error", key, exception, stats), with
+    stats (pid, processes writing at the time, finishing)."""
+    key, results, part, overlay, positions, _ = unit
+    stats = (os.getpid(), concurrent, finishing)
+    try:
+        return ("ok", key, _write_case(results, directory, f"{key}_", part, overlay, positions),
+                stats)
+    except Exception as exc:  # noqa: BLE001 - reported to the caller, which raises it
+        try:
+            pickle.dumps(exc)
+        except Exception:  # noqa: BLE001 - an exception that does not pickle: its text
+            return ("error", key, traceback.format_exc(), stats)
+        return ("error", key, exc, stats)
+
+
 def _warm_up() -> None:
-    """Pay once, here, what every unit process would pay on its first figure and netCDF file
-    (and inherits instead): the imports of matplotlib, xarray, h5netcdf and of what xarray
-    probes on its first variable, the fonts, the mathtext parser and a PNG encoder."""
+    """Pay once, here, what the first figure and netCDF file of a process pays: the imports of
+    matplotlib, xarray, h5netcdf and of what xarray probes on its first variable, the fonts,
+    the mathtext parser and a PNG encoder."""
     import io
     import tempfile
 
@@ -336,11 +375,11 @@ def _warm_up() -> None:
                                 attrs={"b": "c"}), Path(tmp) / "warm.nc")
 
 
-def _stop(running: dict, exit_code: int | None = None) -> None:
-    """Stop the unit processes still running (and this process, with ``exit_code``)."""
+def _stop(helpers: list, exit_code: int | None = None) -> None:
+    """Stop the helpers still running (and this process, with ``exit_code``)."""
     import signal
 
-    for _, pid in running.values():
+    for pid in list(helpers):
         try:
             os.kill(pid, signal.SIGTERM)
             os.waitpid(pid, 0)
@@ -348,19 +387,3 @@ def _stop(running: dict, exit_code: int | None = None) -> None:
             pass
     if exit_code is not None:
         os._exit(exit_code)
-
-
-def _unit(conn, results, directory: Path, key: str, part, overlay, positions, stats) -> None:
-    """One unit's files, in a process forked from the server; sends ("ok", key, names, stats)
-    or ("error", key, exception, stats)."""
-    stats = (os.getpid(), *stats)
-    try:
-        conn.send(("ok", key, _write_case(results, directory, f"{key}_", part, overlay,
-                                          positions), stats))
-    except BaseException as exc:  # noqa: BLE001 - reported to the caller, which raises it
-        try:
-            conn.send(("error", key, exc, stats))
-        except Exception:  # noqa: BLE001 - an exception that does not pickle: its text
-            conn.send(("error", key, traceback.format_exc(), stats))
-    finally:
-        conn.close()
