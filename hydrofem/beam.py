@@ -253,8 +253,12 @@ def _mode_shape_unnormalised(x, alpha, beta):
             - np.cos(beta * x) + r * ratio * np.sin(beta * x))
 
 
+@lru_cache(maxsize=1024)
 def _mode_norm(alpha: float, beta: float) -> float:
     """Signed sqrt(int_0^1 phi^2 dx) of the unnormalised shape (sign makes phi > 0 near x = 0).
+
+    Memoised: a pure function of the two wavenumbers, asked for every mode of every spectrum
+    (~0.4 ms a call, ~140 calls per case of ``hydrofem run``).
 
     Composite Gauss-Legendre: uniform panels resolve the trigonometric part and geometrically
     graded panels of size ~1/alpha resolve the boundary layers e^{-alpha x}, e^{-alpha (1 - x)}.

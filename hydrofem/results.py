@@ -29,7 +29,7 @@ from .schema import peaks_of
 from .spectrum import Peak, noise_spectrum
 from .study import REFERENCE_LABEL, ModelResult, gap_label, solve
 
-__all__ = ["Results", "run_case", "sweep_floor_gaps"]
+__all__ = ["Results", "StoredSpectrum", "run_case", "sweep_floor_gaps"]
 
 
 @dataclass(frozen=True)
@@ -139,16 +139,37 @@ class Results:
                              ringdown=ds[f"{prefix}ringdown"].values,
                              autocorrelation=ds[f"{prefix}autocorrelation"].values)
 
-    def _spectrum(self, floor_gap, x0):
-        """The spectrum of a view, evaluated again from the case and the stored table."""
-        case = self.case
-        if floor_gap is not None and case.axial_flow:
-            return self._axial_spectrum(floor_gap, x0)
-        model = SaderBlade() if floor_gap is None else self.table.at_floor_gap(floor_gap)
-        return noise_spectrum(case.beam, case.fluid, model, x0, case.frequencies(),
-                              case.n_modes, case.temperature)
+    def stored_spectrum(self, floor_gap: float | None, x0: float):
+        """The sampled spectrum of a view as the Dataset holds it, without evaluating anything:
+        a :class:`StoredSpectrum` (``frequencies`` in Hz, ``psd`` and ``modal_psd`` in m^2/Hz;
+        ``floor_gap=None``: the Sader blade); None if the run did not keep its spectra."""
+        prefix = "unbounded_" if floor_gap is None else ""
+        ds = self.dataset
+        if f"{prefix}psd" not in ds:
+            return None
+        ds = ds.sel(x0=x0) if floor_gap is None else ds.sel(x0=x0, floor_gap=floor_gap)
+        return StoredSpectrum(frequencies=ds["frequency"].values, psd=ds[f"{prefix}psd"].values,
+                              modal_psd=ds[f"{prefix}modal_psd"].values, x0=float(x0))
 
-    def _axial_spectrum(self, floor_gap, x0):
+    def psd_at(self, floor_gap: float | None, x0: float, frequencies) -> np.ndarray:
+        """G_W(x0, f) in m^2/Hz of a view (``floor_gap=None``: the Sader blade) at
+        ``frequencies`` in Hz, evaluated from the case and the stored table at those
+        frequencies alone (e.g. a close-up): what ``view.spectrum.evaluate(f)[0]`` gives,
+        without the spectrum on the case's grid."""
+        return np.asarray(self._spectrum(floor_gap, x0, frequencies).psd)
+
+    def _spectrum(self, floor_gap, x0, frequencies=None):
+        """The spectrum of a view, evaluated again from the case and the stored table (on the
+        case's frequencies, or on ``frequencies`` in Hz)."""
+        case = self.case
+        f = case.frequencies() if frequencies is None else frequencies
+        if floor_gap is not None and case.axial_flow:
+            return self._axial_spectrum(floor_gap, x0, f)
+        model = SaderBlade() if floor_gap is None else self.table.at_floor_gap(floor_gap)
+        return noise_spectrum(case.beam, case.fluid, model, x0, f, case.n_modes,
+                              case.temperature)
+
+    def _axial_spectrum(self, floor_gap, x0, frequencies):
         """The coupled spectrum of an axial-flow run at (floor gap, x0), from its table."""
         from .modal import coupled_spectrum
         from .study_axial import AxialSpectrum
@@ -158,7 +179,7 @@ class Results:
             raise ValueError("this axial-flow Dataset has no axial_gamma_* variables (the "
                              "'gamma' output): the spectra cannot be re-evaluated")
         return AxialSpectrum(coupled_spectrum(
-            case.beam, case.fluid, table.at_floor_gap(floor_gap), x0, case.frequencies(),
+            case.beam, case.fluid, table.at_floor_gap(floor_gap), x0, frequencies,
             case.n_modes, max(case.harmonics(), case.n_modes), case.hydrodynamics,
             temperature=case.temperature))
 
@@ -211,6 +232,29 @@ class Results:
 
         return write_results(self, Path(directory), prefix, gamma_figure=gamma_figure,
                              figures=figures)
+
+
+@dataclass(frozen=True)
+class StoredSpectrum:
+    """A sampled spectrum read from a study Dataset (:meth:`Results.stored_spectrum`): what the
+    figures draw of a :class:`~hydrofem.spectrum.Spectrum`, without its model.
+
+    Attributes
+    ----------
+    frequencies : ndarray
+        f in Hz.
+    psd : ndarray
+        Total one-sided G_W(x0, f) in m^2/Hz.
+    modal_psd : ndarray
+        The modal terms in m^2/Hz, shape (N, len(f)).
+    x0 : float
+        The position.
+    """
+
+    frequencies: np.ndarray = field(repr=False)
+    psd: np.ndarray = field(repr=False)
+    modal_psd: np.ndarray = field(repr=False)
+    x0: float = 0.5
 
 
 class _StoredResult(ModelResult):

@@ -133,6 +133,7 @@ class CaseFiles:
         if self.workers > 0 and context.get_start_method() == "fork":
             import tempfile
 
+            _preload()
             to_server, jobs = context.Pipe(duplex=False)
             replies, from_server = context.Pipe(duplex=False)
             proc = context.Process(target=_serve, args=(to_server, from_server, self.directory),
@@ -350,6 +351,16 @@ def _run_unit(directory: Path, unit: tuple, concurrent: int, finishing: bool) ->
         except Exception:  # noqa: BLE001 - an exception that does not pickle: its text
             return ("error", key, traceback.format_exc(), stats)
         return ("error", key, exc, stats)
+
+
+def _preload() -> None:
+    """Load, before the server is forked, what this process needs anyway and the server would
+    load again: xarray, and what it probes on its first variable (dask, pint; ~0.4 s); the
+    server inherits them."""
+    import numpy as np
+    import xarray as xr
+
+    xr.Variable("x", np.zeros(1))
 
 
 def _warm_up() -> None:

@@ -106,9 +106,9 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
                                    directory / f"{prefix}ringdown_{tag}.png"))
         if "spectrum" in kinds:
             name = f"{prefix}spectrum_{tag}.png"
-            plot_spectrum(blade.spectrum, directory / name, title=_title(case, x0) +
-                          " (noise spectrum)",
-                          comparison={label: view.spectrum for label, (view, _, _) in
+            plot_spectrum(_sampled(results, None, x0), directory / name,
+                          title=_title(case, x0) + " (noise spectrum)",
+                          comparison={label: _sampled(run, g, x0) for label, (run, g, _) in
                                       models.items()},
                           label="Sader blade (theory)",
                           colours={label: colours[g] for label, (_, g, _) in models.items()},
@@ -181,16 +181,24 @@ def _check_overlay(results, overlay) -> None:
 
 
 def _fem_curves(results, overlay, x0: float) -> dict:
-    """label -> (view, floor gap, dashed) of the FEM curves at ``x0``: per floor gap (largest
-    first) the results' view, then the overlay's (dashed)."""
+    """label -> (Results, floor gap, dashed) of the FEM curves at ``x0``: per floor gap
+    (largest first) the results', then the overlay's (dashed)."""
     from ..plotting import floor_gap_label
 
     curves = {}
     for g in sorted(results.floor_gaps, reverse=True):
-        curves[floor_gap_label(g)] = (results.fem[(g, x0)], g, False)
+        curves[floor_gap_label(g)] = (results, g, False)
         if overlay is not None:
-            curves[floor_gap_label(g, OVERLAY_LABEL)] = (overlay.fem[(g, x0)], g, True)
+            curves[floor_gap_label(g, OVERLAY_LABEL)] = (overlay, g, True)
     return curves
+
+
+def _sampled(results, floor_gap, x0: float):
+    """The sampled spectrum of a view as stored (no evaluation), else the view's spectrum."""
+    stored = results.stored_spectrum(floor_gap, x0)
+    if stored is not None:
+        return stored
+    return (results.blade[x0] if floor_gap is None else results.fem[(floor_gap, x0)]).spectrum
 
 
 def _title(case, x0: float) -> str:
@@ -206,8 +214,8 @@ def _ringdown(results, x0: float, blade, models: dict, path: Path) -> str:
 
     case = results.case
     colours = floor_gap_colours(results.floor_gaps)
-    curves = {label: (view.ringdown, colours[g], "--" if dashed else "-")
-              for label, (view, g, dashed) in models.items()}
+    curves = {label: (run.fem[(g, x0)].ringdown, colours[g], "--" if dashed else "-")
+              for label, (run, g, dashed) in models.items()}
     curves["Sader blade (theory)"] = (blade.ringdown, THEORY_COLOUR)
     force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
     inset = (0.0, 3.0) if blade.peaks[0].quality_factor > 5 else None
@@ -238,10 +246,8 @@ def _closeup(results, x0: float, models: dict, path: Path, title: str):
     q = max(blade.peaks[0].quality_factor, 0.5)
     half = min(0.9, 6.0 / q) * f_p
     f = np.linspace(max(f_p - half, 0.05 * f_p), f_p + 1.5 * half, 600)
-    curves = {"Sader blade (theory)": (blade.spectrum.evaluate(f).sum(axis=0), THEORY_COLOUR,
-                                       "line")}
+    curves = {"Sader blade (theory)": (results.psd_at(None, x0, f), THEORY_COLOUR, "line")}
     colours = floor_gap_colours(results.floor_gaps)
-    for label, (view, g, dashed) in models.items():
-        psd = view.spectrum.evaluate(f).sum(axis=0)
-        curves[label] = (psd, colours[g], "dashed" if dashed else "markers")
+    for label, (run, g, dashed) in models.items():
+        curves[label] = (run.psd_at(g, x0, f), colours[g], "dashed" if dashed else "markers")
     return plot_closeup(f, curves, path, title)
