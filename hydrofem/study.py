@@ -344,9 +344,17 @@ def table_requests(case) -> list:
     from .tables.prefetch import TableRequest
 
     case = _as_case(case)
+    section, wall_gap, gaps, reynolds, kappas, discretisation = _table_arguments(
+        case, case.floor_gaps, case.reynolds_grid())
+    return [TableRequest(section, wall_gap, tuple(gaps), reynolds, discretisation, kappas)]
+
+
+def _table_arguments(case, gaps, reynolds) -> tuple:
+    """(section, wall gap, floor gaps, Re, kappa nodes or None, discretisation) of the Gamma
+    table of ``case``: one place for :func:`_build_tables` and :func:`table_requests`, so that
+    a prefetched table is the one the study reads."""
     kappas = axial_wavenumbers_of(case) if case.axial_flow else None
-    return [TableRequest(case.fem_section(), case.wall_gap, tuple(case.floor_gaps),
-                         case.reynolds_grid(), dict(case.fem), kappas)]
+    return case.fem_section(), case.wall_gap, gaps, reynolds, kappas, dict(case.fem)
 
 
 def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory) -> list:
@@ -356,12 +364,11 @@ def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory
     by_geometry: dict[str, object] = {}
     out = []
     for case in cases:
-        kappas = axial_wavenumbers_of(case) if case.axial_flow else None
+        *args, kappas, discretisation = _table_arguments(case, gaps, reynolds)
         key = _geometry_key(case) + ("" if kappas is None else repr(kappas.tolist()))
         if key not in by_geometry:
             common = dict(backend=backend, cache=cache, progress=progress,
-                          model_factory=model_factory, discretisation=dict(case.fem))
-            args = (case.fem_section(), case.wall_gap, gaps, reynolds)
+                          model_factory=model_factory, discretisation=discretisation)
             by_geometry[key] = (GammaTable.build_gaps(*args, **common) if kappas is None
                                 else AxialGammaTable.build_gaps(*args, kappas, **common))
         out.append(by_geometry[key])

@@ -96,12 +96,20 @@ def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_p
         return
     results, here, split, plain = _in_process(air, tmp_path, "b", "split")
     with CaseFiles(split, workers=2) as files:
-        _submit_a_and_b(files, results)
-        written = files.finish()
-    before = [w for w in files.writers if not w[3]]
-    assert before and all(concurrent == 1 for _, _, concurrent, _ in before)
-    assert max(concurrent for _, _, concurrent, _ in files.writers) == 2
-    assert len({pid for key, pid, _, _ in files.writers if key == "b"}) >= 2
+        files.submit("a", results)
+        while files._units:  # the caller still computes: "a" written by the server alone
+            files._collect(block=True)
+        files.submit("b", results)
+        written = files.finish()  # "b" (3 units) shared out between the server and a helper
+    a = [w for w in files.writers if w[0] == "a"]
+    b = [w for w in files.writers if w[0] == "b"]
+    assert len(a) == 3 and all(concurrent == 1 and not finishing
+                               for _, _, concurrent, finishing in a)
+    # the server may start one unit of "b" before "finish" reaches it (it does not idle); the
+    # others are shared out: two processes at once
+    left = [w for w in b if w[3]]
+    assert len(b) == 3 and len(left) >= 2 and all(w[2] == 2 for w in left)
+    assert len({pid for _, pid, _, _ in left}) == 2
     assert list(written) == ["a", "b"] and written["b"] == plain["b"]
     _assert_same_files(plain["b"], here, split)
     assert sorted(p.name for p in split.iterdir()) == sorted(written["a"] + written["b"])
@@ -171,6 +179,33 @@ def test_shared_reference_is_computed_once_and_equal(monkeypatch):
     for name in reference:
         for ds in (first, axial):
             np.testing.assert_array_equal(ds[name].values, plain[name].values)
+
+
+def test_a_unit_failing_in_the_server_or_a_helper_raises_in_the_caller(air, tmp_path,
+                                                                        monkeypatch, request):
+    if _rerun_where_fork_is_used(request):
+        return
+    _, results = air
+
+    def broken(results, directory, prefix, part, *args):
+        if "data" in part:
+            raise ValueError(f"boom in {prefix}")
+        return []
+
+    monkeypatch.setattr(hydrofem.report.casefiles, "_write_case", broken)  # the server's too
+    for submitted_while_computing in (True, False):  # run by the server / shared out in finish
+        with pytest.raises(ValueError, match="boom in a_"), CaseFiles(tmp_path) as files:
+            files.submit("a", results)
+            if submitted_while_computing:
+                while files._units:
+                    files._collect(block=True)
+            files.finish()
+    with CaseFiles(tmp_path) as files:  # the server gone: a clear error, not a broken pipe
+        files._server[0].kill()
+        files._server[0].join()
+        with pytest.raises(RuntimeError, match="stopped unexpectedly"):
+            files.submit("a", results)
+            files.finish()
 
 
 def test_figure_overlay_and_positions_are_checked(air, tmp_path):

@@ -431,6 +431,20 @@ def test_fem_axial_matches_exact_coarse():
     np.testing.assert_allclose(g, concentric_cylinder_axial_gamma(re, RATIO, kappa), rtol=2e-5)
 
 
+def test_axial_flow_need_not_lower_gamma_at_low_re_exact_and_fem():
+    # the relief is not a reduction everywhere: at Re = 0.01 the extra shear of the axial
+    # variation (k^2 |U|^2 in the dissipation) wins. The exact solution (R/a = 4): Gamma' at
+    # kappa = 0.3 is 1.0016 x its 2D value, and Gamma'' rises again from kappa = 1 (0.598 x) to
+    # 3 (0.748 x); the FEM (4e-8 from exact here, test above) shows the same, which is what the
+    # gamma_axial.png of a wide box shows at low Re
+    kappa = np.array([0.0, 0.3, 1.0, 3.0])
+    exact = concentric_cylinder_axial_gamma(0.01, RATIO, kappa)
+    fem = annulus_model(4, 0.2, inner_maxh=0.1).gamma(0.01, axial_wavenumber=kappa)
+    for g in (exact, fem):
+        assert g[1].real / g[0].real > 1.001 and g[3].imag > 1.2 * g[2].imag
+    np.testing.assert_allclose(fem, exact, rtol=2e-5)
+
+
 def test_fem_axial_zero_is_the_2d_solve():
     # one operator: kappa = 0 through the three-component space (pressure pinned) equals the 2D
     # solve; the default 2D solve is today's (refinement 0) and 2 refinement steps change it by

@@ -150,10 +150,13 @@ class CaseFiles:
             return
         proc, jobs, replies = self._server
         self._server = None
-        if exc_type is not None:
+        if exc_type is not None or not proc.is_alive():
             proc.terminate()  # its helpers are stopped with it (see _serve)
         else:
-            _send(jobs, ("stop",))
+            try:
+                _send(jobs, ("stop",))
+            except RuntimeError:  # it stopped meanwhile: nothing left to stop
+                proc.terminate()
         proc.join()
         jobs.close()
         replies.close()
@@ -241,7 +244,10 @@ class CaseFiles:
 
 
 def _send(conn, message) -> None:
-    conn.send_bytes(pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL))
+    try:
+        conn.send_bytes(pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL))
+    except OSError as exc:  # BrokenPipeError: the server is gone
+        raise RuntimeError(f"the case-file server stopped unexpectedly ({exc})") from None
 
 
 # --------------------------------------------------------------------------------------------

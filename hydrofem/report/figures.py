@@ -142,7 +142,11 @@ def write_axial_relief_figure(results, path: Path):
     """Gamma(Re, kappa_n) / Gamma(Re, 0) of an axial-flow run at the own wavenumbers
     kappa_n = beta_n b / L (eq. M6) of its first, middle and last mode, one colour per floor
     gap (``gamma_axial.png`` of ``hydrofem run``): the fluid that escapes along the beam
-    lowers the added mass and the damping of the shorter modes (van Eysden & Sader 2007)."""
+    lowers the added mass and the damping of the shorter modes (van Eysden & Sader 2007).
+    Not everywhere: in a wide box at low Re the ratio can exceed 1 (the extra shear of the
+    axial variation, k^2 |U|^2 in the dissipation), as the exact concentric-cylinder solution
+    shows too (:func:`hydrofem.fem.exact.concentric_cylinder_axial_gamma`, R/a = 20,
+    Re = 0.01, kappa = 0.1: Gamma' x 1.18; kappa = 0.8: Gamma'' x 1.23)."""
     from ..modal import mode_wavenumbers
     from ..plotting import floor_gap_colours, floor_gap_label, plot_axial_relief
 
