@@ -232,3 +232,25 @@ def test_cases_and_results_pickle_to_equal_objects(air):
     assert again.case == case and again.dataset.identical(results.dataset)
     assert dict(again.case.fem) == dict(case.fem) and isinstance(again.case.fem, type(case.fem))
     assert again.fem[(10e-6, 0.25)].peaks == results.fem[(10e-6, 0.25)].peaks
+
+
+def test_the_closeup_does_not_reach_below_the_table(air, tmp_path):
+    # a table whose smallest Re is that of 2.3 MHz, inside the first peak's close-up window of
+    # the paper's air case (2.0 ... 3.3 MHz): the close-up starts there, drawing no Gamma that
+    # the table would extrapolate; with the paper's table (Re from 1e-3, 11 kHz) it starts at
+    # f_p - 6 f_p / Q as before
+    from hydrofem.report import figures
+
+    case, results = air
+    re_lo = case.fluid.reynolds(2 * np.pi * 2.3e6, case.beam.width)
+    narrow = dataclasses.replace(case, table={"re_min": re_lo, "re_max": 100.0, "n": 24})
+    short = run_case(narrow, progress=False, workers=1, model_factory=FACTORY, cache=False)
+    starts = []
+    for res in (results, short):
+        fig = figures._closeup(res, 0.25, figures._fem_curves(res, None, 0.25),
+                               tmp_path / "c.png", "t")
+        starts.append(fig.axes[0].get_lines()[0].get_xdata()[0] * 1e6)  # MHz -> Hz
+    blade = results.blade[0.25].peaks[0]
+    expected = blade.frequency * (1 - min(0.9, 6 / max(blade.quality_factor, 0.5)))
+    assert starts[0] == pytest.approx(expected, rel=1e-12)
+    assert starts[0] < 2.3e6 and starts[1] == pytest.approx(2.3e6, rel=1e-12)
