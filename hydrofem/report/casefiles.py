@@ -102,9 +102,9 @@ class CaseFiles:
     directory : pathlib.Path
         An existing directory (the caller makes the write atomic).
     workers : int
-        At most this many processes at a time (default :data:`FIGURE_WORKERS`); 0: every case
-        in this process. While the caller still computes (before :meth:`finish`) one fewer
-        (at least one), so that the caller keeps a core of its own: it is the critical path.
+        Processes that write in :meth:`finish` (default :data:`FIGURE_WORKERS`: the server
+        and a helper); 0: every case in this process. While the caller still computes, one
+        (the server), so that the caller keeps a core of its own: it is the critical path.
         Each case is written in units (:data:`UNITS`: per x0, and its data files); those
         left for :meth:`finish` are shared out between the processes, the longest first, so
         that the last case's files do not run on one core.
