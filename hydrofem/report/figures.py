@@ -250,9 +250,11 @@ def _closeup(results, x0: float, models: dict, path: Path, title: str):
     q = max(blade.peaks[0].quality_factor, 0.5)
     half = min(0.9, 6.0 / q) * f_p
     # not below the table's smallest Re (Re is proportional to f): no extrapolated Gamma drawn
-    case = results.case
-    f_table = results.table.reynolds[0] / case.fluid.reynolds(2.0 * np.pi, case.beam.width)
-    f = np.linspace(max(f_p - half, 0.05 * f_p, f_table), f_p + 1.5 * half, 600)
+    case, f_lo = results.case, max(f_p - half, 0.05 * f_p)
+    if "reynolds" in results.dataset.coords:
+        re_lo = float(results.dataset["reynolds"].values[0])
+        f_lo = max(f_lo, re_lo / case.fluid.reynolds(2.0 * np.pi, case.beam.width))
+    f = np.linspace(f_lo, f_p + 1.5 * half, 600)
     curves = {"Sader blade (theory)": (results.psd_at(None, x0, f), THEORY_COLOUR, "line")}
     colours = floor_gap_colours(results.floor_gaps)
     for label, (run, g, dashed) in models.items():
