@@ -375,8 +375,8 @@ class CoupledSpectrum:
 
     def _response(self, f: np.ndarray, grid: bool = False) -> np.ndarray:
         """H(omega) at f (Hz) for "full" and "uncoupled", shape (len(f), N, N), m/N (read
-        only: it may be shared, ``_modal_linalg.shared_response``); ``grid``: on the peak
-        search's grid (:func:`_coupled_response_on_grid`)."""
+        only: it may be shared, ``_modal_linalg.shared_response``); ``grid``: its parity
+        blocks on the peak search's grid instead (:func:`_coupled_response_on_grid`)."""
         args = (self.beam, self.fluid, self.model, np.atleast_1d(f), self.n_modes,
                 self.n_harmonics, self.hydrodynamics == "uncoupled")
         return shared_response(_coupled_response_on_grid if grid else _coupled_response, *args)
