@@ -143,6 +143,7 @@ class Results:
         """The sampled spectrum of a view as the Dataset holds it, without evaluating anything:
         a :class:`StoredSpectrum` (``frequencies`` in Hz, ``psd`` and ``modal_psd`` in m^2/Hz;
         ``floor_gap=None``: the Sader blade); None if the run did not keep its spectra."""
+        self._check_view(floor_gap, x0)
         prefix = "unbounded_" if floor_gap is None else ""
         ds = self.dataset
         if f"{prefix}psd" not in ds:
@@ -156,7 +157,17 @@ class Results:
         ``frequencies`` in Hz, evaluated from the case and the stored table at those
         frequencies alone (e.g. a close-up): what ``view.spectrum.evaluate(f)[0]`` gives,
         without the spectrum on the case's grid."""
+        self._check_view(floor_gap, x0)
         return np.asarray(self._spectrum(floor_gap, x0, frequencies).psd)
+
+    def _check_view(self, floor_gap, x0) -> None:
+        """ValueError unless (floor_gap, x0) is a view of the run (floor_gap None: the blade)."""
+        if floor_gap is not None and floor_gap not in self.floor_gaps:
+            raise ValueError(f"floor_gap must be one of the run's floor gaps "
+                             f"{list(self.floor_gaps)} m (or None for the Sader blade), got "
+                             f"{floor_gap!r}")
+        if x0 not in self.x0:
+            raise ValueError(f"x0 must be one of the run's positions {list(self.x0)}, got {x0!r}")
 
     def _spectrum(self, floor_gap, x0, frequencies=None):
         """The spectrum of a view, evaluated again from the case and the stored table (on the

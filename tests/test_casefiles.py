@@ -234,6 +234,24 @@ def test_cases_and_results_pickle_to_equal_objects(air):
     assert again.fem[(10e-6, 0.25)].peaks == results.fem[(10e-6, 0.25)].peaks
 
 
+def test_stored_spectrum_and_psd_at_are_the_views_spectra(air):
+    # what the figures draw instead of evaluating the views' spectra again
+    _, results = air
+    view = results.fem[(10e-6, 0.25)].spectrum
+    stored = results.stored_spectrum(10e-6, 0.25)
+    np.testing.assert_array_equal(stored.psd, view.psd)
+    np.testing.assert_array_equal(stored.modal_psd, view.modal_psd)
+    f = np.linspace(2e6, 3e6, 7)
+    np.testing.assert_allclose(results.psd_at(None, 0.25, f),
+                               results.blade[0.25].spectrum.evaluate(f).sum(axis=0), rtol=1e-14)
+    for call in (lambda: results.stored_spectrum(3e-6, 0.25),
+                 lambda: results.psd_at(10e-6, 0.3, f)):
+        with pytest.raises(ValueError, match="floor_gap|x0"):
+            call()
+    with pytest.raises(ValueError, match="frequencies"):
+        results.psd_at(10e-6, 0.25, [-1.0])
+
+
 def test_the_closeup_does_not_reach_below_the_table(air, tmp_path):
     # a table whose smallest Re is that of 2.3 MHz, inside the first peak's close-up window of
     # the paper's air case (2.0 ... 3.3 MHz): the close-up starts there, drawing no Gamma that
