@@ -400,7 +400,8 @@ def _finish_re_panels(fig: Figure, ylabels, entries: int, title, path) -> Figure
 
 def plot_axial_relief(reynolds, curves: Mapping, path=None, title: str | None = None) -> Figure:
     """Gamma(Re, kappa) / Gamma(Re, 0), real and imaginary parts, in two panels (Re log,
-    ratio linear): how much axial flow lowers the added mass and the damping of a mode.
+    ratio linear): how much axial flow changes the added mass and the damping of a mode
+    (mostly lowers them; in a wide box at low Re it can raise them).
 
     Parameters
     ----------

@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import os
 import pickle
+import shutil
 import sys
+import tempfile
 import traceback
 from pathlib import Path
 
@@ -118,8 +120,7 @@ class CaseFiles:
         self._names: dict[str, list[str]] = {}  # key -> names so far (submission order)
         self._results: dict[str, object] = {}  # key -> its results (for the order of names)
         self._taken: dict[str, set] = {}  # key -> the parts submitted
-        self._sent: dict[int, int] = {}  # id(results) -> its number at the server
-        self._kept: list = []  # the results sent (their ids stay valid)
+        self._sent: dict[int, tuple] = {}  # id(results) -> (its number at the server, it)
         self._units = 0  # units submitted to the server and not yet reported
         self._server = None  # (process, connection to it, connection from it)
         self._spool = None  # the directory of the pickled results on their way to the server
@@ -131,8 +132,6 @@ class CaseFiles:
 
         context = pool_context()
         if self.workers > 0 and context.get_start_method() == "fork":
-            import tempfile
-
             _preload()
             to_server, jobs = context.Pipe(duplex=False)
             replies, from_server = context.Pipe(duplex=False)
@@ -160,8 +159,6 @@ class CaseFiles:
         proc.join()
         jobs.close()
         replies.close()
-        import shutil
-
         shutil.rmtree(self._spool, ignore_errors=True)
 
     def submit(self, key: str, results, *, part=None, overlay=None) -> None:
@@ -213,15 +210,15 @@ class CaseFiles:
         """The server's number of ``results`` (sent to it the first time), None for None."""
         if results is None:
             return None
-        if id(results) not in self._sent:
-            ref = self._sent[id(results)] = len(self._sent)
-            self._kept.append(results)
+        if id(results) not in self._sent:  # kept with its number: the id stays valid
+            ref = len(self._sent)
+            self._sent[id(results)] = (ref, results)
             # through a file: the pipe would block this process while the server draws
             path = self._spool / f"{ref}.pickle"
             with open(path, "wb") as file:
                 pickle.dump(results, file, protocol=pickle.HIGHEST_PROTOCOL)
             _send(jobs, ("results", ref, str(path)))
-        return self._sent[id(results)]
+        return self._sent[id(results)][0]
 
     def _collect(self, block: bool) -> None:
         """Read the server's reports (wait for one if ``block``); raise the first failure."""

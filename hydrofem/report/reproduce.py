@@ -181,7 +181,12 @@ class Report:
             for name, results in self.results.items():
                 if name.endswith(AXIAL_SUFFIX) and name[:-len(AXIAL_SUFFIX)] in self.results:
                     continue  # drawn into the figures of its 2D case (below)
-                _submit_pair(files, name, results, self.results.get(name + AXIAL_SUFFIX))
+                axial = self.results.get(name + AXIAL_SUFFIX)
+                if axial is None:
+                    files.submit(name, results)
+                    continue
+                files.submit(name, results, part=("data",))
+                _submit_with_axial(files, name, results, axial)
             names = self._write_report(tmp)
             names = [n for case in files.finish().values() for n in case] + names
         return [out / n for n in names]
@@ -440,13 +445,10 @@ def _notes_once(tables) -> tuple[Table, ...]:
 AXIAL_SUFFIX = "-axial"
 
 
-def _submit_pair(files, name: str, results, axial=None) -> None:
-    """Submit a case's files, with its axial-flow run (if any) drawn dashed into its figures;
-    the axial run's own files are its data files (results.nc, summaries)."""
-    if axial is None:
-        files.submit(name, results)
-        return
-    files.submit(name, results, overlay=axial)
+def _submit_with_axial(files, name: str, results, axial) -> None:
+    """Submit the figures of the 2D case ``name`` with its axial-flow run drawn dashed into
+    them, and the axial run's own files: its data files (results.nc, summaries)."""
+    files.submit(name, results, part=FIGURE_KINDS, overlay=axial)
     files.submit(name + AXIAL_SUFFIX, axial, part=("data",))
 
 
@@ -546,9 +548,7 @@ def _compute(files, progress, workers, model_factory, cache, air_case, water_cas
             elif store is results:  # its figures wait for the axial run
                 files.submit(name, store[key], part=("data",))
             else:
-                files.submit(name[:-len(AXIAL_SUFFIX)], results[key], part=FIGURE_KINDS,
-                             overlay=store[key])
-                files.submit(name, store[key], part=("data",))
+                _submit_with_axial(files, name[:-len(AXIAL_SUFFIX)], results[key], store[key])
     timings["compute"] = time.perf_counter() - t0
     return build_report(results["air"], results["water"], timings,
                         axial_results if axial is not None else None)
