@@ -129,7 +129,7 @@ def shared_response(compute, beam: Beam, fluid: Fluid, model, f: np.ndarray, n_m
     for the same immutable model on the same large grid.
 
     H does not depend on x0, so the spectra of one floor gap at several positions (the
-    sampled spectrum, the 20 000-point peak grid) share it instead of recomputing it. Only for
+    sampled spectrum, the peak grid) share it instead of recomputing it. Only for
     a frozen dataclass model (the tables, whose Gamma cannot change), grids of at least
     1000 points, the last :data:`_SHARED_ENTRIES` grids (the model is compared by identity,
     the frequencies bit for bit)."""

@@ -279,15 +279,141 @@ def netcdf_engine() -> str:
 
 
 def save_dataset(ds, path) -> Path:
-    """Write an :class:`xarray.Dataset` to netCDF-4 atomically (engine :func:`netcdf_engine`).
+    """Write an :class:`xarray.Dataset` to netCDF-4 atomically.
+
+    A plain Dataset (:func:`_write_plain`: in memory, without encodings, every variable
+    numeric or boolean after xarray's CF encoding, attributes strings and numbers) is written
+    with h5py directly, in the layout netCDF-C and h5netcdf write (~25 ms instead of ~150 ms
+    for a study's 31 variables, which h5netcdf spends looking up its dimensions); any other
+    through ``Dataset.to_netcdf`` (engine :func:`netcdf_engine`). Either file reads back as
+    the same Dataset with either engine (tests/test_io.py).
 
     Returns
     -------
     pathlib.Path
         ``path``.
     """
+    plain = _plain_layout(ds)
+    if plain is not None:
+        return atomic_write(Path(path), lambda tmp: _write_plain(plain, tmp))
     engine = netcdf_engine()
     return atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine=engine))
+
+
+def _plain_attribute(value) -> bool:
+    """A string, a number (not a bool) or a numeric 1-D list / array: what netCDF stores as is."""
+    if isinstance(value, str):
+        return True
+    if isinstance(value, (bool, np.bool_)):
+        return False
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return True
+    if isinstance(value, (list, tuple, np.ndarray)):
+        array = np.asarray(value)
+        return array.ndim == 1 and array.size > 0 and array.dtype.kind in "fiu"
+    return False
+
+
+def _plain_layout(ds):
+    """(dimensions {name: size}, encoded variables, encoded attributes) of a Dataset that
+    :func:`_write_plain` writes as ``to_netcdf`` would, or None (then ``to_netcdf`` writes it).
+
+    The variables and attributes are xarray's own CF encoding of the Dataset (booleans become
+    int8 with ``dtype = "bool"``, floats get a NaN ``_FillValue``, the non-index coordinates
+    are named in ``coordinates``), so only the file layout is ours."""
+    try:
+        import h5py  # noqa: F401
+        from xarray import conventions
+    except ImportError:
+        return None
+    if ds.encoding or any(v.encoding or not isinstance(v.data, np.ndarray)
+                          for v in ds.variables.values()):
+        return None  # read from a file, chunked or lazy: xarray knows what to keep
+    if not all(isinstance(k, str) and _plain_attribute(v) for k, v in ds.attrs.items()):
+        return None
+    variables, attrs = conventions.cf_encoder(*conventions.encode_dataset_coordinates(ds))
+    for name, var in variables.items():
+        if not isinstance(name, str) or var.dtype.kind not in "fiu" or var.ndim and \
+                0 in var.shape:
+            return None
+        extra = {k: v for k, v in var.attrs.items() if k != "_FillValue"}
+        if not all(isinstance(k, str) and _plain_attribute(v) for k, v in extra.items()):
+            return None
+        fill = var.attrs.get("_FillValue")
+        if fill is not None and not (var.dtype.kind == "f" and np.isnan(fill)):
+            return None
+    used = set(attrs).union(*(set(var.attrs) - {"_FillValue"} for var in variables.values()))
+    if _NETCDF4_INTERNAL & used:  # names the layout itself writes
+        return None
+    sizes = {}  # the dimensions in their order of first use, as xarray numbers them
+    for var in variables.values():
+        sizes.update(zip(var.dims, var.shape, strict=True))
+    return sizes, variables, attrs
+
+
+def _h5_attribute(value):
+    """An attribute as netCDF-C and h5netcdf store it: strings as they are, numbers as
+    1-element arrays."""
+    if isinstance(value, str):
+        return value
+    return np.atleast_1d(np.asarray(value))
+
+
+def _write_plain(layout, path) -> None:
+    """Write :func:`_plain_layout` as a netCDF-4 file with h5py.
+
+    The netCDF-4 layout on HDF5 (as h5netcdf writes it): links and attributes in creation
+    order; a dimension is a dimension scale, its coordinate variable if there is one, else a
+    float dataset named NAME = "This is a netCDF dimension but not a netCDF variable. <size>";
+    its id (in the Dataset's order of dimensions) in ``_Netcdf4Dimid``; every variable's
+    dimensions attached as scales and their ids in ``_Netcdf4Coordinates``, with the first's
+    ``_Netcdf4Dimid``; the fill value as HDF5 fill value and ``_FillValue``; ``_NCProperties``.
+    """
+    import h5py
+
+    sizes, variables, attrs = layout
+    dim_ids = {name: np.int32(i) for i, name in enumerate(sizes)}
+    with h5py.File(path, "w", track_order=True) as fh:
+        scales = {}
+        for name, size in sizes.items():
+            var = variables.get(name)
+            if var is not None and var.dims == (name,):
+                continue  # the coordinate variable is the scale (below)
+            scale = fh.create_dataset(name, shape=(size,), dtype=">f4", track_order=True)
+            scale.attrs["_Netcdf4Dimid"] = dim_ids[name]
+            scale.make_scale(_PHONY_DIMENSION + b"." + f"{size:10}".encode("ascii"))
+            scales[name] = scale
+        for name, var in variables.items():
+            dset = fh.create_dataset(name, data=np.asarray(var.data), track_order=True,
+                                     fillvalue=var.attrs.get("_FillValue"))
+            if var.dims == (name,):
+                dset.attrs["_Netcdf4Dimid"] = dim_ids[name]
+                dset.make_scale(name)
+                scales[name] = dset
+        for name, var in variables.items():
+            dset = fh[name]
+            if var.dims and var.dims != (name,):
+                for axis, dim in enumerate(var.dims):
+                    dset.dims[axis].attach_scale(scales[dim])
+            if var.dims:
+                dset.attrs["_Netcdf4Coordinates"] = np.array([dim_ids[d] for d in var.dims],
+                                                             dtype=np.int32)
+                if var.dims != (name,):
+                    dset.attrs["_Netcdf4Dimid"] = dim_ids[var.dims[0]]
+            for key, value in sorted(var.attrs.items(), key=lambda item: item[0] != "_FillValue"):
+                dset.attrs[key] = _h5_attribute(value)
+        for key, value in attrs.items():
+            fh.attrs[key] = _h5_attribute(value)
+        properties = (f"version=2,hydrofem={_version()},hdf5={h5py.version.hdf5_version},"
+                      f"h5py={h5py.__version__}")
+        fh.attrs["_NCProperties"] = np.array(properties, dtype=h5py.string_dtype(
+            encoding="ascii", length=len(properties)))
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
 
 
 def load_dataset(path):

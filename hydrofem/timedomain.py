@@ -140,53 +140,122 @@ def cosine_transform(frequencies, values, times) -> np.ndarray:
     t = np.atleast_1d(np.asarray(times, dtype=float))
     if f.size % 2 == 0:  # keep the last sample in the coarse rule
         f, g = np.append(f, f[-1] * (1 + 1e-9)), np.append(g, g[-1])
-    fine = _filon_linear(f, g, t)
-    coarse = _filon_linear(f[::2], g[::2], t)
-    return (4.0 * fine - coarse) / 3.0
+    return _filon(f, g, t, RICHARDSON)
+
+
+#: The rules :func:`cosine_transform` combines: (stride, weight), (4 C_h - C_2h) / 3.
+RICHARDSON = ((1, 4.0 / 3.0), (2, -1.0 / 3.0))
+#: Relative round-off allowed in the telescoped sum of :func:`_filon` (of int G df).
+_FILON_ROUNDOFF = 1e-12
+#: Safety factor on the round-off estimate eps * sum |coefficients| of a telescoped sum.
+_FILON_SAFETY = 1e3
+#: Split points tried by :func:`_filon` (geometric in the panel index).
+_FILON_SPLITS = 24
 
 
 def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Exact integral of the piecewise-linear interpolant of g times cos(2 pi f t), plus [0, f0].
+    """Exact integral of the piecewise-linear interpolant of g times cos(2 pi f t), plus [0, f0]
+    (one Filon rule on all samples; :func:`_filon`)."""
+    return _filon(f, g, t, ((1, 1.0),))
 
-    Summed by parts, the panel integrals telescope to one cosine per sample:
-        C(t) = G_N sin(w f_N)/w + (1/w^2) [s_{N-1} cos(w f_N) - s_0 cos(w f_0)
-               - sum_{j=1}^{N-1} (s_j - s_{j-1}) cos(w f_j)],      w = 2 pi t,
-    with s_j the slope on panel j (the constant piece on [0, f_0] cancels the G_0 sin(w f_0)/w
-    term). This cancels for small w, where the panel-by-panel form is used instead.
+
+def _filon(f: np.ndarray, g: np.ndarray, t: np.ndarray, rules) -> np.ndarray:
+    """sum_r weight_r C_r(t) over ``rules`` ((stride r, weight), ...), C_r the exact integral of
+    the piecewise-linear interpolant of (f, g)[::r] times cos(2 pi f t), plus [0, f_0] (G
+    constant there); every stride must keep the last sample ((len(f) - 1) % r == 0).
+
+    Summed by parts, each panel gives (w = 2 pi t, s_j the slope on panel j, c_j and h_j its
+    centre and half-width)
+
+        C(t) = G_N sin(w f_N)/w - (2/w^2) sum_j s_j sin(w c_j) sin(w h_j)
+
+    (the constant piece on [0, f_0] cancels the G_0 sin(w f_0)/w term; at w = 0
+    sin(w c) sin(w h)/w^2 = c h). Its terms are ~|G_{j+1} - G_j| f_j, so its round-off is
+    ~eps sum_j |G_{j+1} - G_j| f_j (~Q eps of a peak's integral), for two sines per panel and
+    time. The panels j >= m telescope to one cosine per sample instead,
+
+        -(2/w^2) sum_{j>=m} s_j sin(w c_j) sin(w h_j)
+            = (1/w^2) [s_{N-1} cos(w f_N) - s_m cos(w f_m)
+                       - sum_{m<j<N} (s_j - s_{j-1}) cos(w f_j)],
+
+    summed for many times in BLAS (:func:`_cosine_sums`), and for all rules at once (their
+    samples are every r-th of the same f, so their coefficients add). It cancels where w is
+    small: its round-off ~eps (sum of its |coefficients|) / w^2 must stay below
+    :data:`_FILON_ROUNDOFF` of int G df. Each time takes the smallest split m of a geometric
+    ladder that meets this (m = 0 for most times; the steep low-frequency flank of a
+    spectrum, where the slopes are largest, is what moves m up at small t) and the panel form
+    below m. Both forms are the same exact integral (tests/test_fast_paths.py).
     """
-    slope = np.diff(g) / np.diff(f)
-    kinks = np.diff(slope)
+    n = f.size
     omega = 2.0 * np.pi * t
-    # roundoff of the telescoped form ~ eps * sum|kinks| / w^2; keep it below 1e-12 of int G
-    total = np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(f)) + g[0] * f[0]
-    roundoff = 1e3 * np.finfo(float).eps * (np.abs(kinks).sum() + abs(slope[0]) + abs(slope[-1]))
-    safe = omega**2 * 1e-12 * total > roundoff
+    split, parts = _filon_splits(f, g, omega, rules)
+    weights = sum(weight for _, weight in rules)
     out = np.empty(t.shape)
-    idx = np.flatnonzero(safe)
-    # acc(w) = sum_j coef_j cos(w f_j) with the coefficients of the telescoped sum above
-    coef = np.concatenate([[-slope[0]], -kinks, [slope[-1]]])
-    if idx.size:
-        w = omega[idx]
-        acc = _cosine_sums(coef, f, w)
-        out[idx] = g[-1] * np.sin(w * f[-1]) / w + acc / w**2
-    idx = np.flatnonzero(~safe)
-    # by parts on each panel, the cosine differences as products (no cancellation):
-    #   C(t) = G_N sin(w f_N)/w - (2/w^2) sum_j s_j sin(w c_j) sin(w h_j),
-    # c_j, h_j the panel's centre and half-width; at w = 0 sin(w c) sin(w h)/w^2 = c h. The
-    # terms are ~|G_{j+1} - G_j| f_j, so the round-off is ~eps * sum_j |G_{j+1} - G_j| f_j
-    # (~Q eps of a peak's integral), for two sines per panel and time
-    centre, half = 0.5 * (f[1:] + f[:-1]), 0.5 * np.diff(f)
-    chunk = max(1, int(1e6 // f.size))
-    for start in range(0, idx.size, chunk):
-        sel = idx[start : start + chunk]
+    for m in np.unique(split):
+        sel = np.flatnonzero(split == m)
         w = omega[sel]
         zero = w == 0.0
         wz = np.where(zero, 1.0, w)
-        prod = _sines(wz, centre)
-        prod *= _sines(wz, half)
-        acc = prod @ slope
-        out[sel] = np.where(zero, g[-1] * f[-1] - 2.0 * np.dot(slope, centre * half),
-                            g[-1] * np.sin(wz * f[-1]) / wz - 2.0 * acc / wz**2)
+        acc = np.zeros(sel.size)  # sum_r weight_r (sum_{j<m} s_j sin(w c_j) sin(w h_j))
+        coef = np.zeros(n - m)  # the telescoped sums of all rules on f[m:]
+        for r, weight, slope, kinks, centre, half in parts:
+            k = m // r
+            if k:
+                acc += weight * _panel_sums(wz, centre[:k], half[:k], slope[:k])
+            if k < slope.size:
+                coef[::r] += weight * np.concatenate([[-slope[k]], -kinks[k:], [slope[-1]]])
+        cosines = _cosine_sums(coef, f[m:], wz) if m < n - 1 else 0.0
+        out[sel] = weights * g[-1] * np.sin(wz * f[-1]) / wz + (cosines - 2.0 * acc) / wz**2
+        if zero.any():  # w = 0 takes all panels (m = n - 1): G_N f_N - 2 sum_j s_j c_j h_j
+            out[sel[zero]] = sum(weight * (g[-1] * f[-1] - 2.0 * np.dot(slope, centre * half))
+                                 for _, weight, slope, _, centre, half in parts)
+    return out
+
+
+def _filon_splits(f: np.ndarray, g: np.ndarray, omega: np.ndarray, rules):
+    """The split m of :func:`_filon` at each w = 2 pi t in ``omega`` (panels below m in the
+    panel form), and the rules' (stride, weight, slopes, kinks, panel centres and
+    half-widths)."""
+    n = f.size
+    strides = [r for r, _ in rules]
+    step = max(strides)
+    if n < 2 or any((n - 1) % r or step % r for r in strides):
+        raise ValueError("the rules need >= 2 samples, and strides that keep the last sample "
+                         "and divide the largest")
+    ladder = np.unique(np.concatenate([[0], step * np.ceil(np.geomspace(
+        1.0, (n - 1) / step, _FILON_SPLITS)).astype(int)]))
+    parts, need = [], np.zeros(ladder.size)  # need: w^2 above which split m is accurate
+    for r, weight in rules:
+        fr, gr = f[::r], g[::r]
+        slope = np.diff(gr) / np.diff(fr)
+        kinks = np.diff(slope)
+        total = np.sum(0.5 * (gr[1:] + gr[:-1]) * np.diff(fr)) + gr[0] * fr[0]
+        # the telescoped sum from panel k on: its coefficients' sum of magnitudes, bounded
+        # above by the largest slope from k on (so that the bound cannot grow with k)
+        tail = np.concatenate([np.cumsum(np.abs(kinks)[::-1])[::-1], [0.0]])
+        largest = np.maximum.accumulate(np.abs(slope)[::-1])[::-1]
+        k = ladder[:-1] // r
+        roundoff = _FILON_SAFETY * np.finfo(float).eps * (tail[k] + largest[k] + abs(slope[-1]))
+        rule_need = (np.full(ladder.size, np.inf) if total <= 0 else
+                     np.append(roundoff / (_FILON_ROUNDOFF * total), 0.0))  # last: no sum
+        need = np.maximum(need, rule_need)
+        parts.append((r, weight, slope, kinks, 0.5 * (fr[1:] + fr[:-1]), 0.5 * np.diff(fr)))
+    # the smallest accurate split; w = 0 takes all panels (the last split)
+    valid = omega[:, None] ** 2 > need[None, :]
+    valid[:, -1] = True
+    return ladder[np.argmax(valid, axis=1)], parts
+
+
+def _panel_sums(w: np.ndarray, centre: np.ndarray, half: np.ndarray,
+                slope: np.ndarray) -> np.ndarray:
+    """sum_j slope_j sin(w_k centre_j) sin(w_k half_j) for all k, in chunks (memory)."""
+    out = np.empty(w.size)
+    chunk = max(1, int(1e6 // centre.size))
+    for start in range(0, w.size, chunk):
+        part = w[start : start + chunk]
+        prod = _sines(part, centre)
+        prod *= _sines(part, half)
+        out[start : start + chunk] = prod @ slope
     return out
 
 

@@ -100,15 +100,16 @@ def test_the_last_case_split_over_two_processes_writes_the_same_files(air, tmp_p
         while files._units:  # the caller still computes: "a" written by the server alone
             files._collect(block=True)
         files.submit("b", results)
-        written = files.finish()  # "b" (3 units) shared out between the server and a helper
+        written = files.finish()  # "b" (4 units) shared out between the server and a helper
     a = [w for w in files.writers if w[0] == "a"]
     b = [w for w in files.writers if w[0] == "b"]
-    assert len(a) == 3 and all(concurrent == 1 and not finishing
+    units = len(hydrofem.report.casefiles.UNITS)  # one x0: spectrum, close-up, ring-down, data
+    assert len(a) == units and all(concurrent == 1 and not finishing
                                for _, _, concurrent, finishing in a)
     # the server may start one unit of "b" before "finish" reaches it (it does not idle); the
     # others are shared out: two processes at once
     left = [w for w in b if w[3]]
-    assert len(b) == 3 and len(left) >= 2 and all(w[2] == 2 for w in left)
+    assert len(b) == units and len(left) >= 2 and all(w[2] == 2 for w in left)
     assert len({pid for _, pid, _, _ in left}) == 2
     assert list(written) == ["a", "b"] and written["b"] == plain["b"]
     _assert_same_files(plain["b"], here, split)

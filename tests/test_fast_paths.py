@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from hydrofem.spectrum import PEAK_XATOL, _refine_maxima
-from hydrofem.timedomain import _filon_linear, _sines
+from hydrofem.timedomain import RICHARDSON, _filon, _filon_linear, _filon_splits, _sines
 
 
 def lorentzian(f, f0, width):
@@ -76,6 +76,24 @@ def test_filon_small_t_form_is_exact_for_a_sharp_peak():
     irregular = t[::3] * (1.0 + 1e-3 * np.arange(11))  # not uniform: the direct sines
     got = _filon_linear(f, g, irregular)
     exact = np.array([exact_filon(f, g, x) for x in irregular])
+    assert np.max(np.abs(got - exact)) < 1e-13 * exact[0]
+
+
+def test_filon_splits_are_exact_on_a_steep_low_frequency_flank():
+    # like the Sader blade's spectrum in water: G falls steeply from the lowest samples, whose
+    # slopes dominate the telescoped sum's coefficients, so at small t it starts at a split m > 0
+    # (the panels below m in the product form). The Richardson combination of both rules, as
+    # cosine_transform uses it, against the exact integrals of each rule; tolerance as above
+    # (measured ~7e-15 of C(0))
+    f = np.unique(np.concatenate([np.geomspace(1e-6, 100.0, 600), np.linspace(0.9, 1.1, 300)]))
+    f = f[: f.size - 1 + f.size % 2]  # odd: the coarse rule keeps the last sample
+    g = lorentzian(f, 1.0, 0.01) + 3e2 / np.sqrt(1.0 + f / 1e-5)
+    t = np.concatenate([[0.0], np.geomspace(1e-4, 30.0, 40)])
+    split, _ = _filon_splits(f, g, 2 * np.pi * t, RICHARDSON)
+    assert split[0] == f.size - 1 and split[-1] == 0 and np.unique(split).size >= 5
+    got = _filon(f, g, t, RICHARDSON)
+    exact = np.array([(4 * exact_filon(f, g, x) - exact_filon(f[::2], g[::2], x)) / 3
+                      for x in t])
     assert np.max(np.abs(got - exact)) < 1e-13 * exact[0]
 
 

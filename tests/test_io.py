@@ -258,3 +258,107 @@ def test_atomic_output_dir_removes_its_own_stale_files(tmp_path):
     with hio.atomic_output_dir(out) as tmp:
         (tmp / "summary.md").write_text("run 4")
     assert (tmp_path / "victim.txt").read_text() == "keep"
+
+
+def _study_like_dataset():
+    """A Dataset with what a study's results hold (floats with NaN, booleans, integers, a
+    non-dimension coordinate, a scalar, a dimension without coordinate, a time, string,
+    number and list attributes)."""
+    import xarray as xr
+
+    rng = np.random.default_rng(3)
+    psd = rng.random((2, 2, 3, 7))
+    psd[0, 1, 2, 3] = np.nan
+    return xr.Dataset(
+        {"modal_psd": (("floor_gap", "x0", "mode", "frequency"), psd,
+                       {"units": "m^2/Hz", "long_name": "modal terms"}),
+         "is_maximum": (("floor_gap", "x0", "mode"), rng.random((2, 2, 3)) > 0.5),
+         "count": (("mode",), np.array([1, 2, 3])),
+         "harmonic_weight": (("harmonic",), rng.random(4)),
+         "elapsed": ((), 1.5),
+         "created": (("floor_gap",), np.array(["2026-01-01", "2026-01-02"],
+                                              dtype="datetime64[ns]"))},
+        coords={"floor_gap": ("floor_gap", [2e-6, 5e-6], {"units": "m"}),
+                "x0": [0.5, 0.25], "mode": [1, 2, 3],
+                "frequency": ("frequency", np.geomspace(1e5, 1e7, 7), {"units": "Hz"}),
+                "floor_gap_over_width": ("floor_gap", [2.2, 5.5])},
+        attrs={"title": "t", "case_json": '{"a": 1}', "n_modes": 3, "width_m": 9e-7,
+               "task_seconds": [0.1, 0.2], "failures": "{}"})
+
+
+def _h5_structure(path):
+    """Every object of an HDF5 file in order, with dtype, shape, fill value, data and
+    attributes (dimension lists and references by name); not the writer's _NCProperties."""
+    h5py = pytest.importorskip("h5py")
+    out = []
+    with h5py.File(path, "r") as fh:
+        out.append(("/", sorted((k, np.asarray(v).tolist()) for k, v in fh.attrs.items()
+                                if k != "_NCProperties")))
+        for name, obj in fh.items():
+            attrs = []
+            for key, value in obj.attrs.items():
+                if key == "DIMENSION_LIST":
+                    value = [fh[refs[0]].name for refs in value]
+                elif key == "REFERENCE_LIST":
+                    value = sorted((fh[ref[0]].name, int(ref[1])) for ref in value)
+                else:  # bytes: NaN fill values compare equal
+                    value = (np.asarray(value).dtype.str, np.asarray(value).tobytes())
+                attrs.append((key, value))
+            out.append((name, obj.dtype.str, obj.shape, np.asarray(obj.fillvalue).tobytes(),
+                        np.asarray(obj[()]).tobytes(), sorted(attrs, key=str)))
+        assert "_NCProperties" in fh.attrs
+    return out
+
+
+def test_plain_datasets_are_written_in_the_layout_of_h5netcdf(tmp_path):
+    """save_dataset's h5py writer: the same objects, dtypes, fill values, data, attributes
+    and dimension scales as xarray's h5netcdf engine writes; read back identical."""
+    import xarray as xr
+
+    ds = _study_like_dataset()
+    assert hio._plain_layout(ds) is not None  # the h5py writer is taken
+    ours = hio.save_dataset(ds, tmp_path / "ours.nc")
+    reference = tmp_path / "reference.nc"
+    ds.to_netcdf(reference, engine="h5netcdf")
+    assert _h5_structure(ours) == _h5_structure(reference)
+    xr.testing.assert_identical(hio.load_dataset(ours), ds)
+
+
+def test_plain_writer_files_are_read_by_netcdf_c(tmp_path):
+    """The netCDF-C library (netCDF4-python) reads the h5py writer's file as the Dataset
+    xarray wrote."""
+    import xarray as xr
+
+    pytest.importorskip("netCDF4")
+    ds = _study_like_dataset()
+    ours = hio.save_dataset(ds, tmp_path / "ours.nc")
+    with xr.open_dataset(ours, engine="netcdf4") as loaded:
+        xr.testing.assert_identical(loaded.load(), ds)
+
+
+@pytest.mark.parametrize("extra", ["string", "complex", "bool-attribute", "from-file",
+                                   "empty"])
+def test_datasets_the_h5py_writer_does_not_take_go_to_xarray(tmp_path, extra):
+    import xarray as xr
+
+    ds = xr.Dataset({"g": (("re",), np.array([1.0, 2.0]))}, coords={"re": [0.1, 1.0]})
+    if extra == "string":
+        ds["label"] = ("re", np.array(["a", "bc"]))
+    elif extra == "complex":
+        ds["z"] = ("re", np.array([1 + 2j, 3j]))
+    elif extra == "bool-attribute":
+        ds.attrs["flag"] = True
+    elif extra == "from-file":
+        ds = hio.load_dataset(hio.save_dataset(ds, tmp_path / "first.nc"))
+        ds["g"].encoding["zlib"] = True
+    else:
+        ds["h"] = (("mode",), np.zeros(0))
+    assert hio._plain_layout(ds) is None
+    try:  # what xarray does with it (it refuses complex numbers and booleans in attributes)
+        ds.to_netcdf(tmp_path / "xarray.nc", engine=hio.netcdf_engine())
+    except Exception as exc:  # noqa: BLE001 - the same error from save_dataset
+        with pytest.raises(type(exc)):
+            hio.save_dataset(ds, tmp_path / "d.nc")
+        return
+    path = hio.save_dataset(ds, tmp_path / "d.nc")
+    xr.testing.assert_identical(hio.load_dataset(path), _xarray_load(tmp_path / "xarray.nc"))

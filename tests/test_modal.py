@@ -185,3 +185,18 @@ def test_peak_grid_from_the_gamma_spline_is_close_and_gives_the_same_peaks(monke
         (slice(None), modal._coupled_response(*args)),))
     ref = coupled_spectrum(BEAM, WATER, ves, 0.25, F, n_harmonics=64).peaks()
     assert got == ref
+
+
+@pytest.mark.parametrize("fluid", [AIR, WATER])
+def test_default_peak_grid_gives_the_peaks_of_the_fine_grid(fluid):
+    # the bracketing grid of CoupledSpectrum.peaks: 2 samples per half-width of the sharpest
+    # mode, at least 4000 (water: 4000; air, Q <= ~210: ~7000), against the former 20 000
+    # samples; both refine the same maxima with Brent (xatol 1e-12 in ln f), so the peaks agree
+    # to the precision of a refined maximum, as in test_peaks_reproduce_spectrum_peaks
+    s = coupled_spectrum(BEAM, fluid, VanEysdenSader(), 0.25, F, n_harmonics=64)
+    points = s.peak_grid_points()
+    assert (points == 4000) if fluid is WATER else (5000 < points < 10_000)
+    for a, b in zip(s.peaks(), s.peaks(grid_points=20_000), strict=True):
+        assert a.is_maximum == b.is_maximum
+        assert abs(a.frequency / b.frequency - 1) < 2e-7
+        assert abs(a.psd / b.psd - 1) < 1e-8

@@ -37,11 +37,13 @@ __all__ = ["ALL_PARTS", "FIGURE_WORKERS", "UNITS", "CaseFiles"]
 FIGURE_WORKERS = 2
 
 
-#: The units a case's files are written in: per x0 its spectrum and close-up figures (they
-#: share the spectra of that x0), per x0 its ring-downs, and the data files. Their rough cost
-#: in s on the target machine (a paper case; ~1.6x with an overlay) shares out the units left
-#: in :meth:`CaseFiles.finish`, the longest first.
-UNITS = {("spectrum", "closeup"): 0.4, ("ringdown",): 0.15, ("data",): 0.25}
+#: The units a case's files are written in: per x0 its spectrum, its close-up and its
+#: ring-down figure, and the data files. Their rough cost in s on the target machine (a paper
+#: case, measured in a warm server; x :data:`OVERLAY_COST` with an overlay) shares out the
+#: units left in :meth:`CaseFiles.finish`, the longest first.
+UNITS = {("spectrum",): 0.15, ("closeup",): 0.11, ("ringdown",): 0.1, ("data",): 0.05}
+#: Cost factor of a figure unit with an overlay (twice the FEM curves).
+OVERLAY_COST = 1.3
 #: Every file of a case: its figures of every x0 (:data:`~hydrofem.report.figures.FIGURE_KINDS`)
 #: and its data files (``"data"``: results.nc and the summaries).
 ALL_PARTS = ("ringdown", "spectrum", "closeup", "data")
@@ -80,7 +82,7 @@ def _units(results, part: tuple[str, ...], overlay) -> list[tuple[tuple, object,
         if unit == ("data",):
             out.append((sub, None, None, cost))
         else:
-            factor = 1.0 if overlay is None else 1.6
+            factor = 1.0 if overlay is None else OVERLAY_COST
             out += [(sub, overlay, (x0,), cost * factor) for x0 in results.x0]
     return out
 
@@ -368,8 +370,9 @@ def _preload() -> None:
 
 def _warm_up() -> None:
     """Pay once, here, what the first figure and netCDF file of a process pays: the imports of
-    matplotlib, xarray, h5netcdf and of what xarray probes on its first variable, the fonts,
-    the mathtext parser and a PNG encoder."""
+    matplotlib, xarray, h5py (the netCDF writer of :func:`hydrofem.io.save_dataset`) and of
+    what xarray probes on its first variable, the fonts, the mathtext parser and a PNG
+    encoder."""
     import io
     import tempfile
 
