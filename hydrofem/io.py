@@ -371,6 +371,8 @@ def _write_plain(layout, path) -> None:
     """
     import h5py
 
+    from . import __version__
+
     sizes, variables, attrs = layout
     dim_ids = {name: np.int32(i) for i, name in enumerate(sizes)}
     with h5py.File(path, "w", track_order=True) as fh:
@@ -404,16 +406,11 @@ def _write_plain(layout, path) -> None:
                 dset.attrs[key] = _h5_attribute(value)
         for key, value in attrs.items():
             fh.attrs[key] = _h5_attribute(value)
-        properties = (f"version=2,hydrofem={_version()},hdf5={h5py.version.hdf5_version},"
+        properties = (f"version=2,hydrofem={__version__},hdf5={h5py.version.hdf5_version},"
                       f"h5py={h5py.__version__}")
         fh.attrs["_NCProperties"] = np.array(properties, dtype=h5py.string_dtype(
             encoding="ascii", length=len(properties)))
 
-
-def _version() -> str:
-    from . import __version__
-
-    return __version__
 
 
 def load_dataset(path):

@@ -31,9 +31,13 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+from matplotlib import artist as martist
+from matplotlib import lines as mlines
+from matplotlib import rcParams
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.mathtext import MathTextParser
+from matplotlib.ticker import NullLocator
 
 from .constants import BOLTZMANN
 from .units import HZ_TO_MHZ, M2_TO_NM2, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ, S_TO_US
@@ -144,6 +148,8 @@ def _fixed_layout(fig: Figure, ax, legend_axes=()) -> None:
     The axis labels, tick labels, title and legend are measured once (at the axes' provisional
     place; a tick label that moves with the final axes size is covered by the padding); nothing
     else is (the data, insets inside the axes). The figure then needs a single draw."""
+    for axes in fig.axes:
+        _minor_ticks_as_markers(axes)
     renderer = fig.canvas.get_renderer()  # also the one savefig draws with (same dpi)
     if isinstance(getattr(renderer, "mathtext_parser", None), MathTextParser):
         renderer.mathtext_parser = _MATHTEXT_PARSER
@@ -171,6 +177,61 @@ def _fixed_layout(fig: Figure, ax, legend_axes=()) -> None:
         raise ValueError(f"the figure ({width:g} x {height:g} in) is too small for its labels "
                          f"and legend")
     ax.set_position([x0, y0, x1 - x0, y1 - y0])  # and its twins
+
+
+#: The tick markers of an axis with outward ticks, by axis (bottom, left).
+_OUT_TICK_MARKERS = {"x": mlines.TICKDOWN, "y": mlines.TICKLEFT}
+
+
+class _TickMarks(martist.Artist):
+    """Tick marks drawn from one line of markers: not a line of the axes (``ax.lines``), not
+    in the layout."""
+
+    def __init__(self, line: mlines.Line2D):
+        super().__init__()
+        self._line = line
+        self.set_zorder(line.get_zorder())
+        self.set_in_layout(False)
+
+    def draw(self, renderer) -> None:
+        self._line.draw(renderer)
+
+
+def _minor_ticks_as_markers(ax) -> None:
+    """Draw the unlabelled minor ticks of ``ax``'s log axes as one line of tick markers per
+    axis instead of matplotlib's Tick objects.
+
+    matplotlib makes five artists for every tick (two marks, a grid line, two labels); a
+    log-log spectrum has ~80 minor ticks, ~45 % of its figure's time. The marks are the same
+    markers at the same places (the axis's own minor tick locations within its limits), drawn
+    with the axis (zorder just above it): the PNG is byte-identical (tests/test_plotting.py).
+    Only the default outward ticks, and only where no minor tick has a label (an axis over
+    less than about a decade labels some); otherwise matplotlib draws them, as always."""
+    for name, axis, limits in (("x", ax.xaxis, ax.get_xlim()), ("y", ax.yaxis, ax.get_ylim())):
+        if (axis.get_scale() != "log" or not axis.get_visible()
+                or rcParams[f"{name}tick.direction"] != "out"
+                or not rcParams[f"{name}tick.minor.{'bottom' if name == 'x' else 'left'}"]):
+            continue
+        lo, hi = np.log10(sorted(limits))
+        locs = np.asarray(axis.get_minorticklocs(), dtype=float)
+        logs = np.log10(locs)
+        tol = 1e-10 * (hi - lo)  # as matplotlib's test of a tick inside the view interval
+        locs = locs[(logs >= lo - tol) & (logs <= hi + tol)]
+        if any(axis.get_minor_formatter().format_ticks(locs)):
+            continue  # labelled minor ticks: matplotlib's own
+        axis.set_minor_locator(NullLocator())
+        zeros = np.zeros(locs.size)
+        xy = (locs, zeros) if name == "x" else (zeros, locs)
+        transform = (ax.get_xaxis_transform if name == "x" else ax.get_yaxis_transform)("tick1")
+        line = mlines.Line2D(
+            *xy, transform=transform, linestyle="none", marker=_OUT_TICK_MARKERS[name],
+            markersize=rcParams[f"{name}tick.minor.size"],
+            markeredgewidth=rcParams[f"{name}tick.minor.width"],
+            color=rcParams[f"{name}tick.color"], clip_on=False,
+            zorder=axis.get_zorder() + 0.1)
+        line.set_figure(ax.figure)
+        line.axes = ax
+        ax.add_artist(_TickMarks(line))
 
 
 def _save(fig: Figure, path) -> None:

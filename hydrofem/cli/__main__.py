@@ -1,7 +1,5 @@
 """``python -m hydrofem.cli`` runs the command line (as the ``hydrofem`` script does)."""
 
-import sys
+from . import run
 
-from . import main
-
-sys.exit(main())
+run()

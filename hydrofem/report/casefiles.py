@@ -23,6 +23,7 @@ this process.
 
 from __future__ import annotations
 
+import gc
 import os
 import pickle
 import shutil
@@ -139,7 +140,14 @@ class CaseFiles:
             replies, from_server = context.Pipe(duplex=False)
             proc = context.Process(target=_serve, args=(to_server, from_server, self.directory),
                                    name="hydrofem-files", daemon=True)
-            proc.start()
+            # the server's garbage collections skip what it inherits (the imported modules:
+            # half or more of its collection time; their memory pages stay shared); this
+            # process collects as before
+            gc.freeze()
+            try:
+                proc.start()
+            finally:
+                gc.unfreeze()
             to_server.close()
             from_server.close()
             self._server = (proc, jobs, replies)
@@ -360,12 +368,12 @@ def _run_unit(directory: Path, unit: tuple, concurrent: int, finishing: bool) ->
 
 def _preload() -> None:
     """Load, before the server is forked, what this process needs anyway and the server would
-    load again: xarray, and what it probes on its first variable (dask, pint; ~0.4 s); the
-    server inherits them."""
+    load again: xarray, and what it probes on its first variable (dask) and its first index
+    (pint, ~0.07 s); ~0.35 s in all (0.65 s with dask); the server inherits them."""
     import numpy as np
     import xarray as xr
 
-    xr.Variable("x", np.zeros(1))
+    xr.Dataset({"a": ("x", np.zeros(1))}, coords={"x": [0.0]})
 
 
 def _warm_up() -> None:

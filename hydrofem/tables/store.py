@@ -139,13 +139,12 @@ def cache_filename(readable_parts: list[str], key: str, suffix: str = ".nc") -> 
 
 
 def hydrofem_version() -> str:
-    """Installed hydrofem version, or ``"0+unknown"`` when running from a source tree."""
-    from importlib.metadata import PackageNotFoundError, version
+    """Installed hydrofem version, or ``"0+unknown"`` when running from a source tree
+    (``hydrofem.__version__``, read once from the package metadata at import: every
+    GammaTable records it, ~1 ms a metadata read)."""
+    from .. import __version__
 
-    try:
-        return version("hydrofem")
-    except PackageNotFoundError:
-        return "0+unknown"
+    return __version__
 
 
 def discretisation_label(disc: Mapping) -> str:
