@@ -6,15 +6,17 @@ the real command (``python -m hydrofem.cli reproduce``, what the ``hydrofem`` sc
 table and the second finds them all. Then: where the time goes, from the report's stage
 timings (table, spectra, transforms per fluid; the rest of the wall time is start-up, figures
 and files) and an in-process profile of one FEM table row (meshing, assembly, factorisation,
-solve). Targets: cold < 3 min, warm < 10 s (2 cores).
+solve). Targets (with the axial column, the default): cold < 60 s, warm < 3 s (2 cores).
 
 ``--warm-only``: no cold run and no temporary cache. The command runs against the user's
 default Gamma cache, which must already hold the paper's tables (run ``hydrofem reproduce``
 once); a run that finds a table missing would build it (minutes), so the script checks the
-report's table stages and calls such a run not warm. It times the warm command twice, with
-the axial column (the default) and with ``--no-axial``, best of ``--repeat`` runs each, and
-prints wall and CPU seconds (the command's process and its figure workers) beside the warm
-target (< 3 s, issue 8 item 5) and the report's stage timings.
+report's table stages and calls such a run not warm. It times the warm command with the
+axial column (the default) and with ``--no-axial``, ``--repeat`` runs each (alternating),
+and prints the median and best wall and the median CPU seconds (the command's process and
+its file processes) beside the warm target (< 3 s, issue 8 item 5, judged on the median),
+what of the environment moves them (dask installed, bytecode caching off), and the report's
+stage timings.
 """
 
 from __future__ import annotations
@@ -30,9 +32,11 @@ from pathlib import Path
 import numpy as np
 from _common import ROOT, script_parser
 
-TARGETS = {"cold": 180.0, "warm": 10.0}
 #: Warm target of ``--warm-only`` (s, 2 cores), with and without the axial column.
 WARM_TARGET = 3.0
+#: Targets of the cold and the warm run with the axial column (s, 2 cores; issue 8 item 5:
+#: cold < 60 s, warm < 3 s; the first round's were 180 s and 10 s without it).
+TARGETS = {"cold": 60.0, "warm": WARM_TARGET}
 #: A warm run reads every table: its table stages stay below this (s); a build takes minutes.
 WARM_TABLE_STAGES = 10.0
 
@@ -67,32 +71,46 @@ def warm_only(workers: int | None, repeat: int) -> int:
     env = dict(os.environ, MPLBACKEND="Agg",
                PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
     env.pop("HYDROFEM_CACHE_DIR", None)
-    rows, stages, cold = [], {}, []
+    variants = (("axial (default)", []), ("--no-axial", ["--no-axial"]))
+    runs = {label: [] for label, _ in variants}
+    stages, cold = {}, []
     with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as tmp:
-        for label, extra in (("axial (default)", []), ("--no-axial", ["--no-axial"])):
-            best = (np.inf, np.inf)
-            for i in range(repeat):
-                out = Path(tmp) / f"run{len(rows)}-{i}"
-                wall, cpu = timed_cpu_run(command(out, workers) + extra, env)
+        for i in range(repeat):  # the variants alternate: both see the same machine load
+            for label, extra in variants:
+                out = Path(tmp) / f"{label[:5]}-{i}"
+                runs[label].append(timed_cpu_run(command(out, workers) + extra, env))
                 timings = json.loads((out / "report.json").read_text())["timings_s"]
                 tables = sum(v for k, v in timings.items() if k.endswith(".table"))
                 if tables > WARM_TABLE_STAGES:
                     cold.append(f"{label} run {i + 1}: table stages {tables:.0f} s")
-                best = min(best, (wall, cpu))
                 stages[label] = timings
-            rows.append((label, *best))
-    print(f"\n{'warm hydrofem reproduce':<24} {'wall (s)':>9} {'CPU (s)':>8} {'target':>7}  "
-          f"verdict")
-    for label, wall, cpu in rows:
-        ok = "ok" if wall < WARM_TARGET else "MISSED"
-        print(f"{label:<24} {wall:>9.2f} {cpu:>8.2f} {WARM_TARGET:>7.0f}  {ok}")
-    print(f"(best of {repeat}; CPU: the command and its figure workers; on a shared machine the "
-          f"wall time also holds the waits for a core)\n")
+    print(f"\n{'warm hydrofem reproduce':<24} {'median wall':>11} {'best':>6} {'CPU':>6} "
+          f"{'target':>7}  verdict (median)")
+    for label, samples in runs.items():
+        walls, cpus = np.array(samples).T
+        ok = "ok" if np.median(walls) < WARM_TARGET else "MISSED"
+        print(f"{label:<24} {np.median(walls):>11.2f} {walls.min():>6.2f} "
+              f"{np.median(cpus):>6.2f} {WARM_TARGET:>7.0f}  {ok}")
+    print(f"(s, {repeat} run(s) each; CPU: the command and its file processes, median; on a "
+          f"shared machine the wall time also holds the waits for a core)")
+    print(environment_note(env) + "\n")
     print(stage_table(stages["axial (default)"], stages["--no-axial"], ("axial", "2D only")))
     if cold:
         print("\nNOT WARM (a table was built, the default cache lacks it):", "; ".join(cold))
         return 1
     return 0
+
+
+def environment_note(env: dict) -> str:
+    """What of the environment moves the warm time: dask installed (xarray then imports it
+    on its first variable, ~0.3 s), bytecode caching off (every run compiles hydrofem)."""
+    from importlib.util import find_spec
+
+    dask = ("installed (xarray imports it: ~0.3 s)" if find_spec("dask") is not None
+            else "absent")
+    bytecode = ("OFF (PYTHONDONTWRITEBYTECODE: every run compiles hydrofem, ~0.1 s)"
+                if env.get("PYTHONDONTWRITEBYTECODE") else "on")
+    return f"environment: dask {dask}; bytecode caching {bytecode}"
 
 
 def stage_table(cold: dict, warm: dict, names=("cold", "warm")) -> str:
@@ -145,7 +163,8 @@ def main(argv=None) -> int:
     parser.add_argument("--warm-only", action="store_true",
                         help="time only warm runs, against the default Gamma cache")
     parser.add_argument("--repeat", type=int, default=1,
-                        help="runs per variant with --warm-only (the best is shown)")
+                        help="runs per variant with --warm-only, alternating (median and best "
+                             "shown; the verdict is the median's)")
     args = parser.parse_args(argv)
     if args.warm_only:
         return warm_only(args.workers, max(1, args.repeat))
