@@ -281,7 +281,7 @@ def netcdf_engine() -> str:
 def save_dataset(ds, path) -> Path:
     """Write an :class:`xarray.Dataset` to netCDF-4 atomically.
 
-    A plain Dataset (:func:`_write_plain`: in memory, without encodings, every variable
+    A plain Dataset (:func:`_plain_layout`: in memory, without encodings, every variable
     numeric or boolean after xarray's CF encoding, attributes strings and numbers) is written
     with h5py directly, in the layout netCDF-C and h5netcdf write (~25 ms instead of ~150 ms
     for a study's 31 variables, which h5netcdf spends looking up its dimensions); any other
@@ -333,9 +333,9 @@ def _plain_layout(ds):
         return None
     variables, attrs = conventions.cf_encoder(*conventions.encode_dataset_coordinates(ds))
     for name, var in variables.items():
-        if not isinstance(name, str) or var.dtype.kind not in "fiu" or var.ndim and \
-                0 in var.shape:
-            return None
+        if (not isinstance(name, str) or "/" in name or var.dtype.kind not in "fiu"
+                or 0 in var.shape or any("/" in dim for dim in var.dims)):
+            return None  # a group path, text, complex, objects, empty: xarray's own rules
         extra = {k: v for k, v in var.attrs.items() if k != "_FillValue"}
         if not all(isinstance(k, str) and _plain_attribute(v) for k, v in extra.items()):
             return None
@@ -410,7 +410,6 @@ def _write_plain(layout, path) -> None:
                       f"h5py={h5py.__version__}")
         fh.attrs["_NCProperties"] = np.array(properties, dtype=h5py.string_dtype(
             encoding="ascii", length=len(properties)))
-
 
 
 def load_dataset(path):

@@ -337,7 +337,7 @@ def test_plain_writer_files_are_read_by_netcdf_c(tmp_path):
 
 
 @pytest.mark.parametrize("extra", ["string", "complex", "bool-attribute", "from-file",
-                                   "empty"])
+                                   "empty", "slash"])
 def test_datasets_the_h5py_writer_does_not_take_go_to_xarray(tmp_path, extra):
     import xarray as xr
 
@@ -351,8 +351,10 @@ def test_datasets_the_h5py_writer_does_not_take_go_to_xarray(tmp_path, extra):
     elif extra == "from-file":
         ds = hio.load_dataset(hio.save_dataset(ds, tmp_path / "first.nc"))
         ds["g"].encoding["zlib"] = True
-    else:
+    elif extra == "empty":
         ds["h"] = (("mode",), np.zeros(0))
+    else:  # a name that is an HDF5 group path
+        ds["a/b"] = ("re", np.zeros(2))
     assert hio._plain_layout(ds) is None
     try:  # what xarray does with it (it refuses complex numbers and booleans in attributes)
         ds.to_netcdf(tmp_path / "xarray.nc", engine=hio.netcdf_engine())
