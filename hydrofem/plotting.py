@@ -581,7 +581,8 @@ def _inset(ax, x, curves: Mapping, window) -> None:
     sub.set_title("close-up", fontsize="x-small", pad=2)
 
 
-def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = None) -> Figure:
+def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = None,
+                 note: str | None = None) -> Figure:
     """Low-frequency close-up of G_W (linear f in MHz, log G in nm^2/GHz; paper Fig. 3).
 
     Parameters
@@ -594,6 +595,9 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
         PNG to write.
     title : str, optional
         Figure title.
+    note : str, optional
+        A remark drawn small in the lower left corner of the axes (why the window shows no
+        peak: then the spectrum falls from the left, and that corner is empty).
     """
     f = np.asarray(frequencies) * HZ_TO_MHZ
     fig = _new_figure(7.0, 4.0, layout="fixed")
@@ -613,6 +617,9 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
     ax.set_ylabel(r"$G_W(x_0, f)$ (nm$^2$/GHz)")
     if title:
         ax.set_title(_two_lines(title))
+    if note:
+        ax.text(0.02, 0.03, note, transform=ax.transAxes, ha="left", va="bottom",
+                fontsize="x-small", bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
     ax.grid(True, alpha=0.3)
     _fixed_layout(fig, ax, (ax,))
     _save(fig, path)

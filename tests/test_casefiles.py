@@ -273,3 +273,20 @@ def test_the_closeup_does_not_reach_below_the_table(air, tmp_path):
     expected = blade.frequency * (1 - min(0.9, 6 / max(blade.quality_factor, 0.5)))
     assert starts[0] == pytest.approx(expected, rel=1e-12)
     assert starts[0] < 2.3e6 and starts[1] == pytest.approx(2.3e6, rel=1e-12)
+    assert not fig.axes[0].texts  # the peak (2.49 MHz) is inside the window: no note
+
+
+def test_a_closeup_without_its_peak_says_why(air, tmp_path):
+    # a table that starts above the first peak (2.49 MHz, at 2.7 MHz): the close-up can only
+    # show a flank, and its note names the peak, the table's lowest frequency and the remedy
+    from hydrofem.report import figures
+
+    case, _ = air
+    re_lo = case.fluid.reynolds(2 * np.pi * 2.7e6, case.beam.width)
+    high = dataclasses.replace(case, table={"re_min": re_lo, "re_max": 100.0, "n": 24})
+    res = run_case(high, progress=False, workers=1, model_factory=FACTORY, cache=False)
+    fig = figures._closeup(res, 0.25, figures._fem_curves(res, None, 0.25),
+                           tmp_path / "c.png", "t")
+    (note,) = [t.get_text() for t in fig.axes[0].texts]
+    assert "first peak (blade) at 2.49 MHz" in note and "f >= 2.7 MHz" in note
+    assert "re_min" in note

@@ -250,13 +250,17 @@ def _closeup(results, x0: float, models: dict, path: Path, title: str):
     q = max(blade.peaks[0].quality_factor, 0.5)
     half = min(0.9, 6.0 / q) * f_p
     # not below the table's smallest Re (Re is proportional to f): no extrapolated Gamma drawn
-    case, f_lo = results.case, max(f_p - half, 0.05 * f_p)
+    case, f_lo, note = results.case, max(f_p - half, 0.05 * f_p), None
     if "reynolds" in results.dataset.coords:
         re_lo = float(results.dataset["reynolds"].values[0])
-        f_lo = max(f_lo, re_lo / case.fluid.reynolds(2.0 * np.pi, case.beam.width))
+        f_table = re_lo / case.fluid.reynolds(2.0 * np.pi, case.beam.width)
+        f_lo = max(f_lo, f_table)
+        if f_table >= f_p:  # the window shows a flank only: say why, and what to change
+            note = (f"first peak (blade) at {f_p * 1e-6:.3g} MHz: below the Gamma table\n"
+                    f"(Re >= {re_lo:.3g}, f >= {f_table * 1e-6:.3g} MHz); lower [table] re_min")
     f = np.linspace(f_lo, f_p + 1.5 * half, 600)
     curves = {"Sader blade (theory)": (results.psd_at(None, x0, f), THEORY_COLOUR, "line")}
     colours = floor_gap_colours(results.floor_gaps)
     for label, (run, g, dashed) in models.items():
         curves[label] = (run.psd_at(g, x0, f), colours[g], "dashed" if dashed else "markers")
-    return plot_closeup(f, curves, path, title)
+    return plot_closeup(f, curves, path, title, note=note)
