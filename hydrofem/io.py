@@ -331,7 +331,10 @@ def _plain_layout(ds):
         return None  # read from a file, chunked or lazy: xarray knows what to keep
     if not all(isinstance(k, str) and _plain_attribute(v) for k, v in ds.attrs.items()):
         return None
-    variables, attrs = conventions.cf_encoder(*conventions.encode_dataset_coordinates(ds))
+    try:  # xarray's own encoding; what it refuses, its to_netcdf refuses with its message
+        variables, attrs = conventions.cf_encoder(*conventions.encode_dataset_coordinates(ds))
+    except Exception:  # noqa: BLE001 - then to_netcdf writes it, or raises its own error
+        return None
     for name, var in variables.items():
         if (not isinstance(name, str) or "/" in name or var.dtype.kind not in "fiu"
                 or 0 in var.shape or any("/" in dim for dim in var.dims)):
