@@ -73,9 +73,13 @@ def require_position(name: str, value, allow_tip: bool = False) -> float:
 
 def require_count(name: str, value, minimum: int = 1) -> int:
     """Return ``value`` as an int if it is an integer >= ``minimum``."""
-    if isinstance(value, bool) or int(value) != value or int(value) < minimum:
+    try:
+        whole = int(value)
+    except (TypeError, ValueError, OverflowError):  # text, None, NaN, infinity
+        whole = None
+    if isinstance(value, bool) or whole is None or whole != value or whole < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
+    return whole
 
 
 def _u(unit: str) -> str:

@@ -402,6 +402,12 @@ class CoupledSpectrum:
         fn = self.beam.natural_frequencies(self.n_modes)
         points = self.peak_grid_points() if grid_points is None else grid_points
         grid = np.geomspace(fn[0] / 50.0, fn[-1] * 4.0, require_count("grid_points", points))
+        in_window = ((grid[None, :] >= fn[:, None] / 50.0)
+                     & (grid[None, :] <= fn[:, None] * 1.5)).sum(axis=1)
+        if in_window.min() < 3:  # no bracket for that mode's own peak
+            raise ValueError(f"grid_points={points} is too coarse: mode "
+                             f"{int(np.argmin(in_window)) + 1}'s window f_n/50 ... 1.5 f_n has "
+                             f"{int(in_window.min())} samples, it needs >= 3")
         node = _phi_at(self.beam, self.x0, self.n_modes) == 0.0
         if self.hydrodynamics == "diagonal":
             total, diag = self.evaluate(grid)

@@ -200,3 +200,11 @@ def test_default_peak_grid_gives_the_peaks_of_the_fine_grid(fluid):
         assert a.is_maximum == b.is_maximum
         assert abs(a.frequency / b.frequency - 1) < 2e-7
         assert abs(a.psd / b.psd - 1) < 1e-8
+
+
+@pytest.mark.parametrize("points", [0, 2, 2.5, "x", float("nan")])
+def test_peak_grid_points_are_checked(points):
+    # an integer, and enough samples for a bracket in every mode's own window
+    s = coupled_spectrum(BEAM, AIR, VanEysdenSader(), 0.25, F, n_harmonics=64)
+    with pytest.raises(ValueError, match="grid_points"):
+        s.peaks(grid_points=points)

@@ -21,6 +21,7 @@ stage timings.
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import subprocess
@@ -157,17 +158,28 @@ def fem_profile(n_solves: int = 5) -> dict:
     return out
 
 
+def _positive_int(text: str) -> int:
+    """An argparse type: an integer >= 1 (else a usage error, exit 2)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
 def main(argv=None) -> int:
     parser = script_parser(__doc__, quick=False)
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--warm-only", action="store_true",
                         help="time only warm runs, against the default Gamma cache")
-    parser.add_argument("--repeat", type=int, default=1,
+    parser.add_argument("--repeat", type=_positive_int, default=1,
                         help="runs per variant with --warm-only, alternating (median and best "
                              "shown; the verdict is the median's)")
     args = parser.parse_args(argv)
     if args.warm_only:
-        return warm_only(args.workers, max(1, args.repeat))
+        return warm_only(args.workers, args.repeat)
     with tempfile.TemporaryDirectory(prefix="hydrofem-bench-") as tmp:
         tmp = Path(tmp)
         env = dict(os.environ, HYDROFEM_CACHE_DIR=str(tmp / "cache"), MPLBACKEND="Agg",
