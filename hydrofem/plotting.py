@@ -147,7 +147,10 @@ def _fixed_layout(fig: Figure, ax, legend_axes=()) -> None:
 
     The axis labels, tick labels, title and legend are measured once (at the axes' provisional
     place; a tick label that moves with the final axes size is covered by the padding); nothing
-    else is (the data, insets inside the axes). The figure then needs a single draw."""
+    else is (the data, insets inside the axes). The figure then needs a single draw. First,
+    with the limits final, the unlabelled minor ticks of log axes become tick markers
+    (:func:`_minor_ticks_as_markers`), so that neither the measurement nor the draw makes
+    their Tick objects."""
     for axes in fig.axes:
         _minor_ticks_as_markers(axes)
     renderer = fig.canvas.get_renderer()  # also the one savefig draws with (same dpi)

@@ -153,12 +153,6 @@ _FILON_SAFETY = 1e3
 _FILON_SPLITS = 24
 
 
-def _filon_linear(f: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Exact integral of the piecewise-linear interpolant of g times cos(2 pi f t), plus [0, f0]
-    (one Filon rule on all samples; :func:`_filon`)."""
-    return _filon(f, g, t, ((1, 1.0),))
-
-
 def _filon(f: np.ndarray, g: np.ndarray, t: np.ndarray, rules) -> np.ndarray:
     """sum_r weight_r C_r(t) over ``rules`` ((stride r, weight), ...), C_r the exact integral of
     the piecewise-linear interpolant of (f, g)[::r] times cos(2 pi f t), plus [0, f_0] (G

@@ -7,7 +7,10 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from hydrofem.spectrum import PEAK_XATOL, _refine_maxima
-from hydrofem.timedomain import RICHARDSON, _filon, _filon_linear, _filon_splits, _sines
+from hydrofem.timedomain import RICHARDSON, _filon, _filon_splits, _sines
+
+#: One Filon rule on all samples (no Richardson step).
+ONE_RULE = ((1, 1.0),)
 
 
 def lorentzian(f, f0, width):
@@ -70,11 +73,11 @@ def test_filon_small_t_form_is_exact_for_a_sharp_peak():
     f = np.unique(np.concatenate([np.geomspace(1e-6, 100.0, 400), np.linspace(0.9, 1.1, 300)]))
     g = lorentzian(f, 1.0, 0.01)
     t = np.linspace(0.0, 3.0, 31)  # uniform: the factored sines
-    got = _filon_linear(f, g, t)
+    got = _filon(f, g, t, ONE_RULE)
     exact = np.array([exact_filon(f, g, x) for x in t[::3]])
     assert np.max(np.abs(got[::3] - exact)) < 1e-13 * exact[0]
     irregular = t[::3] * (1.0 + 1e-3 * np.arange(11))  # not uniform: the direct sines
-    got = _filon_linear(f, g, irregular)
+    got = _filon(f, g, irregular, ONE_RULE)
     exact = np.array([exact_filon(f, g, x) for x in irregular])
     assert np.max(np.abs(got - exact)) < 1e-13 * exact[0]
 

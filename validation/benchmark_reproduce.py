@@ -159,14 +159,20 @@ def fem_profile(n_solves: int = 5) -> dict:
 
 
 def _positive_int(text: str) -> int:
-    """An argparse type: an integer >= 1 (else a usage error, exit 2)."""
+    """An argparse type: an integer >= 1, by hydrofem's check (else a usage error, exit 2)."""
+    from hydrofem._validation import require_count
+
+    value = text  # refused below, with the text in the message, unless a number
+    for number in (int, float):
+        try:
+            value = number(text)
+            break
+        except ValueError:
+            continue
     try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
-    return value
+        return require_count("--repeat", value)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def main(argv=None) -> int:

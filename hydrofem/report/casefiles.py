@@ -42,7 +42,7 @@ FIGURE_WORKERS = 2
 #: ring-down figure, and the data files. Their rough cost in s on the target machine (a paper
 #: case, measured in a warm server; x :data:`OVERLAY_COST` with an overlay) shares out the
 #: units left in :meth:`CaseFiles.finish`, the longest first.
-UNITS = {("spectrum",): 0.15, ("closeup",): 0.11, ("ringdown",): 0.1, ("data",): 0.05}
+UNITS = {"spectrum": 0.15, "closeup": 0.11, "ringdown": 0.1, "data": 0.05}
 #: Cost factor of a figure unit with an overlay (twice the FEM curves).
 OVERLAY_COST = 1.3
 #: Every file of a case: its figures of every x0 (:data:`~hydrofem.report.figures.FIGURE_KINDS`)
@@ -77,14 +77,13 @@ def _units(results, part: tuple[str, ...], overlay) -> list[tuple[tuple, object,
     """(part, overlay, positions, cost) of every unit (:data:`UNITS`) of ``part``."""
     out = []
     for unit, cost in UNITS.items():
-        sub = tuple(p for p in part if p in unit)
-        if not sub:
+        if unit not in part:
             continue
-        if unit == ("data",):
-            out.append((sub, None, None, cost))
+        if unit == "data":
+            out.append(((unit,), None, None, cost))
         else:
             factor = 1.0 if overlay is None else OVERLAY_COST
-            out += [(sub, overlay, (x0,), cost * factor) for x0 in results.x0]
+            out += [((unit,), overlay, (x0,), cost * factor) for x0 in results.x0]
     return out
 
 
