@@ -11,7 +11,7 @@ Every file hydrofem writes goes through this module, so that
 * JSON is produced by one sanitiser, :func:`to_jsonable` (numpy scalars and arrays to Python
   numbers and lists, non-finite floats to ``null`` or an error), and cache keys by one
   canonical form, :func:`canonical_json`;
-* netCDF files use one engine choice, :func:`netcdf_engine`.
+* netCDF files go through xarray with one engine, :data:`NETCDF_ENGINE`.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ __all__ = [
     "canonical_json",
     "check_output_path",
     "load_dataset",
-    "netcdf_engine",
+    "NETCDF_ENGINE",
     "save_dataset",
     "to_jsonable",
     "write_csv",
@@ -258,247 +258,27 @@ def write_csv(path, header: list[str], rows: Iterable) -> Path:
 # --------------------------------------------------------------------------------------------
 # netCDF
 # --------------------------------------------------------------------------------------------
-def netcdf_engine() -> str:
-    """``"h5netcdf"`` if its HDF5 backend (h5py) is importable, else ``"netcdf4"``.
-
-    Both write netCDF-4/HDF5 files that either engine reads.
-
-    Raises
-    ------
-    ImportError
-        Neither is installed.
-    """
-    from importlib.util import find_spec
-
-    if find_spec("h5netcdf") is not None and find_spec("h5py") is not None:
-        return "h5netcdf"
-    if find_spec("netCDF4") is not None:
-        return "netcdf4"
-    raise ImportError("writing .nc tables needs h5netcdf with h5py (or netCDF4); "
-                      "install h5py, or save as .npz")
+#: The one netCDF engine: h5netcdf writes netCDF-4/HDF5 files that netCDF-C (netCDF4) reads too.
+NETCDF_ENGINE = "h5netcdf"
 
 
 def save_dataset(ds, path) -> Path:
-    """Write an :class:`xarray.Dataset` to netCDF-4 atomically.
+    """Write an :class:`xarray.Dataset` to a netCDF-4 file atomically.
 
-    A plain Dataset (:func:`_plain_layout`: in memory, without encodings, every variable
-    numeric or boolean after xarray's CF encoding, attributes strings and numbers) is written
-    with h5py directly, in the layout netCDF-C and h5netcdf write (~25 ms instead of ~150 ms
-    for a study's 31 variables, which h5netcdf spends looking up its dimensions); any other
-    through ``Dataset.to_netcdf`` (engine :func:`netcdf_engine`). Either file reads back as
-    the same Dataset with either engine (tests/test_io.py).
+    ``Dataset.to_netcdf`` with :data:`NETCDF_ENGINE`, through :func:`atomic_write`: a failed
+    write leaves no file (and an existing ``path`` untouched).
 
     Returns
     -------
     pathlib.Path
         ``path``.
     """
-    plain = _plain_layout(ds)
-    if plain is not None:
-        return atomic_write(Path(path), lambda tmp: _write_plain(plain, tmp))
-    engine = netcdf_engine()
-    return atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine=engine))
-
-
-def _plain_attribute(value) -> bool:
-    """A string, a number (not a bool) or a numeric 1-D list / array: what netCDF stores as is."""
-    if isinstance(value, str):
-        return True
-    if isinstance(value, (bool, np.bool_)):
-        return False
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        return True
-    if isinstance(value, (list, tuple, np.ndarray)):
-        array = np.asarray(value)
-        return array.ndim == 1 and array.size > 0 and array.dtype.kind in "fiu"
-    return False
-
-
-def _plain_layout(ds):
-    """(dimensions {name: size}, encoded variables, encoded attributes) of a Dataset that
-    :func:`_write_plain` writes as ``to_netcdf`` would, or None (then ``to_netcdf`` writes it).
-
-    The variables and attributes are xarray's own CF encoding of the Dataset (booleans become
-    int8 with ``dtype = "bool"``, floats get a NaN ``_FillValue``, the non-index coordinates
-    are named in ``coordinates``), so only the file layout is ours."""
-    try:
-        import h5py  # noqa: F401
-        from xarray import conventions
-    except ImportError:
-        return None
-    if ds.encoding or any(v.encoding or not isinstance(v.data, np.ndarray)
-                          for v in ds.variables.values()):
-        return None  # read from a file, chunked or lazy: xarray knows what to keep
-    if not all(isinstance(k, str) and _plain_attribute(v) for k, v in ds.attrs.items()):
-        return None
-    try:  # xarray's own encoding; what it refuses, its to_netcdf refuses with its message
-        variables, attrs = conventions.cf_encoder(*conventions.encode_dataset_coordinates(ds))
-    except Exception:  # noqa: BLE001 - then to_netcdf writes it, or raises its own error
-        return None
-    for name, var in variables.items():
-        if (not isinstance(name, str) or "/" in name or var.dtype.kind not in "fiu"
-                or 0 in var.shape or any("/" in dim for dim in var.dims)):
-            return None  # a group path, text, complex, objects, empty: xarray's own rules
-        extra = {k: v for k, v in var.attrs.items() if k != "_FillValue"}
-        if not all(isinstance(k, str) and _plain_attribute(v) for k, v in extra.items()):
-            return None
-        fill = var.attrs.get("_FillValue")
-        if fill is not None and not (var.dtype.kind == "f" and np.isnan(fill)):
-            return None
-    used = set(attrs).union(*(set(var.attrs) - {"_FillValue"} for var in variables.values()))
-    if _NETCDF4_INTERNAL & used:  # names the layout itself writes
-        return None
-    sizes = {}  # the dimensions in their order of first use, as xarray numbers them
-    for var in variables.values():
-        sizes.update(zip(var.dims, var.shape, strict=True))
-    return sizes, variables, attrs
-
-
-def _h5_attribute(value):
-    """An attribute as netCDF-C and h5netcdf store it: strings as they are, numbers as
-    1-element arrays."""
-    if isinstance(value, str):
-        return value
-    return np.atleast_1d(np.asarray(value))
-
-
-def _write_plain(layout, path) -> None:
-    """Write :func:`_plain_layout` as a netCDF-4 file with h5py.
-
-    The netCDF-4 layout on HDF5 (as h5netcdf writes it): links and attributes in creation
-    order; a dimension is a dimension scale, its coordinate variable if there is one, else a
-    float dataset named NAME = "This is a netCDF dimension but not a netCDF variable. <size>";
-    its id (in the Dataset's order of dimensions) in ``_Netcdf4Dimid``; every variable's
-    dimensions attached as scales and their ids in ``_Netcdf4Coordinates``, with the first's
-    ``_Netcdf4Dimid``; the fill value as HDF5 fill value and ``_FillValue``; ``_NCProperties``.
-    """
-    import h5py
-
-    from . import __version__
-
-    sizes, variables, attrs = layout
-    dim_ids = {name: np.int32(i) for i, name in enumerate(sizes)}
-    with h5py.File(path, "w", track_order=True) as fh:
-        scales = {}
-        for name, size in sizes.items():
-            var = variables.get(name)
-            if var is not None and var.dims == (name,):
-                continue  # the coordinate variable is the scale (below)
-            scale = fh.create_dataset(name, shape=(size,), dtype=">f4", track_order=True)
-            scale.attrs["_Netcdf4Dimid"] = dim_ids[name]
-            scale.make_scale(_PHONY_DIMENSION + b"." + f"{size:10}".encode("ascii"))
-            scales[name] = scale
-        for name, var in variables.items():
-            dset = fh.create_dataset(name, data=np.asarray(var.data), track_order=True,
-                                     fillvalue=var.attrs.get("_FillValue"))
-            if var.dims == (name,):
-                dset.attrs["_Netcdf4Dimid"] = dim_ids[name]
-                dset.make_scale(name)
-                scales[name] = dset
-        for name, var in variables.items():
-            dset = fh[name]
-            if var.dims and var.dims != (name,):
-                for axis, dim in enumerate(var.dims):
-                    dset.dims[axis].attach_scale(scales[dim])
-            if var.dims:
-                dset.attrs["_Netcdf4Coordinates"] = np.array([dim_ids[d] for d in var.dims],
-                                                             dtype=np.int32)
-                if var.dims != (name,):
-                    dset.attrs["_Netcdf4Dimid"] = dim_ids[var.dims[0]]
-            for key, value in sorted(var.attrs.items(), key=lambda item: item[0] != "_FillValue"):
-                dset.attrs[key] = _h5_attribute(value)
-        for key, value in attrs.items():
-            fh.attrs[key] = _h5_attribute(value)
-        properties = (f"version=2,hydrofem={__version__},hdf5={h5py.version.hdf5_version},"
-                      f"h5py={h5py.__version__}")
-        fh.attrs["_NCProperties"] = np.array(properties, dtype=h5py.string_dtype(
-            encoding="ascii", length=len(properties)))
+    return atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine=NETCDF_ENGINE))
 
 
 def load_dataset(path):
-    """Read a netCDF file into memory (an :class:`xarray.Dataset`; the file is closed).
-
-    A plain file (every variable floating point with at most a NaN fill value, no groups, no
-    attribute that xarray's CF decoding acts on: the Gamma tables of the cache) is read with
-    h5py directly (:func:`_load_plain`; ~1 ms instead of ~20 ms, and no backend start-up);
-    any other file through ``xarray.open_dataset``. Both give the same Dataset.
-    """
-    plain = _load_plain(path)
-    if plain is not None:
-        return plain
+    """Read a netCDF file into memory (an :class:`xarray.Dataset`; the file is closed)."""
     import xarray as xr
 
-    with xr.open_dataset(path, engine=netcdf_engine()) as ds:
+    with xr.open_dataset(path, engine=NETCDF_ENGINE) as ds:
         return ds.load()
-
-
-#: HDF5 attributes of the netCDF-4 layout (dimension scales, ids), not netCDF attributes.
-_NETCDF4_INTERNAL = frozenset({"CLASS", "NAME", "REFERENCE_LIST", "DIMENSION_LIST",
-                               "_Netcdf4Dimid", "_Netcdf4Coordinates", "_NCProperties",
-                               "_nc3_strict", "_FillValue"})
-#: Variable attributes that make xarray decode the values (scaling, masking, times, types).
-_CF_DECODED = frozenset({"scale_factor", "add_offset", "missing_value", "_Unsigned", "dtype",
-                         "calendar", "_Encoding", "flag_values", "flag_meanings", "bounds"})
-#: The marker netCDF-4 puts in the NAME of a dimension without a coordinate variable.
-_PHONY_DIMENSION = b"This is a netCDF dimension but not a netCDF variable"
-
-
-def _load_plain(path):
-    """The Dataset of a plain netCDF-4 file (see :func:`load_dataset`) read with h5py, or None
-    if the file is not plain or h5py is missing (the caller then uses xarray)."""
-    try:
-        import h5py
-    except ImportError:
-        return None
-    try:
-        with h5py.File(path, "r") as fh:
-            return _plain_dataset(fh, h5py)
-    except OSError:
-        return None  # not HDF5 (e.g. netCDF-3): xarray reads it or says why not
-
-
-def _attr_value(value):
-    if isinstance(value, bytes):
-        return value.decode("utf-8")
-    if isinstance(value, np.ndarray) and value.shape == (1,) and value.dtype.kind != "O":
-        return value[0]
-    return value
-
-
-def _plain_dataset(fh, h5py):
-    """Body of :func:`_load_plain` for an open h5py File (None: not plain)."""
-    import xarray as xr
-
-    variables, coord_names = {}, set()
-    for name, obj in fh.items():
-        if not isinstance(obj, h5py.Dataset) or obj.dtype.kind != "f":
-            return None
-        attrs = dict(obj.attrs)
-        fill = attrs.get("_FillValue")
-        if fill is not None and not np.all(np.isnan(np.asarray(fill, dtype=float))):
-            return None
-        if _CF_DECODED & set(attrs) or " since " in str(attrs.get("units", "")):
-            return None
-        if bytes(np.asarray(attrs.get("NAME", b""))).startswith(_PHONY_DIMENSION):
-            continue  # a dimension only
-        if attrs.get("CLASS") is not None and bytes(np.asarray(attrs["CLASS"])) == \
-                b"DIMENSION_SCALE":
-            dims = (name,)
-        elif obj.ndim == 0:
-            dims = ()
-        elif "DIMENSION_LIST" in attrs:
-            dims = tuple(fh[refs[0]].name.lstrip("/") for refs in attrs["DIMENSION_LIST"])
-        else:
-            return None
-        coord_names.update(str(_attr_value(attrs.get("coordinates", ""))).split())
-        user = {k: _attr_value(v) for k, v in attrs.items()
-                if k not in _NETCDF4_INTERNAL and k != "coordinates"}
-        variables[name] = xr.Variable(dims, obj[()], user)
-    globals_ = {k: _attr_value(v) for k, v in fh.attrs.items() if k not in _NETCDF4_INTERNAL}
-    coord_names.update(str(globals_.pop("coordinates", "")).split())
-    coord_names |= {n for n, v in variables.items() if v.dims == (n,)}
-    if not coord_names <= set(variables):
-        return None
-    return xr.Dataset({n: v for n, v in variables.items() if n not in coord_names},
-                      coords={n: variables[n] for n in variables if n in coord_names},
-                      attrs=globals_)

@@ -155,7 +155,6 @@ def test_write_json_and_csv(tmp_path):
 def test_save_and_load_dataset(tmp_path, umask_027):
     import xarray as xr
 
-    assert hio.netcdf_engine() in ("h5netcdf", "netcdf4")
     ds = xr.Dataset({"g": (("re",), np.array([1.0, 2.0 / 3.0]))}, coords={"re": [0.1, 1.0]},
                     attrs={"title": "t"})
     path = hio.save_dataset(ds, tmp_path / "d.nc")
@@ -166,68 +165,17 @@ def test_save_and_load_dataset(tmp_path, umask_027):
     assert [p.name for p in tmp_path.iterdir()] == []
 
 
-def _xarray_load(path):
+def test_a_failed_write_leaves_no_file(tmp_path):
+    """xarray refuses an attribute that netCDF cannot store (a dict); the atomic write then
+    leaves neither the file nor its temporary behind, and an old file stands."""
     import xarray as xr
 
-    with xr.open_dataset(path, engine=hio.netcdf_engine()) as ds:
-        return ds.load()
-
-
-def test_plain_files_are_read_by_h5py_as_xarray_reads_them(tmp_path):
-    """A Gamma-table-like file (float variables, a non-dimension coordinate, string and number
-    attributes) goes the h5py path and gives the Dataset xarray gives, attribute types too."""
-    import xarray as xr
-
-    h5py = pytest.importorskip("h5py")
-    rng = np.random.default_rng(1)
-    ds = xr.Dataset(
-        {"gamma_real": (("gap", "re"), rng.random((2, 5)), {"long_name": "G'"}),
-         "gamma_imag": (("gap", "re"), rng.random((2, 5)))},
-        coords={"re": ("re", np.geomspace(1e-3, 1e2, 5), {"long_name": "Re"}),
-                "gap": ("gap", [2e-6, 1e-5], {"units": "m"}),
-                "gap_over_width": ("gap", [2.2, 11.1], {"units": "1"})},
-        attrs={"title": "t", "metadata_json": '{"a": 1}', "width_m": 9e-7, "version": 1})
-    path = hio.save_dataset(ds, tmp_path / "plain.nc")
-    with h5py.File(path, "r") as fh:
-        plain = hio._plain_dataset(fh, h5py)
-    assert plain is not None  # the fast path was taken
-    reference = _xarray_load(path)
-    for loaded in (plain, hio.load_dataset(path)):
-        xr.testing.assert_identical(loaded, reference)
-        assert list(loaded.variables) == list(reference.variables)
-        assert {k: type(v) for k, v in loaded.attrs.items()} == \
-            {k: type(v) for k, v in reference.attrs.items()}
-        for name in reference.variables:
-            assert loaded[name].attrs == reference[name].attrs
-            assert loaded[name].dtype == reference[name].dtype
-
-
-@pytest.mark.parametrize("extra", ["bool", "int", "time", "scaled", "dimension-only"])
-def test_files_xarray_decodes_are_left_to_xarray(tmp_path, extra):
-    """Variables xarray decodes (booleans, integers, times, scale factors) or a dimension
-    without a coordinate variable: not plain, read by xarray (same Dataset as before)."""
-    import xarray as xr
-
-    h5py = pytest.importorskip("h5py")
-    ds = xr.Dataset({"g": (("re",), np.array([1.0, 2.0]))}, coords={"re": [0.1, 1.0]})
-    if extra == "bool":
-        ds["failed"] = ("re", np.array([True, False]))
-    elif extra == "int":
-        ds["n"] = ("re", np.array([1, 2]))
-    elif extra == "time":
-        ds["t"] = ("re", np.array(["2020-01-01", "2020-01-02"], dtype="datetime64[ns]"))
-    elif extra == "scaled":
-        ds["g"].encoding.update(scale_factor=0.5, dtype="int16", _FillValue=-1)
-    else:
-        ds["h"] = (("mode",), np.array([3.0, 4.0, 5.0]))
-    path = hio.save_dataset(ds, tmp_path / "d.nc")
-    with h5py.File(path, "r") as fh:
-        plain = hio._plain_dataset(fh, h5py)
-    if extra == "dimension-only":  # plain, with the dimension but no coordinate
-        assert plain is not None and "mode" not in plain.coords
-    else:
-        assert plain is None
-    xr.testing.assert_identical(hio.load_dataset(path), _xarray_load(path))
+    path = hio.save_dataset(xr.Dataset({"g": ("re", [1.0])}), tmp_path / "d.nc")
+    bad = xr.Dataset({"g": ("re", [2.0])}, attrs={"nested": {"a": 1}})
+    with pytest.raises(Exception):  # noqa: B017 - xarray's own error, whatever its type
+        hio.save_dataset(bad, path)
+    assert [p.name for p in tmp_path.iterdir()] == ["d.nc"]
+    assert float(hio.load_dataset(path)["g"][0]) == 1.0
 
 
 def test_atomic_output_dir_removes_its_own_stale_files(tmp_path):
@@ -286,81 +234,15 @@ def _study_like_dataset():
                "task_seconds": [0.1, 0.2], "failures": "{}"})
 
 
-def _h5_structure(path):
-    """Every object of an HDF5 file in order, with dtype, shape, fill value, data and
-    attributes (dimension lists and references by name); not the writer's _NCProperties."""
-    h5py = pytest.importorskip("h5py")
-    out = []
-    with h5py.File(path, "r") as fh:
-        out.append(("/", sorted((k, np.asarray(v).tolist()) for k, v in fh.attrs.items()
-                                if k != "_NCProperties")))
-        for name, obj in fh.items():
-            attrs = []
-            for key, value in obj.attrs.items():
-                if key == "DIMENSION_LIST":
-                    value = [fh[refs[0]].name for refs in value]
-                elif key == "REFERENCE_LIST":
-                    value = sorted((fh[ref[0]].name, int(ref[1])) for ref in value)
-                else:  # bytes: NaN fill values compare equal
-                    value = (np.asarray(value).dtype.str, np.asarray(value).tobytes())
-                attrs.append((key, value))
-            out.append((name, obj.dtype.str, obj.shape, np.asarray(obj.fillvalue).tobytes(),
-                        np.asarray(obj[()]).tobytes(), sorted(attrs, key=str)))
-        assert "_NCProperties" in fh.attrs
-    return out
-
-
-def test_plain_datasets_are_written_in_the_layout_of_h5netcdf(tmp_path):
-    """save_dataset's h5py writer: the same objects, dtypes, fill values, data, attributes
-    and dimension scales as xarray's h5netcdf engine writes; read back identical."""
+@pytest.mark.parametrize("engine", ["h5netcdf", "netcdf4"])
+def test_files_hydrofem_writes_read_back_identical_with_either_engine(tmp_path, engine):
+    """A study-like Dataset written by save_dataset reads back identical with h5netcdf and
+    with the netCDF-C library (netCDF4-python): users open our files with either."""
     import xarray as xr
 
+    pytest.importorskip("netCDF4" if engine == "netcdf4" else "h5netcdf")
     ds = _study_like_dataset()
-    assert hio._plain_layout(ds) is not None  # the h5py writer is taken
-    ours = hio.save_dataset(ds, tmp_path / "ours.nc")
-    reference = tmp_path / "reference.nc"
-    ds.to_netcdf(reference, engine="h5netcdf")
-    assert _h5_structure(ours) == _h5_structure(reference)
-    xr.testing.assert_identical(hio.load_dataset(ours), ds)
-
-
-def test_plain_writer_files_are_read_by_netcdf_c(tmp_path):
-    """The netCDF-C library (netCDF4-python) reads the h5py writer's file as the Dataset
-    xarray wrote."""
-    import xarray as xr
-
-    pytest.importorskip("netCDF4")
-    ds = _study_like_dataset()
-    ours = hio.save_dataset(ds, tmp_path / "ours.nc")
-    with xr.open_dataset(ours, engine="netcdf4") as loaded:
-        xr.testing.assert_identical(loaded.load(), ds)
-
-
-@pytest.mark.parametrize("extra", ["string", "complex", "bool-attribute", "from-file",
-                                   "empty", "slash"])
-def test_datasets_the_h5py_writer_does_not_take_go_to_xarray(tmp_path, extra):
-    import xarray as xr
-
-    ds = xr.Dataset({"g": (("re",), np.array([1.0, 2.0]))}, coords={"re": [0.1, 1.0]})
-    if extra == "string":
-        ds["label"] = ("re", np.array(["a", "bc"]))
-    elif extra == "complex":
-        ds["z"] = ("re", np.array([1 + 2j, 3j]))
-    elif extra == "bool-attribute":
-        ds.attrs["flag"] = True
-    elif extra == "from-file":
-        ds = hio.load_dataset(hio.save_dataset(ds, tmp_path / "first.nc"))
-        ds["g"].encoding["zlib"] = True
-    elif extra == "empty":
-        ds["h"] = (("mode",), np.zeros(0))
-    else:  # a name that is an HDF5 group path
-        ds["a/b"] = ("re", np.zeros(2))
-    assert hio._plain_layout(ds) is None
-    try:  # what xarray does with it (it refuses complex numbers and booleans in attributes)
-        ds.to_netcdf(tmp_path / "xarray.nc", engine=hio.netcdf_engine())
-    except Exception as exc:  # noqa: BLE001 - the same error from save_dataset
-        with pytest.raises(type(exc)):
-            hio.save_dataset(ds, tmp_path / "d.nc")
-        return
     path = hio.save_dataset(ds, tmp_path / "d.nc")
-    xr.testing.assert_identical(hio.load_dataset(path), _xarray_load(tmp_path / "xarray.nc"))
+    with xr.open_dataset(path, engine=engine) as loaded:
+        xr.testing.assert_identical(loaded.load(), ds)
+    xr.testing.assert_identical(hio.load_dataset(path), ds)

@@ -360,10 +360,10 @@ def test_save_load_roundtrip(table, tmp_path, suffix):
 def test_netcdf_is_self_describing(table, tmp_path):
     import xarray as xr
 
-    from hydrofem.io import netcdf_engine
+    from hydrofem.io import NETCDF_ENGINE
 
     path = table.save(tmp_path / "t.nc")
-    with xr.open_dataset(path, engine=netcdf_engine()) as ds:
+    with xr.open_dataset(path, engine=NETCDF_ENGINE) as ds:
         assert ds["gamma_imag"].dims == ("floor_gap", "reynolds")
         assert ds.attrs["section_type"] == "rectangle"
         assert ds.attrs["wall_gap_m"] == WALL

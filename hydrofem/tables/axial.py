@@ -42,7 +42,7 @@ from scipy.interpolate import CubicSpline, make_interp_spline
 from .. import parallel
 from .._validation import require_positive, require_positive_array
 from ..hydrodynamics.base import as_axial_wavenumber
-from ..io import canonical_json, load_dataset, netcdf_engine
+from ..io import canonical_json, load_dataset, NETCDF_ENGINE
 from . import build, store
 from .asymptotes import ExtrapolationRange
 from .grid import KAPPA_SCALE, check_axial_wavenumbers
@@ -373,7 +373,7 @@ def _save(table: AxialGammaTable, path):
                     attrs={"title": "hydrofem Gamma table with axial flow",
                            "description": "Gamma(Re, kappa = k b) of a 2.5D cross-section "
                                           "solve (Sader's convention)", "metadata_json": meta})
-    ds.to_netcdf(path, engine=netcdf_engine())
+    ds.to_netcdf(path, engine=NETCDF_ENGINE)
     return path
 
 

@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from .._validation import require_positive
-from ..io import atomic_write, canonical_json, load_dataset, netcdf_engine
+from ..io import atomic_write, canonical_json, load_dataset, NETCDF_ENGINE
 
 __all__ = [
     "CACHE_DIR_ENV",
@@ -418,7 +418,7 @@ def _save_netcdf(table, path: Path) -> None:
         },
         attrs=attrs,
     )
-    ds.to_netcdf(path, engine=netcdf_engine())
+    ds.to_netcdf(path, engine=NETCDF_ENGINE)
 
 
 def save_table(table, path) -> Path:
