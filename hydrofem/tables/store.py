@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from .._validation import require_positive
-from ..io import atomic_write, canonical_json, load_dataset, NETCDF_ENGINE
+from ..io import NETCDF_ENGINE, atomic_write, canonical_json, load_dataset
 
 __all__ = [
     "CACHE_DIR_ENV",
