@@ -13,27 +13,20 @@ The public API, in one place (SI units throughout; Sader's e^{-i omega t} conven
 * :class:`Case`, :func:`load_case` — the problem (a TOML case file, or
   :meth:`Case.from_parameters`).
 * :func:`solve` — the study pipeline: a case in, one :class:`xarray.Dataset` out (schema:
-  :mod:`hydrofem.schema`), over floor gaps, positions and any swept parameter.
+  :mod:`hydrofem.study.schema`), over floor gaps, positions and any swept parameter.
 * :func:`run_case` (``hydrofem run``, returns :class:`Results`), :func:`sweep_floor_gaps`
   (``hydrofem sweep``), :func:`reproduce` (``hydrofem reproduce``).
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("hydrofem")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0+unknown"
-
-from .beam import Beam  # noqa: E402
-from .case import Case, load_case  # noqa: E402
-from .constants import BOLTZMANN  # noqa: E402
-from .fluid import AIR, WATER, Fluid  # noqa: E402
-from .report.reproduce import reproduce  # noqa: E402
-from .results import Results, run_case, sweep_floor_gaps  # noqa: E402
-from .spectrum import Peak, Spectrum, mass_loading, noise_spectrum  # noqa: E402
-from .study import solve  # noqa: E402
-from .timedomain import autocorrelation, ringdown, static_compliance  # noqa: E402
+from .physics.beam import Beam
+from .physics.constants import BOLTZMANN
+from .physics.fluid import AIR, WATER, Fluid
+from .physics.spectrum import Peak, Spectrum, mass_loading, noise_spectrum
+from .physics.timedomain import autocorrelation, ringdown, static_compliance
+from .study.case import Case, load_case
+from .study.pipeline import solve
+from .study.sweep import sweep_floor_gaps
+from .version import __version__
 
 __all__ = [
     "AIR",
@@ -46,6 +39,7 @@ __all__ = [
     "Results",
     "Spectrum",
     "WATER",
+    "__version__",
     "autocorrelation",
     "fit_spectrum",
     "load_case",
@@ -62,7 +56,11 @@ __all__ = [
 
 #: Names exported lazily: hydrofem.fit imports scipy.stats and scipy.signal (~0.3 s), which
 #: nothing but a fit needs (``hydrofem reproduce``, ``run``, ``sweep`` start faster without).
-_LAZY = {"FitResult": "fit", "fit_spectrum": "fit", "read_spectrum": "fit"}
+#: ``Results``, ``run_case`` and ``reproduce`` are the report layer's: ``import hydrofem``
+#: loads no figures or reports.
+_LAZY = {"FitResult": "fit", "fit_spectrum": "fit", "read_spectrum": "fit",
+         "Results": "report.results", "run_case": "report.results",
+         "reproduce": "report.reproduce"}
 
 
 def __getattr__(name):

@@ -2,7 +2,7 @@
 
 :class:`SyntheticSqueezeFilmModel` is a bounded-box Gamma(Re) with the right asymptotics and a
 squeeze film that grows as the floor approaches; :class:`SyntheticSqueezeFilmFactory` is the
-picklable ``model_factory`` that :func:`hydrofem.study.solve` and
+picklable ``model_factory`` that :func:`hydrofem.study.pipeline.solve` and
 :meth:`hydrofem.tables.GammaTable.build` accept in place of :class:`hydrofem.fem.FEMModel`.
 """
 

@@ -6,10 +6,10 @@ Re value, FAIL_GAPS_UM a comma list of floor gaps (um) whose model raises, ARGS 
 
 import sys
 
-from hydrofem._validation import GeometryError
 from hydrofem.cli import build_parser, execute
 from hydrofem.cli.sweep import sweep_command
 from hydrofem.testing import SyntheticSqueezeFilmFactory
+from hydrofem.utils.validation import GeometryError
 
 
 class FailingFactory(SyntheticSqueezeFilmFactory):
@@ -27,7 +27,7 @@ class FailingFactory(SyntheticSqueezeFilmFactory):
 
 def _run(args, factory) -> int:
     """``hydrofem run`` with the synthetic model (all or nothing, as the real command)."""
-    from hydrofem.results import run_case
+    from hydrofem.report.results import run_case
 
     run_case(args.case, out=args.out, progress=False, workers=args.workers,
              model_factory=factory)

@@ -8,7 +8,7 @@ from scipy.integrate import quad
 
 import hydrofem
 from hydrofem.hydrodynamics import SaderBlade
-from hydrofem.spectrum import modal_psd
+from hydrofem.physics.spectrum import modal_psd
 
 #: Classical roots of 1 + cos(l) cosh(l) = 0 (e.g. Rao 2007, Table 11.1), to the 4 printed
 #: decimals.

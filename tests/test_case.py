@@ -1,4 +1,4 @@
-"""Case files (hydrofem.case): schema, validation messages, built-in cases vs geometries/."""
+"""Case files (hydrofem.study.case): schema, validation messages, built-in cases vs geometries/."""
 
 import dataclasses
 import json
@@ -8,9 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from hydrofem import AIR, WATER, Fluid
-from hydrofem.case import (
+from hydrofem.study.case import (
     BOX_PARAMETERS,
     BUILTIN_CASES,
     DEFAULT_CASE,
@@ -22,6 +20,8 @@ from hydrofem.case import (
     load_case,
     parse_case,
 )
+
+from hydrofem import AIR, WATER, Fluid
 from hydrofem.fem.geometry import Polygon, Rectangle
 from hydrofem.report.paper import PAPER_BEAM
 
@@ -459,7 +459,7 @@ def test_spectrum_range_defaults_from_the_beam(name):
 
 def test_hydrodynamics_choice_in_files_and_cases(tmp_path):
     """[spectrum] hydrodynamics / n_harmonics: read, defaulted, replaceable, checked."""
-    from hydrofem.case import DEFAULT_HYDRODYNAMICS, HYDRODYNAMICS_CHOICES
+    from hydrofem.study.case import DEFAULT_HYDRODYNAMICS, HYDRODYNAMICS_CHOICES
 
     assert DEFAULT_HYDRODYNAMICS == "2d" and HYDRODYNAMICS_CHOICES == ("2d", "diagonal", "full")
     case = load_case("paper-air")

@@ -12,13 +12,13 @@ import types
 
 import numpy as np
 import pytest
+from hydrofem.study.pipeline import shared_reference
+from hydrofem.report.results import run_case
 
 import hydrofem.report.casefiles
-import hydrofem.study
+import hydrofem.study.pipeline
 from hydrofem.report.casefiles import CaseFiles
 from hydrofem.report.reproduce import AXIAL_HYDRODYNAMICS, paper_cases, reproduce
-from hydrofem.results import run_case
-from hydrofem.study import shared_reference
 from hydrofem.testing import SyntheticSqueezeFilmFactory
 
 FACTORY = SyntheticSqueezeFilmFactory(axial=1.0)
@@ -45,9 +45,10 @@ def _in_process(air, tmp_path, key, name):
 
 def _rerun_where_fork_is_used(request) -> bool:
     """True if this test was run (and passed) in a fresh interpreter instead: once an earlier
-    test has loaded NGSolve, this process no longer forks (hydrofem.parallel.pool_context), and
+    test has loaded NGSolve, this process no longer forks (hydrofem.utils.parallel.pool_context),
+    and
     the test would only see the in-process path."""
-    from hydrofem.parallel import pool_context
+    from hydrofem.utils.parallel import pool_context
 
     if pool_context().get_start_method() == "fork":
         return False
@@ -155,18 +156,19 @@ def test_shared_reference_is_computed_once_and_equal(monkeypatch):
     case = dataclasses.replace(paper_cases()[0], n_modes=3, n_frequencies=400)
     axial_case = dataclasses.replace(case, hydrodynamics=AXIAL_HYDRODYNAMICS)
     calls = []
-    model_result = hydrofem.study.model_result
+    model_result = hydrofem.study.pipeline.model_result
 
     def counting(case, model, x0, **kwargs):
-        calls.append(kwargs.get("label") == hydrofem.study.REFERENCE_LABEL)
+        calls.append(kwargs.get("label") == hydrofem.study.pipeline.REFERENCE_LABEL)
         return model_result(case, model, x0, **kwargs)
 
     def solve(c):
-        return hydrofem.study.solve(c, outputs=("peaks", "spectra"), progress=False, workers=1,
+        return hydrofem.study.pipeline.solve(c, outputs=("peaks", "spectra"), progress=False,
+                                             workers=1,
                                     model_factory=FACTORY, cache=False)
 
     plain = solve(case)
-    monkeypatch.setattr(hydrofem.study, "model_result", counting)
+    monkeypatch.setattr(hydrofem.study.pipeline, "model_result", counting)
     with shared_reference():
         first = solve(case)
         n_first = sum(calls)

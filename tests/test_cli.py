@@ -8,12 +8,12 @@ import re
 
 import numpy as np
 import pytest
+from hydrofem.study.case import BUILTIN_CASES
 
-import hydrofem.study
+import hydrofem.study.pipeline
 from hydrofem import __version__, cli
-from hydrofem._validation import SolverError
-from hydrofem.case import BUILTIN_CASES
 from hydrofem.report.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
+from hydrofem.utils.validation import SolverError
 
 
 @pytest.fixture(scope="module")
@@ -93,7 +93,7 @@ def _cheap_autocorrelation(beam, fluid, model, x0, times, n_modes, temperature):
 
 
 def test_water_marks_masked_modes(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(hydrofem.study, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.study.pipeline, "autocorrelation", _cheap_autocorrelation)
     out = tmp_path / "water"
     assert cli.main(["spectrum", "paper-water", "--x0", "0.5", "--model", "sader-cylinder",
                      "--out", str(out)]) == 0
@@ -141,20 +141,20 @@ def test_unknown_key_exits_2(tmp_path, capsys):
 
 
 def test_failure_while_writing_leaves_nothing(tmp_path, capsys, monkeypatch):
-    import hydrofem.plotting
+    import hydrofem.report.plotting
 
     def broken(*args, **kwargs):
         raise ValueError("plotting failed")
 
-    monkeypatch.setattr(hydrofem.study, "autocorrelation", _cheap_autocorrelation)
-    monkeypatch.setattr(hydrofem.plotting, "plot_timeseries", broken)
+    monkeypatch.setattr(hydrofem.study.pipeline, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.report.plotting, "plot_timeseries", broken)
     assert cli.main(["spectrum", "--x0", "0.25", "--out", str(tmp_path / "out")]) == 2
     _assert_one_line_error(capsys, "plotting failed")
     assert list(tmp_path.iterdir()) == []  # no output dir, no temporary directory
 
 
 def test_continuum_warning_is_printed_once(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(hydrofem.study, "autocorrelation", _cheap_autocorrelation)
+    monkeypatch.setattr(hydrofem.study.pipeline, "autocorrelation", _cheap_autocorrelation)
     text = BUILTIN_CASES["paper-air"].replace(
         '\npreset = "air"', '\ndensity = 0.1\nviscosity = 1.8e-5\nname = "rarefied"\n'
                           'mean_free_path = 0.5e-6\nrelaxation_time = 1.5e-8')

@@ -1,4 +1,4 @@
-"""Continuum diagnostics (hydrofem.diagnostics) against the paper's Sec. II numbers.
+"""Continuum diagnostics (hydrofem.physics.diagnostics) against the paper's Sec. II numbers.
 
 The paper prints 1-2 significant digits and rounds its inputs too (e.g. Wi_11 in air from
 "f_11 = 43 MHz" where the computed peak is 43.43 MHz, Wi_1 in water from "550 kHz" where the
@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from hydrofem import AIR, WATER, Fluid
-from hydrofem.diagnostics import (
+from hydrofem.hydrodynamics import SaderBlade
+from hydrofem.physics.diagnostics import (
     CONTINUUM_LIMIT,
     DiagnosticsTable,
     ModeDiagnostics,
@@ -20,9 +21,8 @@ from hydrofem.diagnostics import (
     diagnostics_from_spectrum,
     mode_diagnostics,
 )
-from hydrofem.hydrodynamics import SaderBlade
+from hydrofem.physics.spectrum import noise_spectrum
 from hydrofem.report.paper import FLUID_TABLE, PAPER_BEAM
-from hydrofem.spectrum import noise_spectrum
 
 
 @pytest.fixture(scope="module")

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from hydrofem.spectrum import PEAK_XATOL, _refine_maxima
-from hydrofem.timedomain import RICHARDSON, _filon, _filon_splits, _sines
+from hydrofem.physics.spectrum import PEAK_XATOL, _refine_maxima
+from hydrofem.physics.timedomain import RICHARDSON, _filon, _filon_splits, _sines
 
 #: One Filon rule on all samples (no Richardson step).
 ONE_RULE = ((1, 1.0),)

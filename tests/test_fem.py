@@ -321,7 +321,7 @@ def test_polygon_and_box_suggest():
         def natural_frequencies(self, n):
             return np.array([1e6, 6e6])[:n]
 
-    from hydrofem.fluid import WATER
+    from hydrofem.physics.fluid import WATER
 
     box = Box.suggest(_Beam(), WATER)
     delta = WATER.stokes_length(2 * np.pi * 1e6)

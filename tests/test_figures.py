@@ -9,12 +9,15 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hydrofem.study.case import load_case
+from hydrofem.study.sweep import sweep_floor_gaps
 from matplotlib.colors import same_color
 
 from hydrofem import AIR, noise_spectrum
-from hydrofem.case import load_case
 from hydrofem.hydrodynamics import SaderBlade
-from hydrofem.plotting import (
+from hydrofem.report.figures import write_gamma_figure
+from hydrofem.report.paper import PAPER_BEAM
+from hydrofem.report.plotting import (
     FAR_FLOOR_COLOUR,
     NEAR_FLOOR_COLOUR,
     THEORY_COLOUR,
@@ -26,10 +29,7 @@ from hydrofem.plotting import (
     plot_spectrum,
     plot_timeseries,
 )
-from hydrofem.plotting_sweep import sweep_figure
-from hydrofem.report.figures import write_gamma_figure
-from hydrofem.report.paper import PAPER_BEAM
-from hydrofem.results import sweep_floor_gaps
+from hydrofem.report.plotting_sweep import sweep_figure
 from hydrofem.testing import SyntheticSqueezeFilmFactory, synthetic_gamma_table
 
 GAPS = (10e-6, 2e-6)

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hydrofem.study.case import load_case
 
 import hydrofem
-from hydrofem.case import load_case
 from hydrofem.cli.sweep import floor_gap_grid
-from hydrofem.diagnostics import ContinuumWarning, gap_knudsen_warning
+from hydrofem.physics.diagnostics import ContinuumWarning, gap_knudsen_warning
 from hydrofem.testing import SyntheticSqueezeFilmFactory
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,7 +51,7 @@ def _synthetic(tmp_path, cost, fail, *args, timeout=240):
 
 def _case_text(box="wall_gap = 10e-6\nfloor_gap = [10e-6, 2e-6]") -> str:
     """The built-in paper-air case, small (3 modes, 400 frequencies, x0 = 1/4), with ``box``."""
-    from hydrofem.case import PAPER_AIR_TOML
+    from hydrofem.study.case import PAPER_AIR_TOML
 
     text = PAPER_AIR_TOML
     for old, new in (("wall_gap = 10e-6\nfloor_gap = [10e-6, 2e-6]", box),
@@ -128,8 +128,8 @@ def test_cli_sweep_of_slipped_units_writes_nothing(tmp_path):
 
 def test_mesh_failure_is_a_value_error_naming_the_geometry():
     pytest.importorskip("ngsolve")
-    from hydrofem._validation import GeometryError
     from hydrofem.fem import Box, FEMModel, Rectangle
+    from hydrofem.utils.validation import GeometryError
 
     model = FEMModel(Rectangle(0.9e-6, 93e-9), Box(10e-6, 10.0), order=2)  # no Case checks
     with pytest.raises(GeometryError, match=r"FEM mesh of Rectangle 0.9 x 0.093 um, wall gap "
@@ -145,7 +145,7 @@ def test_cli_sweep_with_a_failed_gap_writes_the_rest_and_exits_1(tmp_path):
     assert proc.returncode == 1, proc.stderr
     assert "1 of 3 floor gaps failed" in proc.stderr and "2e-06 m" in proc.stderr
     assert "sweep incomplete" in proc.stderr and "Traceback" not in proc.stderr
-    ds = hydrofem.io.load_dataset(out / "sweep.nc")
+    ds = hydrofem.utils.io.load_dataset(out / "sweep.nc")
     np.testing.assert_array_equal(ds["failed"].values, [False, True, False])
     assert np.isfinite(ds["peak_frequency"].sel(floor_gap=1e-6)).all()
 

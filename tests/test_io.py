@@ -1,4 +1,4 @@
-"""Tests of hydrofem.io: atomic files and directories, JSON/CSV writers, netCDF datasets."""
+"""Tests of hydrofem.utils.io: atomic files and directories, JSON/CSV writers, netCDF datasets."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import stat
 import numpy as np
 import pytest
 
-from hydrofem import io as hio
+from hydrofem.utils import io as hio
 
 
 @pytest.fixture()

@@ -1,4 +1,5 @@
-"""hydrofem.modal: sine expansion of the modes, Gamma_nm, the coupled-mode spectrum (eqs. M1-M6)."""
+"""hydrofem.physics.modal: sine expansion of the modes, Gamma_nm, the coupled-mode spectrum (eqs.
+M1-M6)."""
 
 import numpy as np
 import pytest
@@ -6,7 +7,7 @@ from scipy.integrate import simpson
 
 from hydrofem import AIR, WATER, noise_spectrum
 from hydrofem.hydrodynamics import SaderBlade, VanEysdenSader, broadcast_axial
-from hydrofem.modal import (
+from hydrofem.physics.modal import (
     compare_diagonal,
     coupled_spectrum,
     coupling_strengths,
@@ -168,7 +169,7 @@ def test_peak_grid_from_the_gamma_spline_is_close_and_gives_the_same_peaks(monke
     # CoupledSpectrum.peaks takes H on its 20 000-point grid from a cubic spline of Gamma_nm
     # in ln f (modal._coupled_response_on_grid, 100 nodes per decade); the grid only brackets
     # the maxima, which are then refined with exact evaluations
-    import hydrofem.modal as modal
+    import hydrofem.physics.modal as modal
 
     ves = VanEysdenSader()
     fn = BEAM.natural_frequencies(11)

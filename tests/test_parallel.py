@@ -1,4 +1,4 @@
-"""Tests of hydrofem.parallel: one execution layer, the same Outcomes on every backend."""
+"""Tests of hydrofem.utils.parallel: one execution layer, the same Outcomes on every backend."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import warnings
 
 import pytest
 
-from hydrofem import parallel
-from hydrofem.parallel import Backend, Outcome, SchedulerConnectionError, choose_backend, run
+from hydrofem.utils import parallel
+from hydrofem.utils.parallel import Backend, Outcome, SchedulerConnectionError, choose_backend, run
 
 HAS_DASK = importlib.util.find_spec("distributed") is not None
 needs_dask = pytest.mark.skipif(not HAS_DASK, reason="dask.distributed is not installed")

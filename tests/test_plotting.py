@@ -1,11 +1,11 @@
-"""Smoke tests of hydrofem.plotting: figures are built from given data and saved as PNG."""
+"""Smoke tests of hydrofem.report.plotting: figures are built from given data and saved as PNG."""
 
 import numpy as np
 
 from hydrofem import AIR, noise_spectrum
 from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
-from hydrofem.plotting import plot_gamma, plot_spectrum, plot_timeseries
 from hydrofem.report.paper import PAPER_BEAM
+from hydrofem.report.plotting import plot_gamma, plot_spectrum, plot_timeseries
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -44,7 +44,7 @@ def test_minor_ticks_drawn_as_markers_give_the_same_png(tmp_path, monkeypatch):
     # a decade labels some minor ticks: those stay matplotlib's.
     from matplotlib.ticker import NullLocator
 
-    import hydrofem.plotting as plotting
+    import hydrofem.report.plotting as plotting
 
     f = np.geomspace(1e6, 5e7, 400)
     s = noise_spectrum(PAPER_BEAM, AIR, SaderBlade(), 0.5, f, n_modes=5)

@@ -37,7 +37,7 @@ def test_case_snippet_is_the_built_in_air_case():
     except ImportError:  # Python 3.10
         import tomli as tomllib
 
-    from hydrofem.case import load_case, parse_case
+    from hydrofem.study.case import load_case, parse_case
 
     snippet = parse_case(tomllib.loads(_blocks("toml")[0]), name="paper-air")
     builtin = load_case("paper-air")

@@ -100,8 +100,8 @@ def test_default_table_build_is_the_reduced_model(tmp_path, monkeypatch):
 def test_reduced_table_falls_back_to_direct_solves(monkeypatch):
     # a 2D greedy that does not converge (SolverError) must not lose the floor gap: the
     # default table factory then solves directly, and says so
-    from hydrofem._validation import SolverError
     from hydrofem.fem import ReducedTableFEMModel
+    from hydrofem.utils.validation import SolverError
 
     table_model = ReducedTableFEMModel(Rectangle(B, 0.1 * B), Box(2 * B, 1 * B), **COARSE)
 

@@ -14,13 +14,13 @@ import json
 
 import numpy as np
 import pytest
+from hydrofem.study.case import load_case
+from hydrofem.report.results import run_case
 
-from hydrofem.case import load_case
 from hydrofem.cli.reproduce import register as add_reproduce_subcommand
 from hydrofem.report.notes import SHARE_THRESHOLD, axial_share
 from hydrofem.report.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ as PSD
 from hydrofem.report.reproduce import AXIAL_HYDRODYNAMICS, build_report, paper_cases, reproduce
-from hydrofem.results import run_case
 from hydrofem.testing import SyntheticSqueezeFilmFactory
 
 FLAT = SyntheticSqueezeFilmFactory(axial=0.0)  # declared axial, independent of kappa

@@ -1,4 +1,5 @@
-"""hydrofem.results (run_case, Results, files), its CLI and hydrofem.report.reproduce (Report).
+"""hydrofem.report.results (run_case, Results, files), its CLI and hydrofem.report.reproduce
+(Report).
 
 Most tests use a cheap synthetic bounded-box model (``ChannelModel``, ~1 ms per Gamma) instead
 of the FEM: what is tested here is the pipeline, not the FEM (tests/test_fem.py). One test runs
@@ -14,11 +15,14 @@ import math
 
 import numpy as np
 import pytest
+from hydrofem.study.case import load_case
+from hydrofem.study.pipeline import INITIAL_DEFLECTION
+from hydrofem.report.results import Results, run_case
 
 from hydrofem import BOLTZMANN, static_compliance
-from hydrofem.case import load_case
 from hydrofem.cli.reproduce import register as add_reproduce_subcommand
 from hydrofem.cli.run import register as add_run_subcommand
+from hydrofem.physics.timedomain import ringdown_times
 from hydrofem.report.paper import (
     AIR_QUARTER_PEAK_MHZ,
     AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ,
@@ -27,9 +31,6 @@ from hydrofem.report.paper import (
 )
 from hydrofem.report.reproduce import Report, reproduce
 from hydrofem.report.summary import first_minimum
-from hydrofem.results import Results, run_case
-from hydrofem.study import INITIAL_DEFLECTION
-from hydrofem.timedomain import ringdown_times
 
 
 class ChannelModel:
@@ -106,8 +107,9 @@ def test_ringdown_window_is_40_periods_in_air(air):
     """The paper's 40 tau_1 in air (from the unbounded Q_1); the synthetic channel damps less
     than the FEM (which keeps 40 tau_1: its tails are <= 1.1 %), so the study doubled the
     window at the same step until every ring-down had decayed (RINGDOWN_TAIL)."""
-    from hydrofem.study import ringdown_window
-    from hydrofem.timedomain import RINGDOWN_TAIL, ringdown_tail
+    from hydrofem.study.pipeline import ringdown_window
+
+    from hydrofem.physics.timedomain import RINGDOWN_TAIL, ringdown_tail
 
     f1 = PAPER_BEAM.natural_frequencies(1)[0]
     default = ringdown_window(air.case)
@@ -239,7 +241,9 @@ def test_bad_case_values_raise_value_error(change, match):
 def test_unknown_case_and_bad_files_raise_value_error(tmp_path):
     with pytest.raises(ValueError, match="not found"):
         run_case("no-such-case", progress=False)
-    text = load_case("paper-air").source and __import__("hydrofem.case").case.PAPER_AIR_TOML
+    from hydrofem.study.case import PAPER_AIR_TOML
+
+    text = load_case("paper-air").source and PAPER_AIR_TOML
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("wall_gap = 10e-6", "wall_gap = 10e-6\nflor_gap = 1e-6"))
     with pytest.raises(ValueError, match="unknown key 'flor_gap'"):

@@ -7,8 +7,8 @@ import pytest
 from scipy.integrate import quad
 
 from hydrofem import AIR, BOLTZMANN, WATER, autocorrelation, noise_spectrum, ringdown
-from hydrofem.diagnostics import mode_diagnostics
 from hydrofem.hydrodynamics import HydrodynamicModel, SaderBlade, SaderCylinder
+from hydrofem.physics.diagnostics import mode_diagnostics
 from hydrofem.report.paper import (
     AIR_QUARTER_PEAK_MHZ,
     AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ,

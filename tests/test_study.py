@@ -1,4 +1,5 @@
-"""The study pipeline (hydrofem.study.solve): one schema for every study, new coordinates as
+"""The study pipeline (hydrofem.study.pipeline.solve): one schema for every study, new coordinates
+as
 new dimensions. The FEM is replaced by the synthetic squeeze-film model (hydrofem.testing):
 what is tested here is the pipeline; the FEM is tested in tests/test_fem.py."""
 
@@ -9,10 +10,10 @@ import dataclasses
 import numpy as np
 import pytest
 import xarray as xr
+from hydrofem.study.case import load_case
+from hydrofem.study.pipeline import OUTPUTS
 
 from hydrofem import run_case, solve, sweep_floor_gaps
-from hydrofem.case import load_case
-from hydrofem.study import OUTPUTS
 from hydrofem.testing import SyntheticSqueezeFilmFactory
 
 SYNTHETIC = SyntheticSqueezeFilmFactory()
@@ -109,9 +110,10 @@ def test_ringdown_window_grows_for_a_slow_overdamped_decay(case):
     """A squeeze film in a viscous liquid decays far more slowly than the unbounded Q_1 that
     sets the default window (10 tau_1 here): the window is doubled, at the same time step,
     until the ring-down has decayed below RINGDOWN_TAIL in its last tenth."""
-    from hydrofem.fluid import Fluid
-    from hydrofem.study import ringdown_window
-    from hydrofem.timedomain import RINGDOWN_TAIL, ringdown_tail
+    from hydrofem.study.pipeline import ringdown_window
+
+    from hydrofem.physics.fluid import Fluid
+    from hydrofem.physics.timedomain import RINGDOWN_TAIL, ringdown_tail
 
     viscous = dataclasses.replace(case, fluid=Fluid(density=1150.0, viscosity=6e-3),
                                   n_frequencies=200, n_modes=3)

@@ -8,10 +8,10 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hydrofem.study.case import load_case
 
 from hydrofem import run_case, solve
-from hydrofem.case import load_case
-from hydrofem.modal import sine_coefficients
+from hydrofem.physics.modal import sine_coefficients
 from hydrofem.report.summary import summary_dict
 from hydrofem.tables import GammaTable
 from hydrofem.tables.axial import AxialGammaTable
@@ -163,7 +163,7 @@ def test_axial_relief_figure_draws_the_table_ratios(case, tmp_path):
     # gamma_axial.png of an axial run (hydrofem run): per floor gap and mode n in {1, 3, 5},
     # Gamma(Re, kappa_n) / Gamma(Re, 0) part by part, read back from the drawn lines against
     # the run's own axial table; a 2D run draws no such figure
-    from hydrofem.modal import mode_wavenumbers
+    from hydrofem.physics.modal import mode_wavenumbers
     from hydrofem.report.figures import write_axial_relief_figure
 
     res = run_case(dataclasses.replace(case, hydrodynamics="diagonal", x0=(0.25,)),
@@ -189,7 +189,7 @@ def test_axial_relief_figure_draws_the_table_ratios(case, tmp_path):
     assert "gamma.png" in flat_names and "gamma_axial.png" not in flat_names
     with pytest.raises(ValueError, match="axial-flow run"):
         write_axial_relief_figure(flat, None)
-    from hydrofem.plotting import plot_axial_relief
+    from hydrofem.report.plotting import plot_axial_relief
 
     with pytest.raises(ValueError, match="differ"):
         plot_axial_relief([1.0, 2.0], {"c": (np.ones(3), "k", "-")})
@@ -200,7 +200,7 @@ def test_cli_sweep_carries_the_hydrodynamics(tmp_path, capsys):
 
     from hydrofem.cli import CommandError
     from hydrofem.cli.sweep import register, sweep_command
-    from hydrofem.io import load_dataset
+    from hydrofem.utils.io import load_dataset
 
     parser = argparse.ArgumentParser(prog="hydrofem")
     register(parser.add_subparsers(dest="command"))

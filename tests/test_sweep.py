@@ -16,19 +16,19 @@ import warnings
 import numpy as np
 import pytest
 import xarray as xr
+from hydrofem.study.case import Case, load_case
+from hydrofem.study.pipeline import SweepWarning
+from hydrofem.study.sweep import sweep_floor_gaps
 
 from hydrofem import AIR, Beam
-from hydrofem.case import Case, load_case
 from hydrofem.cli.sweep import floor_gap_grid
 from hydrofem.cli.sweep import register as add_subcommand
 from hydrofem.cli.sweep import sweep_command as run_sweep_command
-from hydrofem.io import load_dataset as load_sweep
-from hydrofem.io import save_dataset as save_sweep
-from hydrofem.parallel import SchedulerConnectionError
-from hydrofem.plotting_sweep import sweep_figure
-from hydrofem.results import sweep_floor_gaps
-from hydrofem.study import SweepWarning
+from hydrofem.report.plotting_sweep import sweep_figure
 from hydrofem.testing import SyntheticSqueezeFilmFactory
+from hydrofem.utils.io import load_dataset as load_sweep
+from hydrofem.utils.io import save_dataset as save_sweep
+from hydrofem.utils.parallel import SchedulerConnectionError
 
 GAPS = [1e-6, 2e-6, 5e-6, 10e-6]
 SYNTHETIC = SyntheticSqueezeFilmFactory()

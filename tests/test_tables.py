@@ -25,7 +25,6 @@ import numpy as np
 import pytest
 from scipy import special
 
-from hydrofem.parallel import Backend
 from hydrofem.tables import (
     ExtrapolationRange,
     GammaTable,
@@ -35,6 +34,7 @@ from hydrofem.tables import (
     store,
 )
 from hydrofem.tables.build import _BuildPlan
+from hydrofem.utils.parallel import Backend
 
 WIDTH, THICKNESS, WALL = 1e-6, 1e-7, 3e-6
 GAPS = np.array([0.5e-6, 1e-6, 2e-6, 4e-6])
@@ -360,7 +360,7 @@ def test_save_load_roundtrip(table, tmp_path, suffix):
 def test_netcdf_is_self_describing(table, tmp_path):
     import xarray as xr
 
-    from hydrofem.io import NETCDF_ENGINE
+    from hydrofem.utils.io import NETCDF_ENGINE
 
     path = table.save(tmp_path / "t.nc")
     with xr.open_dataset(path, engine=NETCDF_ENGINE) as ds:

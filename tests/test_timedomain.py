@@ -6,8 +6,8 @@ from scipy.signal import find_peaks
 
 from hydrofem import AIR, BOLTZMANN, WATER, autocorrelation, ringdown, static_compliance
 from hydrofem.hydrodynamics import SaderBlade, SaderCylinder
+from hydrofem.physics.timedomain import cosine_transform
 from hydrofem.report.paper import AIR_Q1, PAPER_BEAM
-from hydrofem.timedomain import cosine_transform
 
 F1 = PAPER_BEAM.natural_frequencies(1)[0]
 
@@ -63,7 +63,7 @@ def test_uniform_time_axis_fast_path_equals_the_direct_sum():
     jitter = t * (1 + 1e-9 * np.sin(np.arange(t.size)))
     direct = cosine_transform(f, g, jitter)
     assert np.max(np.abs(fast - direct)) < 1e-6 * abs(fast[0])
-    from hydrofem.timedomain import _cosine_sums
+    from hydrofem.physics.timedomain import _cosine_sums
 
     coef = np.sin(np.arange(f.size) * 0.37)
     w = 2 * np.pi * t[100:]
@@ -105,7 +105,11 @@ def test_bad_initial_deflection():
 
 
 def test_ringdown_tail_and_longer_window():
-    from hydrofem.timedomain import RINGDOWN_MAX_PERIODS, longer_ringdown_times, ringdown_tail
+    from hydrofem.physics.timedomain import (
+        RINGDOWN_MAX_PERIODS,
+        longer_ringdown_times,
+        ringdown_tail,
+    )
 
     t = np.linspace(0.0, 10.0, 501)  # 10 periods of f_1 = 1 Hz
     tail = t[-(t.size // 10)]  # the last tenth: t >= 9.02
@@ -123,14 +127,14 @@ def test_ringdown_tail_and_longer_window():
 @pytest.mark.parametrize("times", [[[0.0, 1.0], [2.0, 3.0]], [0.0, 1.0, 5.0], [1.0, 2.0, 3.0],
                                    [0.0, np.nan], [0.0]])
 def test_longer_window_rejects_a_time_axis_it_cannot_extend(times):
-    from hydrofem.timedomain import longer_ringdown_times
+    from hydrofem.physics.timedomain import longer_ringdown_times
 
     with pytest.raises(ValueError, match="times must be a uniform"):
         longer_ringdown_times(times, 1.0)
 
 
 def test_ringdown_tail_of_a_failed_point_is_nan():
-    from hydrofem.timedomain import ringdown_tail
+    from hydrofem.physics.timedomain import ringdown_tail
 
     assert np.isnan(ringdown_tail([1.0, np.nan, 0.5]))
     assert ringdown_tail([1.0]) == 0.0

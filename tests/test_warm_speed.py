@@ -9,12 +9,7 @@ import numpy as np
 
 from hydrofem import AIR, WATER
 from hydrofem.hydrodynamics import VanEysdenSader
-from hydrofem.modal import (
-    _coupled_response,
-    coupled_spectrum,
-    modal_gamma,
-    response_matrix,
-)
+from hydrofem.physics.modal import _coupled_response, coupled_spectrum, modal_gamma, response_matrix
 from hydrofem.report.paper import PAPER_BEAM as BEAM
 
 F = np.geomspace(1e5, 6e7, 1500)

@@ -86,7 +86,7 @@ def fem_available(section, box, **discretisation) -> tuple[bool, str]:
 
     Asked in a forked child where this process has not loaded NGSolve yet, so that it stays
     as a ``hydrofem`` command is when its table builds start: their process pools fork
-    (``hydrofem.parallel.pool_context``); after an NGSolve import here they would spawn, each
+    (``hydrofem.utils.parallel.pool_context``); after an NGSolve import here they would spawn, each
     worker paying its own imports (~1-2 s), which the benchmarks would then time."""
     import multiprocessing
 

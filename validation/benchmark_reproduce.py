@@ -124,7 +124,8 @@ def stage_table(cold: dict, warm: dict, names=("cold", "warm")) -> str:
 
 def fem_profile(n_solves: int = 5) -> dict:
     """Meshing, assembly, factorisation and solve times of one paper box (air, l_f = 2 um)."""
-    from hydrofem.case import load_case
+    from hydrofem.study.case import load_case
+
     from hydrofem.fem import Box, FEMModel
 
     case = load_case("paper-air")
@@ -160,7 +161,7 @@ def fem_profile(n_solves: int = 5) -> dict:
 
 def _positive_int(text: str) -> int:
     """An argparse type: an integer >= 1, by hydrofem's check (else a usage error, exit 2)."""
-    from hydrofem._validation import require_count
+    from hydrofem.utils.validation import require_count
 
     value = text  # refused below, with the text in the message, unless a number
     for number in (int, float):

@@ -32,16 +32,16 @@ import sys
 import time
 
 # One OpenMP/BLAS thread in every process, set before numpy/NGSolve load, so that the serial
-# reference is single-threaded like the workers (hydrofem.parallel.WORKER_ENVIRONMENT, dask's
+# reference is single-threaded like the workers (hydrofem.utils.parallel.WORKER_ENVIRONMENT, dask's
 # nanny) and 1 -> 2 workers measures process parallelism only.
 for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
 
 import numpy as np  # noqa: E402
 from _common import fem_available, script_parser  # noqa: E402  (puts the repo on sys.path)
+from hydrofem.study.case import load_case  # noqa: E402
 
 from hydrofem import sweep_floor_gaps  # noqa: E402
-from hydrofem.case import load_case  # noqa: E402
 from hydrofem.testing import SyntheticSqueezeFilmFactory  # noqa: E402
 
 COARSE_FEM = dict(order=4, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)

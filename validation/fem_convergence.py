@@ -39,7 +39,7 @@ from hydrofem.fem import (
     Rectangle,
     box_sensitivity,
     concentric_annulus_mesh,
-    exact,  # the closed-form references every study compares with
+    exact,
 )
 from hydrofem.hydrodynamics import SaderBlade
 

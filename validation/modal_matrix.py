@@ -2,7 +2,8 @@
 
 Model: van Eysden & Sader's blade with axial flow (hydrofem.hydrodynamics.VanEysdenSader,
 unbounded fluid), expanded in the axial harmonics sin(j pi x) of the closed domain
-(hydrofem.modal, eqs. M1-M6). The paper's frequencies map into the table: f = 0.1 ... 60 MHz is
+(hydrofem.physics.modal, eqs. M1-M6). The paper's frequencies map into the table: f = 0.1 ... 60
+MHz is
 Sader Re = 0.0087 ... 5.2 in air and 0.13 ... 80 in water (table: 2.5e-5 ... 2.5e3), and
 kappa_J = J pi b / L <= 20 for J <= 282.
 
@@ -25,7 +26,7 @@ from _common import is_quick, script_parser
 
 from hydrofem import AIR, WATER, noise_spectrum
 from hydrofem.hydrodynamics import VanEysdenSader
-from hydrofem.modal import compare_diagonal, coupled_spectrum, harmonics_convergence
+from hydrofem.physics.modal import compare_diagonal, coupled_spectrum, harmonics_convergence
 from hydrofem.report.paper import AIR_QUARTER_PEAK_MHZ, AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ
 from hydrofem.report.paper import PAPER_BEAM as BEAM
 

@@ -17,7 +17,7 @@
 # A flexural mode varies along the beam with a wavenumber k_n; part of the fluid then escapes
 # axially, which lowers the added mass and the damping (van Eysden & Sader, J. Appl. Phys. 101,
 # 044908 (2007)). hydrofem's 2.5D cross-section FEM (`FEMModel.gamma(re, axial_wavenumber)`,
-# kappa = k b) computes Gamma(Re, kappa); `hydrofem.modal` expands the modes in the axial
+# kappa = k b) computes Gamma(Re, kappa); `hydrofem.physics.modal` expands the modes in the axial
 # harmonics sin(j pi x) of the closed domain and builds Gamma_nm (eq. M3) and the coupled
 # spectrum (eq. M5). One claim per section, each asserted against an independent reference:
 #
@@ -43,7 +43,7 @@ from van_eysden_sader import THICKNESS, plate_model
 from hydrofem import AIR, noise_spectrum
 from hydrofem.fem import exact
 from hydrofem.hydrodynamics import SaderBlade, VanEysdenSader
-from hydrofem.modal import (
+from hydrofem.physics.modal import (
     compare_diagonal,
     coupled_spectrum,
     coupling_strengths,

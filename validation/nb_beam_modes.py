@@ -90,7 +90,7 @@ save_figure(fig, "beam_string_ratio.png")
 # ## 4. The mode shapes are orthonormal
 #
 # With int_0^1 phi_n^2 dx = 1 the modes diagonalise the kinetic energy; the exponentially
-# stable evaluation in `hydrofem.beam` keeps this true up to n = 11 (alpha_n ~ 40).
+# stable evaluation in `hydrofem.physics.beam` keeps this true up to n = 11 (alpha_n ~ 40).
 
 # %%
 x = np.linspace(0.0, 1.0, 4001 if QUICK else 20001)

@@ -30,6 +30,7 @@ import hydrofem
 from hydrofem.fit.model import SpectrumModel
 from hydrofem.hydrodynamics import SaderBlade
 from hydrofem.report.paper import PAPER_BEAM
+from hydrofem.report.plotting import plot_fit
 from hydrofem.testing import fit_pulls, synthetic_gamma_table
 
 K = 32
@@ -68,7 +69,7 @@ p = s * np.random.default_rng(0).gamma(K, 1 / K, size=f.size)
 start_beam = hydrofem.Beam(**{**PAPER_BEAM.__dict__, "tension": 3e-6})
 r = hydrofem.fit_spectrum(f, p, start_beam, hydrofem.AIR, SaderBlade(), 0.25, n_averages=K)
 print(r.report())
-save_figure(r.plot(), "nb_fit_spectrum_air")
+save_figure(plot_fit(r), "nb_fit_spectrum_air")
 for name in ("tension", "scale", "background"):
     assert abs(r.values[name] - truth[name]) < 4 * r.errors[name]
 pulls = fit_pulls(PAPER_BEAM, hydrofem.AIR, SaderBlade(), 0.25, f[::8],
@@ -125,5 +126,5 @@ k = r.beam.spring_constants(1.0, 1)[0] / r.values["scale"]
 print(r.report())
 print(f"f1 = {f1:.4f} Hz, Q = {r.values['intrinsic_quality_factor']:.0f} "
       f"+- {r.errors['intrinsic_quality_factor']:.0f}, k = {k * 1e3:.3f} mN/m")
-save_figure(r.plot(), "nb_fit_spectrum_mrfm")
+save_figure(plot_fit(r), "nb_fit_spectrum_mrfm")
 assert abs(f1 - 7972.485) < 2e-3 and abs(k / 4.354e-3 - 1) < 0.01

@@ -10,7 +10,7 @@ Usage::
     hydrofem sweep [CASE] --floor-gaps START:STOP:N [--log] [--workers N | --scheduler ADDR
                    | --dask-local N] [--out DIR]
 
-``CASE`` is a TOML case file or the name of a built-in case (see :mod:`hydrofem.case`; default
+``CASE`` is a TOML case file or the name of a built-in case (see :mod:`hydrofem.study.case`; default
 ``paper-air``). Every command writes into its own folder by default, ``hydrofem-out/<command>``.
 Lengths and frequencies on the command line take units (``--floor-gap 2um``, ``--floor-gaps
 0.5um:10um:20``); a plain number is SI. Every command takes ``--quiet`` (no progress bars).
@@ -27,7 +27,7 @@ Add a module ``hydrofem/cli/<name>.py`` with ``register(subparsers)``, which add
 (with the shared :func:`add_case_argument`, :func:`add_out_argument`) and sets
 ``func=<handler>``, and the handler ``(args) -> int``; list the module in :data:`COMMANDS`.
 Compute everything first, then write the files inside
-``with hydrofem.io.atomic_output_dir(args.out) as tmp:`` so that a failure leaves nothing
+``with hydrofem.utils.io.atomic_output_dir(args.out) as tmp:`` so that a failure leaves nothing
 half-written. Raise ``ValueError`` (or :class:`CommandError`) for bad input.
 """
 
@@ -42,9 +42,9 @@ import sys
 import warnings
 from pathlib import Path
 
-from .. import __version__
-from .._validation import GeometryError, SolverError
-from ..case import DEFAULT_CASE
+from ..study.case import DEFAULT_CASE
+from ..utils.validation import GeometryError, SolverError
+from ..version import __version__
 
 PROG = "hydrofem"
 #: Parent of the default output directories: command ``C`` writes into ``hydrofem-out/C``.
@@ -86,7 +86,7 @@ class _Parser(argparse.ArgumentParser):
 
 def quantity(unit: str, name: str):
     """An argparse ``type``: a number in the SI ``unit`` or a quantity (``2um``, ``10 MHz``)."""
-    from ..units import to_si
+    from ..utils.units import to_si
 
     def convert(text: str) -> float:
         try:
@@ -134,7 +134,7 @@ def add_workers_argument(parser, help_text="processes for the FEM table (default
 def add_hydrodynamics_arguments(parser: argparse.ArgumentParser) -> None:
     """``--hydrodynamics {2d,diagonal,full}`` and ``--harmonics J`` (override the case's
     ``[spectrum] hydrodynamics`` and ``n_harmonics``)."""
-    from ..case import HYDRODYNAMICS_CHOICES
+    from ..study.case import HYDRODYNAMICS_CHOICES
 
     parser.add_argument("--hydrodynamics", choices=HYDRODYNAMICS_CHOICES, default=None,
                         help="2d: one Gamma(Re) per floor gap; diagonal: axial flow, "

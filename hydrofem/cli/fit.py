@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import __version__
-from .._fit_parameters import PARAMETERS
-from ..case import load_case
-from ..io import atomic_output_dir, save_dataset, write_json
+from ..fit.parameters import PARAMETERS
+from ..report.plotting import plot_fit
+from ..study.case import load_case
+from ..utils.io import atomic_output_dir, save_dataset, write_json
+from ..version import __version__
 from . import CommandError, add_case_argument, add_out_argument, add_workers_argument, warn
 from .spectrum import MODELS
 
@@ -104,7 +105,8 @@ def fit_command(args) -> int:
                        temperature_K=temperature)
         write_json(tmp / "fit.json", summary)
         save_dataset(_dataset(result), tmp / "fit.nc")
-        result.plot(tmp / "fit.png", title=f"{case.name}: fit of {data.source.split('/')[-1]}")
+        plot_fit(result, tmp / "fit.png",
+                 title=f"{case.name}: fit of {data.source.split('/')[-1]}")
         written = sorted(p.name for p in tmp.iterdir())
     print(f"wrote {len(written)} files to {args.out}: {', '.join(written)}")
     return 0

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import require_positive
-from ..case import Case, check_plausible_geometry, load_case
-from ..diagnostics import gap_knudsen_warning
 from ..hydrodynamics import SaderBlade
-from ..io import atomic_output_dir, write_csv
-from ..units import M_TO_UM
+from ..physics.diagnostics import gap_knudsen_warning
+from ..study.case import Case, check_plausible_geometry, load_case
+from ..utils.io import atomic_output_dir, write_csv
+from ..utils.units import M_TO_UM
+from ..utils.validation import require_positive
 from . import (
     add_case_argument,
     add_out_argument,

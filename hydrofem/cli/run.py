@@ -9,9 +9,9 @@ status 1) and nothing is written; use ``hydrofem sweep`` to survey gaps some of 
 
 from __future__ import annotations
 
-from ..case import load_case
-from ..io import check_output_path
-from ..results import run_case
+from ..report.results import run_case
+from ..study.case import load_case
+from ..utils.io import check_output_path
 from . import (
     add_case_argument,
     add_hydrodynamics_arguments,

@@ -1,7 +1,7 @@
 """``hydrofem spectrum [CASE] [--x0 X ...] [--model M] [--out DIR]``: analytic models, instant.
 
 The noise spectrum of the case's beam in its fluid with one of Sader's unbounded-fluid
-functions, the peak table, the continuum diagnostics (:mod:`hydrofem.diagnostics`), the
+functions, the peak table, the continuum diagnostics (:mod:`hydrofem.physics.diagnostics`), the
 ring-down, and CSV/JSON/PNG files.
 """
 
@@ -12,14 +12,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .. import __version__
-from ..case import Case, load_case
-from ..diagnostics import DiagnosticsTable, continuum_warning, diagnostics_from_spectrum
 from ..hydrodynamics import SaderBlade, SaderCylinder
-from ..io import atomic_output_dir, to_jsonable, write_csv, write_json
-from ..spectrum import Peak, Spectrum
-from ..study import model_result
-from ..units import HZ_TO_MHZ, PSD_TO_NM2_PER_GHZ
+from ..physics.diagnostics import DiagnosticsTable, continuum_warning, diagnostics_from_spectrum
+from ..physics.spectrum import Peak, Spectrum
+from ..study.case import Case, load_case
+from ..study.pipeline import model_result
+from ..utils.io import atomic_output_dir, to_jsonable, write_csv, write_json
+from ..utils.units import HZ_TO_MHZ, PSD_TO_NM2_PER_GHZ
+from ..version import __version__
 from . import CommandError, add_case_argument, add_out_argument, warn
 
 #: Analytic hydrodynamic models selectable with ``--model``.
@@ -105,7 +105,7 @@ def peak_table_text(peaks, title: str = "") -> str:
 
 
 def _write(directory, case: Case, model_name: str, results: list[_Position]) -> None:
-    from ..plotting import plot_spectrum, plot_timeseries, x0_text
+    from ..report.plotting import plot_spectrum, plot_timeseries, x0_text
 
     summary = {
         "hydrofem_version": __version__,

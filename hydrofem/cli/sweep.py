@@ -15,13 +15,13 @@ import warnings
 
 import numpy as np
 
-from .._validation import require_positive
-from ..case import load_case
-from ..io import atomic_output_dir, save_dataset
 from ..report import sweep_summary
-from ..results import sweep_floor_gaps
-from ..study import SweepWarning
-from ..units import to_si
+from ..study.case import load_case
+from ..study.pipeline import SweepWarning
+from ..study.sweep import sweep_floor_gaps
+from ..utils.io import atomic_output_dir, save_dataset
+from ..utils.units import to_si
+from ..utils.validation import require_positive
 from . import (
     ComputationFailed,
     add_case_argument,
@@ -123,7 +123,7 @@ def sweep_command(args, model_factory=None) -> int:
 
     ``model_factory`` is for tests (a synthetic model instead of the FEM).
     """
-    from ..plotting_sweep import plot_sweep
+    from ..report.plotting_sweep import plot_sweep
 
     gaps = floor_gap_grid(args.floor_gaps, log=args.log)
     case = with_hydrodynamics(load_case(args.case), args)

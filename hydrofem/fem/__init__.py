@@ -23,13 +23,7 @@ from .exact import (
     unbounded_cylinder_gamma,
 )
 from .geometry import Box, Circle, Polygon, Rectangle, concentric_annulus_mesh
-from .model import (
-    BoxSensitivity,
-    Discretisation,
-    FEMModel,
-    ReducedTableFEMModel,
-    box_sensitivity,
-)
+from .model import BoxSensitivity, Discretisation, FEMModel, ReducedTableFEMModel, box_sensitivity
 
 __all__ = [
     "Box",

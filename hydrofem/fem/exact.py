@@ -70,9 +70,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import special
 
-from .._validation import require_positive, require_positive_array
 from ..hydrodynamics.base import as_reynolds, broadcast_axial, shaped_like
 from ..hydrodynamics.sader import gamma_cylinder_exact
+from ..utils.validation import require_positive, require_positive_array
 
 
 def unbounded_cylinder_gamma(reynolds):

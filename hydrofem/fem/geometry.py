@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import require_count, require_positive
+from ..utils.validation import require_count, require_positive
 
 SECTION = "section"
 WALL = "wall"
@@ -239,7 +239,7 @@ class Box:
         ----------
         beam : Beam
             Anything with ``natural_frequencies(n_modes)`` (Hz).
-        fluid : hydrofem.fluid.Fluid
+        fluid : hydrofem.physics.fluid.Fluid
             The fluid (gives nu = mu / rho).
         stokes_lengths : float, optional
             Wall gap in units of delta_s = sqrt(nu / omega) at the frequency of ``mode``

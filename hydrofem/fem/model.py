@@ -14,14 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import (
+from ..hydrodynamics.base import as_axial_wavenumber, as_reynolds, broadcast_axial
+from ..utils.validation import (
     GeometryError,
     SolverError,
     require_count,
     require_positive,
     require_positive_array,
 )
-from ..hydrodynamics.base import as_axial_wavenumber, as_reynolds, broadcast_axial
 from .geometry import SECTION, WALL, Box, Circle, Polygon, Rectangle, build_box_mesh
 from .stokes import _DIRECT_SOLVERS, DEFAULT_CONDENSE, DEFAULT_ORDER, StokesSolver
 

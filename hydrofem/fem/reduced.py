@@ -56,7 +56,7 @@ import math
 
 import numpy as np
 
-from .._validation import SolverError
+from ..utils.validation import SolverError
 from .stokes import _threads
 
 #: Default relative tolerance of the greedy error estimate (Gamma' and Gamma'' separately).

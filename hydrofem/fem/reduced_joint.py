@@ -36,7 +36,7 @@ import time
 
 import numpy as np
 
-from ..parallel import serial_blas
+from ..utils.parallel import serial_blas
 from .reduced import DEFAULT_TOL, ReducedModel, _Columns, _csr_parts
 
 #: Columns whose part left after projection on the basis (unit columns) is below this norm
@@ -89,7 +89,7 @@ class JointReducedModel(ReducedModel):
     ------
     ValueError
         A kappa < 0, or kappa = 0 beside kappa > 0 (``axial_wavenumber``).
-    hydrofem._validation.SolverError
+    hydrofem.utils.validation.SolverError
         The greedy did not converge within ``max_snapshots``.
     """
 

@@ -25,7 +25,7 @@ import warnings
 
 import numpy as np
 
-from .._validation import require_position, require_positive
+from ..utils.validation import require_position, require_positive
 from .core import Fitter
 from .data import MeasuredSpectrum, check_spectrum, read_spectrum
 from .likelihood import spike_probability

@@ -3,7 +3,8 @@
     S(f) = scale * G_W(x0, f; tension, floor_gap, intrinsic_quality_factor, youngs_modulus)
            + background + flicker / f,
 
-with G_W the noise spectrum of paper eq. ``eq:gx`` (:func:`hydrofem.spectrum.modal_psd`): the
+with G_W the noise spectrum of paper eq. ``eq:gx`` (:func:`hydrofem.physics.spectrum.modal_psd`):
+the
 responsivity^2 ``scale`` (1 for a PSD in m^2/Hz; (V/m)^2 for detector volts), a white
 detection floor ``background`` and a 1/f background ``flicker`` (PSD x Hz) in the data's units.
 Gamma(Re) is evaluated once per floor gap and the beam's modes once per (tension, E, x0), so a
@@ -17,11 +18,11 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .._fit_parameters import PARAMETERS
-from ..beam import Beam
-from ..fluid import Fluid
-from ..spectrum import mass_loading, modal_psd
+from ..physics.beam import Beam
+from ..physics.fluid import Fluid
+from ..physics.spectrum import mass_loading, modal_psd
 from ..tables import GammaTable
+from .parameters import PARAMETERS
 
 __all__ = ["PARAMETERS", "SpectrumModel"]
 

@@ -153,9 +153,3 @@ class FitResult:
                          + ", ".join(f"{f:.6g}" for f in self.spikes[:8]) + " Hz"
                          + (" ..." if self.spikes.size > 8 else ""))
         return "\n".join(lines)
-
-    def plot(self, path=None, title: str | None = None):
-        """Data, model, per-mode terms and normalised residuals (PNG at ``path``)."""
-        from ..plotting import plot_fit
-
-        return plot_fit(self, path, title=title)

@@ -12,7 +12,7 @@ import numpy as np
 from scipy.optimize import curve_fit, minimize_scalar
 from scipy.signal import find_peaks
 
-from ..constants import BOLTZMANN
+from ..physics.constants import BOLTZMANN
 
 
 def lorentzian_peaks(f, psd, max_peaks: int = 12):

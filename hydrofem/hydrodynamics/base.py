@@ -52,7 +52,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .._validation import require_positive_array
+from ..utils.validation import require_positive_array
 
 #: Relative difference between a model's width and the beam's width above which
 #: :func:`check_width` warns. Widths that went through a TOML file, a netCDF table or a

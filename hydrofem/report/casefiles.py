@@ -17,7 +17,7 @@ critical path). What a unit computes or parses stays in the server for the next:
 of a case's views, the mathtext of the tick labels. In :meth:`CaseFiles.finish` the units
 left are shared out, the longest first, between the server and helpers forked from it
 (:data:`FIGURE_WORKERS` processes in all). Where fork is not available (not Linux, or NGSolve
-loaded: :func:`hydrofem.parallel.pool_context`) or ``workers=0``, the files are written in
+loaded: :func:`hydrofem.utils.parallel.pool_context`) or ``workers=0``, the files are written in
 this process.
 """
 
@@ -130,7 +130,7 @@ class CaseFiles:
         self.writers: list[tuple[str, int, int, bool]] = []
 
     def __enter__(self) -> CaseFiles:
-        from ..parallel import pool_context
+        from ..utils.parallel import pool_context
 
         context = pool_context()
         if self.workers > 0 and context.get_start_method() == "fork":
@@ -377,7 +377,7 @@ def _preload() -> None:
 
 def _warm_up() -> None:
     """Pay once, here, what the first figure and netCDF file of a process pays: the imports of
-    matplotlib, xarray, h5py (the netCDF writer of :func:`hydrofem.io.save_dataset`) and of
+    matplotlib, xarray, h5py (the netCDF writer of :func:`hydrofem.utils.io.save_dataset`) and of
     what xarray probes on its first variable, the fonts, the mathtext parser and a PNG
     encoder."""
     import io
@@ -386,8 +386,8 @@ def _warm_up() -> None:
     import numpy as np
     import xarray as xr
 
-    from .. import plotting
-    from ..io import save_dataset
+    from ..utils.io import save_dataset
+    from . import plotting
 
     fig = plotting.plot_closeup(np.array([1e6, 2e6]), {
         plotting.floor_gap_label(1e-6): (np.array([1e-21, 2e-21]), "C0", "markers")},

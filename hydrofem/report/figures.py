@@ -1,7 +1,7 @@
 """The files of a run: the paper's Figs. 2-5 for every x0, the Gamma table, netCDF and summaries.
 
 :func:`write_results` is what :meth:`hydrofem.Results.write` writes. The figures come from
-:mod:`hydrofem.plotting` (which computes nothing); the colours follow the paper: red for the
+:mod:`hydrofem.report.plotting` (which computes nothing); the colours follow the paper: red for the
 floor at the wall distance (the largest gap), blue for the near floor, black for the theory.
 """
 
@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from ..hydrodynamics import SaderBlade
-from ..io import save_dataset, write_json
-from ..study import INITIAL_DEFLECTION
-from ..timedomain import static_compliance
+from ..physics.timedomain import static_compliance
+from ..study.pipeline import INITIAL_DEFLECTION
+from ..utils.io import save_dataset, write_json
 from .summary import summary_dict, summary_markdown
 
 __all__ = ["FIGURE_KINDS", "OVERLAY_LABEL", "data_file_names", "write_axial_relief_figure",
@@ -77,7 +77,8 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
 
     One naming scheme for every command: ``[<prefix>]<what>[_x0-<x0>].<ext>``, e.g.
     ``spectrum_x0-0.25.png`` (``hydrofem spectrum`` uses it as well). Colours:
-    :func:`hydrofem.plotting.floor_gap_colours` (red l_f = l_w, blue the near floor, black the
+    :func:`hydrofem.report.plotting.floor_gap_colours` (red l_f = l_w, blue the near floor, black
+    the
     theory). ``kinds``: the figures of every x0 to draw, a subset of :data:`FIGURE_KINDS`
     (the names keep their order). ``overlay``: the :class:`~hydrofem.Results` of the same case
     with axial flow (the same floor gaps and x0), drawn dashed in the same colours into the
@@ -87,7 +88,7 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
     unknown = set(kinds) - set(FIGURE_KINDS)
     if unknown:
         raise ValueError(f"kinds must be a subset of {FIGURE_KINDS}, got {sorted(unknown)}")
-    from ..plotting import floor_gap_colours, plot_spectrum
+    from .plotting import floor_gap_colours, plot_spectrum
 
     case = results.case
     _check_overlay(results, overlay)
@@ -147,8 +148,8 @@ def write_axial_relief_figure(results, path: Path):
     axial variation, k^2 |U|^2 in the dissipation), as the exact concentric-cylinder solution
     shows too (:func:`hydrofem.fem.exact.concentric_cylinder_axial_gamma`, R/a = 20,
     Re = 0.01, kappa = 0.1: Gamma' x 1.18; kappa = 0.8: Gamma'' x 1.23)."""
-    from ..modal import mode_wavenumbers
-    from ..plotting import floor_gap_colours, floor_gap_label, plot_axial_relief
+    from ..physics.modal import mode_wavenumbers
+    from .plotting import floor_gap_colours, floor_gap_label, plot_axial_relief
 
     case, table = results.case, results.axial_table
     if table is None:
@@ -187,7 +188,7 @@ def _check_overlay(results, overlay) -> None:
 def _fem_curves(results, overlay, x0: float) -> dict:
     """label -> (Results, floor gap, dashed) of the FEM curves at ``x0``: per floor gap
     (largest first) the results', then the overlay's (dashed)."""
-    from ..plotting import floor_gap_label
+    from .plotting import floor_gap_label
 
     curves = {}
     for g in sorted(results.floor_gaps, reverse=True):
@@ -206,7 +207,7 @@ def _sampled(results, floor_gap, x0: float):
 
 
 def _title(case, x0: float) -> str:
-    from ..plotting import x0_text
+    from .plotting import x0_text
 
     return f"{case.name}: {case.fluid.name}, {x0_text(x0)}"
 
@@ -214,7 +215,7 @@ def _title(case, x0: float) -> str:
 def _ringdown(results, x0: float, blade, models: dict, path: Path) -> str:
     """The ring-downs at ``x0`` (paper Figs. 2a-5a) of ``models`` (:func:`_fem_curves`) and
     the blade; the file name."""
-    from ..plotting import THEORY_COLOUR, floor_gap_colours, plot_ringdowns
+    from .plotting import THEORY_COLOUR, floor_gap_colours, plot_ringdowns
 
     case = results.case
     colours = floor_gap_colours(results.floor_gaps)
@@ -231,7 +232,7 @@ def _ringdown(results, x0: float, blade, models: dict, path: Path) -> str:
 def write_gamma_figure(table, path: Path, title: str):
     """Gamma' and Gamma'' of a :class:`~hydrofem.tables.GammaTable` (its nodes, one colour per
     floor gap) beside Sader's blade (black); ``hydrofem run`` and ``hydrofem gamma`` draw it."""
-    from ..plotting import plot_gamma
+    from .plotting import plot_gamma
 
     re = np.geomspace(table.reynolds[0], table.reynolds[-1], 200)
     nodes = {float(g): (np.asarray(table.reynolds), np.asarray(table.values[i]))
@@ -243,7 +244,7 @@ def write_gamma_figure(table, path: Path, title: str):
 def _closeup(results, x0: float, models: dict, path: Path, title: str):
     """Evaluate the spectra of the blade and of ``models`` (:func:`_fem_curves`: markers,
     dashed lines for the overlay) round the first peak and draw the close-up (paper Fig. 3)."""
-    from ..plotting import THEORY_COLOUR, floor_gap_colours, plot_closeup
+    from .plotting import THEORY_COLOUR, floor_gap_colours, plot_closeup
 
     blade = results.blade[x0]
     f_p = blade.peaks[0].frequency

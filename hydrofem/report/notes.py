@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..hydrodynamics import SaderBlade
-from ..modal import mode_wavenumbers
-from ..spectrum import mass_loading
-from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
+from ..physics.modal import mode_wavenumbers
+from ..physics.spectrum import mass_loading
+from ..utils.units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from . import paper
 from .summary import first_minimum, rel_percent
 
@@ -201,7 +201,7 @@ def axial_notes(air, axial, gap: float, quantity: str) -> list[str]:
     d_g = [rel_percent(a.psd, f.psd) for a, f in zip(ax, fem, strict=True)]
     head = (f"FEM + axial flow: the same section and box with Gamma(Re, kappa) from the 2.5D "
             f"FEM and hydrodynamics \"{case.hydrodynamics}\" (J = {case.harmonics()} axial "
-            f"harmonics sin(j pi x); hydrofem.modal). Axial flow relieves added mass and "
+            f"harmonics sin(j pi x); hydrofem.physics.modal). Axial flow relieves added mass and "
             f"damping, the more the higher the mode (kappa_n = beta_n b / L = "
             f"{_span(mode_wavenumbers(case.beam, n_modes), '{:.3f}')}).")
     if quantity == "fn":

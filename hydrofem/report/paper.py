@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..beam import Beam
+from ..physics.beam import Beam
 
 #: Table ``tab:beam``: L = 40 um, b = 0.90 um, h = 93 nm, rho_s = 2960 kg/m^3, E = 300 GPa,
 #: F_T = 8.5 uN (U = 375.7).

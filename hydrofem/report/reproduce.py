@@ -10,7 +10,7 @@ The report puts three columns side by side for every peak table: Sader-blade the
 column. With ``axial`` (the command line's default, :data:`AXIAL_HYDRODYNAMICS`) a fourth, "FEM +
 axial flow", beside the 2D FEM: each case run again as ``run_case(dataclasses.replace(case,
 hydrodynamics=axial))`` (Gamma(Re, kappa) of the same section and box, expanded in the axial
-harmonics; :mod:`hydrofem.modal`), with the share of the paper's simulation-vs-theory
+harmonics; :mod:`hydrofem.physics.modal`), with the share of the paper's simulation-vs-theory
 difference in G_W,p that it accounts for (:func:`hydrofem.report.notes.axial_share`).
 
 For l_f = 2 um the paper's theory column used the near-wall fit of Tung et al. (2008),
@@ -32,20 +32,20 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .. import __version__
-from ..case import Case, load_case
-from ..diagnostics import diagnostics_from_spectrum
-from ..io import atomic_output_dir, check_output_path, to_jsonable
-from ..parallel import serial_blas
-from ..results import Results, run_case
-from ..study import shared_reference, table_requests
+from ..physics.diagnostics import diagnostics_from_spectrum
+from ..physics.timedomain import static_compliance
+from ..study.case import Case, load_case
+from ..study.pipeline import shared_reference, table_requests
 from ..tables.prefetch import prefetch
-from ..timedomain import static_compliance
-from ..units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
+from ..utils.io import atomic_output_dir, check_output_path, to_jsonable
+from ..utils.parallel import serial_blas
+from ..utils.units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
+from ..version import __version__
 from . import paper
 from .casefiles import CaseFiles
 from .figures import FIGURE_KINDS
 from .notes import Notes, axial_notes, axial_share
+from .results import Results, run_case
 from .summary import first_minimum, rel_percent
 
 __all__ = ["AXIAL_HYDRODYNAMICS", "Report", "Table", "build_report", "paper_cases", "reproduce"]
@@ -499,7 +499,7 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
     if axial is not None and axial not in AXIAL_CHOICES:
         raise ValueError(f"axial must be one of {AXIAL_CHOICES} or None, got {axial!r}")
     check_output_path(out)
-    with serial_blas():  # the report's small dense products (hydrofem.parallel)
+    with serial_blas():  # the report's small dense products (hydrofem.utils.parallel)
         return _reproduce(out, progress, workers, model_factory, cache, air_case, water_case,
                           axial)
 

@@ -1,7 +1,7 @@
-"""Text, Markdown and JSON summaries of a study Dataset (:mod:`hydrofem.schema`).
+"""Text, Markdown and JSON summaries of a study Dataset (:mod:`hydrofem.study.schema`).
 
 Everything here reads the Dataset only (values and ``attrs``), so a summary can be made again
-from a saved ``results.nc``. Printed numbers use the paper's units (:mod:`hydrofem.units`).
+from a saved ``results.nc``. Printed numbers use the paper's units (:mod:`hydrofem.utils.units`).
 """
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ import math
 
 import numpy as np
 
-from ..io import to_jsonable
-from ..schema import INITIAL_DEFLECTION, STAGES, peaks_of
-from ..spectrum import Peak, is_overdamped
-from ..units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
+from ..physics.spectrum import Peak, is_overdamped
+from ..study.schema import INITIAL_DEFLECTION, STAGES, peaks_of
+from ..utils.io import to_jsonable
+from ..utils.units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 
 __all__ = ["first_minimum", "hydrodynamics_line", "rel_percent", "summary_dict",
            "summary_markdown", "summary_text", "sweep_summary"]

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import require_positive
+from ..utils.validation import require_positive
 
 __all__ = ["ExtrapolationRange", "HighReAsymptote", "LowReAsymptote", "fit_high_re",
            "fit_low_re"]

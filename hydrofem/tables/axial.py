@@ -39,10 +39,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
-from .. import parallel
-from .._validation import require_positive, require_positive_array
 from ..hydrodynamics.base import as_axial_wavenumber
-from ..io import NETCDF_ENGINE, canonical_json, load_dataset
+from ..utils import parallel
+from ..utils.io import NETCDF_ENGINE, canonical_json, load_dataset
+from ..utils.validation import require_positive, require_positive_array
 from . import build, store
 from .asymptotes import ExtrapolationRange
 from .grid import KAPPA_SCALE, check_axial_wavenumbers

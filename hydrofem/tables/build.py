@@ -12,7 +12,7 @@ class, so that this module does not import :mod:`hydrofem.tables.table`)
    even for a single gap, while each task assembles its geometry (the expensive part of a
    FEM model) only once; the number of chunks per gap minimises the makespan
    (:func:`_chunks_per_gap`);
-4. runs the tasks with :func:`hydrofem.parallel.run` on any backend (in-process, local
+4. runs the tasks with :func:`hydrofem.utils.parallel.run` on any backend (in-process, local
    processes, dask), one progress-bar unit per solve;
 5. checks each solved gap (Gamma' > 0 and Gamma'' > 0 in a bounded box) and writes it to the
    cache.
@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import parallel
-from .._validation import require_positive, require_positive_array
+from ..utils import parallel
+from ..utils.validation import require_positive, require_positive_array
 from . import store
 from .grid import check_reynolds_grid
 from .store import SectionInfo
@@ -76,8 +76,8 @@ def build_gaps(table_type, section, wall_gap, floor_gaps, reynolds, *, backend=N
         :class:`hydrofem.tables.GammaTable` (constructs, loads and saves the tables).
     section, wall_gap, floor_gaps, reynolds, cache, progress, model_factory
         As for :meth:`GammaTable.build`.
-    backend : hydrofem.parallel.Backend, optional
-        Where to solve; default ``hydrofem.parallel.choose_backend(workers=workers, ...)``.
+    backend : hydrofem.utils.parallel.Backend, optional
+        Where to solve; default ``hydrofem.utils.parallel.choose_backend(workers=workers, ...)``.
     workers : int, optional
         Local processes (>= 1; default ``os.cpu_count()``, capped by the number of solves);
         not together with ``backend``.
@@ -99,7 +99,7 @@ def build_gaps(table_type, section, wall_gap, floor_gaps, reynolds, *, backend=N
     if backend is not None and workers is not None:
         raise ValueError("give at most one of workers, backend; got both")
     if backend is not None and not isinstance(backend, parallel.Backend):
-        raise ValueError(f"backend must be a hydrofem.parallel.Backend, got {backend!r}")
+        raise ValueError(f"backend must be a hydrofem.utils.parallel.Backend, got {backend!r}")
     n_gaps = plan.floor_gaps.size
     rows: dict[int, np.ndarray] = {}
     if cache:

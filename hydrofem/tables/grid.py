@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .._validation import require_count, require_positive, require_positive_array
+from ..utils.validation import require_count, require_positive, require_positive_array
 
 __all__ = ["KAPPA_SCALE", "axial_wavenumber_grid", "check_axial_wavenumbers", "check_floor_gaps",
            "check_reynolds_grid", "reynolds_grid", "reynolds_grid_for"]
@@ -81,7 +81,7 @@ def reynolds_grid_for(beam, fluid, n_modes: int = 11, n: int = 40, kind: str = "
     low, high : float
         Factors on the lowest peak and the highest natural frequency.
     """
-    from ..spectrum import loaded_first_frequency
+    from ..physics.spectrum import loaded_first_frequency
 
     f_lo = require_positive("low", low) * loaded_first_frequency(beam, fluid)
     f_hi = require_positive("high", high) * float(beam.natural_frequencies(n_modes)[-1])
@@ -127,7 +127,7 @@ def axial_wavenumber_grid(beam, n_harmonics: int = 0, n_modes: int = 11,
     """kappa nodes of an axial-flow Gamma table for ``beam``: 0 ... kappa_max, uniform in u.
 
     kappa_max covers the axial harmonics kappa_j = j pi b / L, j <= J = ``n_harmonics``
-    (the full modal matrix, :mod:`hydrofem.modal` eq. M2) and the modes' own wavenumbers
+    (the full modal matrix, :mod:`hydrofem.physics.modal` eq. M2) and the modes' own wavenumbers
     kappa_n = beta_n b / L, n <= ``n_modes`` (the diagonal approximation, eq. M6). The nodes
     are uniform in u = ln(1 + (kappa / KAPPA_SCALE)^2) (eq. A1 of
     :mod:`hydrofem.tables.axial`) with at most ``spacing`` between them, and include kappa = 0
@@ -155,7 +155,7 @@ def axial_wavenumber_grid(beam, n_harmonics: int = 0, n_modes: int = 11,
     numpy.ndarray
         Strictly increasing kappa >= 0 (dimensionless).
     """
-    from ..modal import harmonic_wavenumbers, mode_wavenumbers
+    from ..physics.modal import harmonic_wavenumbers, mode_wavenumbers
 
     n_modes = require_count("n_modes", n_modes)
     spacing = require_positive("spacing", spacing)

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import parallel
-from .._validation import require_count
+from ..utils import parallel
+from ..utils.validation import require_count
 from . import axial, build, store
 from .table import GammaTable
 

@@ -40,8 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validation import require_positive
-from ..io import NETCDF_ENGINE, atomic_write, canonical_json, load_dataset
+from ..utils.io import NETCDF_ENGINE, atomic_write, canonical_json, load_dataset
+from ..utils.validation import require_positive
 
 __all__ = [
     "CACHE_DIR_ENV",
@@ -142,7 +142,7 @@ def hydrofem_version() -> str:
     """Installed hydrofem version, or ``"0+unknown"`` when running from a source tree
     (``hydrofem.__version__``, read once from the package metadata at import: every
     GammaTable records it, ~1 ms a metadata read)."""
-    from .. import __version__
+    from ..version import __version__
 
     return __version__
 

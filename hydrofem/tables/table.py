@@ -37,17 +37,11 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
-from .._validation import require_positive, require_positive_array
 from ..hydrodynamics.base import as_reynolds
-from ..io import canonical_json
+from ..utils.io import canonical_json
+from ..utils.validation import require_positive, require_positive_array
 from . import build, store
-from .asymptotes import (
-    ExtrapolationRange,
-    HighReAsymptote,
-    LowReAsymptote,
-    fit_high_re,
-    fit_low_re,
-)
+from .asymptotes import ExtrapolationRange, HighReAsymptote, LowReAsymptote, fit_high_re, fit_low_re
 from .grid import check_floor_gaps, check_reynolds_grid
 from .store import SectionInfo
 
@@ -255,9 +249,9 @@ class GammaTable:
             The work is split into (floor gap, chunk of Re) tasks so that every worker is busy
             even for one gap; each task assembles its geometry once. ``workers=1`` solves
             in-process without a pool.
-        backend : hydrofem.parallel.Backend, optional
+        backend : hydrofem.utils.parallel.Backend, optional
             Instead of ``workers``: where to solve, e.g. ``Backend("dask-local", workers=4)``
-            or ``hydrofem.parallel.choose_backend(scheduler="tcp://HOST:PORT")``.
+            or ``hydrofem.utils.parallel.choose_backend(scheduler="tcp://HOST:PORT")``.
         cache : bool, optional
             Read and write the disk cache (:mod:`hydrofem.tables.store`), one file per floor
             gap, so a sweep that adds a gap reuses the others. Unreadable cache files are
@@ -302,7 +296,7 @@ class GammaTable:
         -------
         hydrofem.tables.BuildResult
             The table of the gaps that succeeded, and the failures, warnings and timings per
-            floor gap (what :func:`hydrofem.study.solve` records per point of a study).
+            floor gap (what :func:`hydrofem.study.pipeline.solve` records per point of a study).
         """
         return build.build_gaps(cls, section, wall_gap, floor_gaps, reynolds, backend=backend,
                                 workers=workers, cache=cache, progress=progress,

@@ -1,21 +1,23 @@
 """The axial-flow branch of a study: spectra, peaks and time series with Gamma(Re, kappa).
 
-With ``case.hydrodynamics`` ``"diagonal"`` or ``"full"``, :func:`hydrofem.study.solve` builds
+With ``case.hydrodynamics`` ``"diagonal"`` or ``"full"``, :func:`hydrofem.study.pipeline.solve`
+builds
 :class:`~hydrofem.tables.axial.AxialGammaTable` s (kappa nodes from
 :func:`hydrofem.tables.grid.axial_wavenumber_grid`) and computes, per floor gap and x0, the
-coupled spectrum of :mod:`hydrofem.modal` (eq. M5: the FDT with the full modal response matrix,
+coupled spectrum of :mod:`hydrofem.physics.modal` (eq. M5: the FDT with the full modal response
+matrix,
 or with Gamma_nn = Gamma(omega, kappa_n), eq. M6) with :func:`axial_model_result`. The schema
-is that of 2D (:mod:`hydrofem.schema`), with these meanings:
+is that of 2D (:mod:`hydrofem.study.schema`), with these meanings:
 
 * ``psd``: the total G_W(x0, f) of eq. M5;
 * ``modal_psd``: the diagonal terms (4 k_B T / omega) phi_n(x0)^2 Im H_nn. For ``"diagonal"``
   they are the terms of eq. ``eq:gx`` and sum to ``psd``; for ``"full"`` they do not: the
   difference is the coupling terms (``AxialSpectrum.cross_psd``, ~1e-3 of G_W in air);
-* ``peak_*``, ``quality_factor``: :meth:`hydrofem.modal.CoupledSpectrum.peaks` (Q_n from
+* ``peak_*``, ``quality_factor``: :meth:`hydrofem.physics.modal.CoupledSpectrum.peaks` (Q_n from
   Gamma_nn at the peak);
 * ``autocorrelation``, ``ringdown``: the cosine transform of the coupled G_W (paper eqs.
   ``eq:noise``, ``eq:auto``), on the peak-graded grid of
-  :func:`hydrofem.timedomain.peak_quadrature_frequencies` centred on the coupled peaks.
+  :func:`hydrofem.physics.timedomain.peak_quadrature_frequencies` centred on the coupled peaks.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .timedomain import (
+from ..physics.timedomain import (
     cosine_transform,
     peak_quadrature_frequencies,
     ringdown_from_autocorrelation,
@@ -38,7 +40,7 @@ __all__ = ["AxialSpectrum", "axial_model_result", "axial_wavenumbers_of", "check
 
 @dataclass(frozen=True)
 class AxialSpectrum:
-    """A :class:`hydrofem.modal.CoupledSpectrum` with the interface of a 2D ``Spectrum``.
+    """A :class:`hydrofem.physics.modal.CoupledSpectrum` with the interface of a 2D ``Spectrum``.
 
     Attributes
     ----------
@@ -85,7 +87,7 @@ def record_timings(timings: dict | None, t0: float, t1: float, t2: float) -> Non
 
 def axial_wavenumbers_of(case) -> np.ndarray:
     """kappa nodes of the case's axial table (J = ``case.harmonics()``, N = n_modes)."""
-    from .tables.grid import axial_wavenumber_grid
+    from ..tables.grid import axial_wavenumber_grid
 
     return axial_wavenumber_grid(case.beam, case.harmonics(), case.n_modes)
 
@@ -93,9 +95,9 @@ def axial_wavenumbers_of(case) -> np.ndarray:
 def check_axial_factory(case, gap: float, model_factory) -> None:
     """``ValueError`` naming ``hydrodynamics`` if the model factory's model has no axial flow
     (a 2D-only model cannot give Gamma(Re, kappa); never a silent 2D fallback)."""
-    from .fem.geometry import Box
-    from .hydrodynamics.base import supports_axial_flow
-    from .tables.build import _fem_model_factory
+    from ..fem.geometry import Box
+    from ..hydrodynamics.base import supports_axial_flow
+    from ..tables.build import _fem_model_factory
 
     factory = model_factory or _fem_model_factory
     model = factory(case.fem_section(), Box(case.wall_gap, float(gap)), **dict(case.fem))
@@ -108,11 +110,11 @@ def check_axial_factory(case, gap: float, model_factory) -> None:
 
 def axial_model_result(case, model, x0: float, *, times=None, timeseries: bool = True,
                        label: str = "", floor_gap=None, timings: dict | None = None):
-    """:func:`hydrofem.study.model_result` with axial flow (``case.hydrodynamics``).
+    """:func:`hydrofem.study.pipeline.model_result` with axial flow (``case.hydrodynamics``).
 
     Parameters as there; ``model`` has ``axial_flow`` (an ``AxialGammaTableModel``).
     """
-    from .modal import coupled_spectrum
+    from ..physics.modal import coupled_spectrum
     from .schema import INITIAL_DEFLECTION, ModelResult
 
     t0 = time.perf_counter()

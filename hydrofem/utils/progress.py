@@ -1,7 +1,9 @@
-"""Progress of a parallel job: one tqdm bar over the tasks' weights (:mod:`hydrofem.parallel`).
+"""Progress of a parallel job: one tqdm bar over the tasks' weights
+(:mod:`hydrofem.utils.parallel`).
 
 A task advances the bar with :func:`report_progress` (re-exported by
-:mod:`hydrofem.parallel`); :func:`reporting` points it at the running job's bar, in this process
+:mod:`hydrofem.utils.parallel`); :func:`reporting` points it at the running job's bar, in this
+process
 or, through a queue, from a worker.
 """
 

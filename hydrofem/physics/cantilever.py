@@ -1,4 +1,5 @@
-"""Modes of a clamped-free (cantilever) Euler-Bernoulli beam, for :class:`hydrofem.beam.Beam`.
+"""Modes of a clamped-free (cantilever) Euler-Bernoulli beam, for
+:class:`hydrofem.physics.beam.Beam`.
 
 Theory (e.g. Rao, *Vibration of Continuous Systems*, 2007, Sec. 11.5; Timoshenko, Young &
 Weaver 1974). With x in [0, 1] normalised by the length, the clamp at x = 0 (W = W' = 0) and the
@@ -17,7 +18,8 @@ Root n is the unique zero of sech(l) + cos(l) (the frequency equation divided by
 ((n - 1) pi, n pi). The shape is evaluated without the cancellation of cosh - s sinh (both
 ~e^{l}): cosh(l x) - s sinh(l x) = c1 e^{-l (1 - x)} + (1 + s)/2 e^{-l x} with
 c1 = (sin l - cos l - e^{-l}) / D, s = (1 + e^{-2l} + 2 cos(l) e^{-l}) / D,
-D = 1 - e^{-2l} + 2 sin(l) e^{-l}, as for the clamped-clamped shapes in :mod:`hydrofem.beam`.
+D = 1 - e^{-2l} + 2 sin(l) e^{-l}, as for the clamped-clamped shapes in
+:mod:`hydrofem.physics.beam`.
 """
 
 from __future__ import annotations

@@ -32,11 +32,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validation import require_count, require_position, require_positive, require_positive_array
+from ..hydrodynamics.base import HydrodynamicModel, check_width
+from ..utils.validation import (
+    require_count,
+    require_position,
+    require_positive,
+    require_positive_array,
+)
 from .beam import Beam
 from .constants import BOLTZMANN
 from .fluid import Fluid
-from .hydrodynamics.base import HydrodynamicModel, check_width
 
 
 def mass_loading(beam: Beam, fluid: Fluid) -> float:
@@ -51,7 +56,7 @@ def loaded_first_frequency(beam: Beam, fluid: Fluid) -> float:
     (f_1 in air, ~f_1 / 4.5 in water for the paper's beam); used to size frequency and Re
     ranges.
     """
-    from .hydrodynamics import SaderBlade
+    from ..hydrodynamics import SaderBlade
 
     f1 = float(beam.natural_frequencies(1)[0])
     blade = SaderBlade().gamma(fluid.reynolds(2.0 * np.pi * f1, beam.width))

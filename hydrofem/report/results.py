@@ -1,18 +1,11 @@
-"""The two everyday studies, as thin wrappers over :func:`hydrofem.study.solve`.
-
-* :func:`run_case` — what ``hydrofem run`` does: one case, all its floor gaps and positions,
-  spectra, peaks and time series, returned as :class:`Results` (the study Dataset with views
-  per model, a summary and file writers).
-* :func:`sweep_floor_gaps` — what ``hydrofem sweep`` does: the peaks of every mode over many
-  floor gaps, returned as the study Dataset itself.
-
-Both produce the same schema (see :mod:`hydrofem.study`): the same variable names for the same
-quantities.
+"""What ``hydrofem run`` does: :func:`run_case`, a thin wrapper over
+:func:`hydrofem.study.pipeline.solve` for one case (all its floor gaps and positions, spectra,
+peaks and time series), returned as :class:`Results`: the study Dataset (schema
+:mod:`hydrofem.study.schema`) with views per model, its summaries and its files.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -22,14 +15,14 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .case import Case
-from .hydrodynamics import SaderBlade
-from .io import atomic_output_dir, check_output_path
-from .schema import peaks_of
-from .spectrum import Peak, noise_spectrum
-from .study import REFERENCE_LABEL, ModelResult, gap_label, solve
+from ..hydrodynamics import SaderBlade
+from ..physics.spectrum import Peak, noise_spectrum
+from ..study.case import Case
+from ..study.pipeline import REFERENCE_LABEL, ModelResult, gap_label, solve
+from ..study.schema import peaks_of
+from ..utils.io import atomic_output_dir, check_output_path
 
-__all__ = ["Results", "StoredSpectrum", "run_case", "sweep_floor_gaps"]
+__all__ = ["Results", "StoredSpectrum", "run_case"]
 
 
 @dataclass(frozen=True)
@@ -41,7 +34,7 @@ class Results:
     case : Case
         The case.
     dataset : xarray.Dataset
-        The study (schema: :mod:`hydrofem.study`); the single source of every number here.
+        The study (schema: :mod:`hydrofem.study.pipeline`); the single source of every number here.
     """
 
     case: Case
@@ -80,7 +73,7 @@ class Results:
     @cached_property
     def table(self):
         """The FEM :class:`~hydrofem.tables.GammaTable` over all floor gaps (from the Dataset)."""
-        from .tables import GammaTable
+        from ..tables import GammaTable
 
         ds = self.dataset
         return GammaTable(values=ds["gamma_real"].values + 1j * ds["gamma_imag"].values,
@@ -90,7 +83,7 @@ class Results:
     def axial_table(self):
         """The :class:`~hydrofem.tables.axial.AxialGammaTable` of an axial-flow run (``None``
         for 2D), from the Dataset's ``axial_gamma_*`` variables."""
-        from .tables import AxialGammaTable
+        from ..tables import AxialGammaTable
 
         ds = self.dataset
         if "axial_gamma_real" not in ds:
@@ -102,7 +95,7 @@ class Results:
 
     def _table_parts(self) -> dict:
         """The table arguments besides the values, as stored in the Dataset."""
-        from .tables import SectionInfo
+        from ..tables import SectionInfo
 
         ds = self.dataset
         return dict(reynolds=ds["reynolds"].values, floor_gaps=ds["floor_gap"].values,
@@ -182,8 +175,8 @@ class Results:
 
     def _axial_spectrum(self, floor_gap, x0, frequencies):
         """The coupled spectrum of an axial-flow run at (floor gap, x0), from its table."""
-        from .modal import coupled_spectrum
-        from .study_axial import AxialSpectrum
+        from ..physics.modal import coupled_spectrum
+        from ..study.axial import AxialSpectrum
 
         case, table = self.case, self.axial_table
         if table is None:
@@ -197,19 +190,19 @@ class Results:
     # ---- text ----------------------------------------------------------------------------
     def summary_table(self) -> str:
         """One-screen summary: per floor gap, x0 and mode, f_p,n, G_W,p,n and Q_n vs the blade."""
-        from .report import summary_text
+        from .summary import summary_text
 
         return summary_text(self.dataset)
 
     def to_markdown(self) -> str:
         """Markdown version of :meth:`summary_table`."""
-        from .report import summary_markdown
+        from .summary import summary_markdown
 
         return summary_markdown(self.dataset)
 
     def to_dict(self) -> dict:
         """JSON-able summary (SI units; ``null`` for infinite or undefined values)."""
-        from .report import summary_dict
+        from .summary import summary_dict
 
         return summary_dict(self.dataset)
 
@@ -222,7 +215,7 @@ class Results:
         """Write ``results.nc``, ``summary.json``, ``summary.md`` and the PNG figures.
 
         Atomic: everything goes into a temporary directory next to ``out_dir`` first and is
-        moved into place only when complete (:func:`hydrofem.io.atomic_output_dir`).
+        moved into place only when complete (:func:`hydrofem.utils.io.atomic_output_dir`).
 
         Returns
         -------
@@ -239,7 +232,7 @@ class Results:
         """Write all output files into the existing ``directory`` (not atomic); return names.
 
         ``figures=False``: the data files only (:func:`hydrofem.report.write_results`)."""
-        from .report import write_results
+        from .figures import write_results
 
         return write_results(self, Path(directory), prefix, gamma_figure=gamma_figure,
                              figures=figures)
@@ -248,7 +241,7 @@ class Results:
 @dataclass(frozen=True)
 class StoredSpectrum:
     """A sampled spectrum read from a study Dataset (:meth:`Results.stored_spectrum`): what the
-    figures draw of a :class:`~hydrofem.spectrum.Spectrum`, without its model.
+    figures draw of a :class:`~hydrofem.physics.spectrum.Spectrum`, without its model.
 
     Attributes
     ----------
@@ -316,7 +309,7 @@ def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=
     Parameters
     ----------
     case : Case, str or path-like, optional
-        A :class:`~hydrofem.case.Case`, a TOML case file or a built-in case name (default:
+        A :class:`~hydrofem.study.case.Case`, a TOML case file or a built-in case name (default:
         the built-in ``paper-air``).
     out : path-like, optional
         If given, :meth:`Results.write` the outputs there (atomically).
@@ -340,7 +333,7 @@ def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=
         Unknown case or key, missing section, floor gap <= 0, x0 outside (0, 1) (all raised
         before any work or any file is written); a failed FEM solve re-raises its error.
     """
-    from .study import _as_case
+    from ..study.pipeline import _as_case
 
     case = _as_case(case)
     check_output_path(out)
@@ -350,60 +343,3 @@ def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=
     if out is not None:
         results.write(out)
     return results
-
-
-def sweep_floor_gaps(problem, floor_gaps=None, *, x0=None, reynolds=None, discretisation=None,
-                     workers=None, scheduler=None, dask_local=None, progress=True,
-                     model_factory=None, cache=True):
-    """Peak frequencies, peak PSDs and quality factors of every mode against the floor gap.
-
-    Parameters
-    ----------
-    problem : Case, str or path
-        What to compute: a :class:`~hydrofem.case.Case` (e.g. from
-        :meth:`Case.from_parameters`), a case file or a built-in case name.
-    floor_gaps : array_like, optional
-        Floor gaps l_f in m (> 0, distinct; sorted in the result). Default: the case's.
-    x0 : float or sequence of float, optional
-        Measurement positions in (0, 1), overriding the case's.
-    reynolds : array_like or mapping, optional
-        Re grid of the Gamma tables (an array, or ``{"re_min", "re_max", "n", "kind"}``).
-    discretisation : mapping, optional
-        FEM options overriding the case's ``[fem]`` (e.g. ``{"order": 3}``).
-    workers, scheduler, dask_local
-        The execution backend (see :func:`hydrofem.study.solve`).
-    progress, model_factory, cache
-        As for :func:`hydrofem.study.solve`.
-
-    Returns
-    -------
-    xarray.Dataset
-        The study schema with the ``peaks`` outputs: dims ``(floor_gap, x0, mode)``. A floor
-        gap whose task failed is NaN (and ``failed`` True), its error in
-        ``attrs["failures"]``, and one :class:`hydrofem.study.SweepWarning` lists them all.
-    """
-    from .study import _as_case
-
-    case = _as_case(problem)
-    changes = {}
-    if reynolds is not None:
-        changes["reynolds"] = reynolds
-    if discretisation is not None:
-        changes["fem"] = discretisation
-    if changes:
-        case = _with_grid_and_fem(case, **changes)
-    return solve(case, floor_gaps=floor_gaps, x0=x0, outputs=("peaks",), workers=workers,
-                 scheduler=scheduler, dask_local=dask_local, progress=progress, cache=cache,
-                 model_factory=model_factory)
-
-
-def _with_grid_and_fem(case: Case, reynolds=None, fem=None) -> Case:
-    """The case with another Re grid (array or mapping) and/or FEM options."""
-    changes = {}
-    if fem is not None:
-        if not isinstance(fem, Mapping):
-            raise ValueError(f"discretisation must be a mapping, got {type(fem).__name__}")
-        changes["fem"] = dict(fem)
-    if reynolds is not None:
-        changes["reynolds"] = reynolds  # an array or a mapping, validated by Case
-    return dataclasses.replace(case, **changes)

@@ -64,19 +64,18 @@ from functools import lru_cache
 
 import numpy as np
 
-from ._modal_linalg import (
-    inverse,
-    modal_sum,
-    pair_coefficients,
-    parity_blocks,
-    shared_response,
+from ..hydrodynamics.base import check_width, gamma_at, supports_axial_flow
+from ..utils.validation import (
+    require_count,
+    require_position,
+    require_positive,
+    require_positive_array,
 )
-from ._modal_linalg import sine_coefficients as _sine_coefficients
-from ._validation import require_count, require_position, require_positive, require_positive_array
 from .beam import Beam
 from .constants import BOLTZMANN
 from .fluid import Fluid
-from .hydrodynamics.base import check_width, gamma_at, supports_axial_flow
+from .modal_linalg import inverse, modal_sum, pair_coefficients, parity_blocks, shared_response
+from .modal_linalg import sine_coefficients as _sine_coefficients
 from .spectrum import Peak, _bracket, _refine_maxima, mass_loading
 
 HYDRODYNAMICS = ("full", "uncoupled", "diagonal")
@@ -390,7 +389,7 @@ class CoupledSpectrum:
         return shared_response(_coupled_response_on_grid if grid else _coupled_response, *args)
 
     def peaks(self, grid_points: int | None = None) -> list[Peak]:
-        """One :class:`hydrofem.spectrum.Peak` per mode, on the continuous total spectrum.
+        """One :class:`hydrofem.physics.spectrum.Peak` per mode, on the continuous total spectrum.
 
         As ``Spectrum.peaks``: mode n's own peak is the maximum of its diagonal contribution
         (in fn/50 ... 1.5 fn); its peak is the highest local maximum of the total between the

@@ -4,7 +4,8 @@ For every mode n of a beam in a fluid, :func:`mode_diagnostics` collects the num
 uses to decide whether the continuum (Euler-Bernoulli + Navier-Stokes) description holds:
 
 * f_n, the natural frequency in vacuum, and f_p,n, the peak frequency of the mode in the fluid's
-  noise spectrum (:meth:`hydrofem.spectrum.Spectrum.peaks`; for a masked mode, the peak of the
+  noise spectrum (:meth:`hydrofem.physics.spectrum.Spectrum.peaks`; for a masked mode, the peak of
+  the
   mode's own term, flagged ``is_maximum = False``);
 * the Stokes length delta_s,n = sqrt(nu_f / omega_p,n) and the frequency Reynolds number
   Re_n = rho_f omega_p,n b^2 / (4 mu_f) at omega_p,n = 2 pi f_p,n;
@@ -15,7 +16,8 @@ uses to decide whether the continuum (Euler-Bernoulli + Navier-Stokes) descripti
   the continuum description is taken to hold for Wi_n + Kn < :data:`CONTINUUM_LIMIT`;
 * the modal effective mass m_n = k_n / omega_n^2, spring constant k_n and quality factor Q_n.
 
-lambda_f (mean free path) and tau_f (relaxation time) come from the :class:`~hydrofem.fluid.Fluid`;
+lambda_f (mean free path) and tau_f (relaxation time) come from the
+:class:`~hydrofem.physics.fluid.Fluid`;
 if either is ``None`` the quantities that need it are ``None`` (printed as ``n/a``) and
 ``continuum_ok`` is ``None`` (unknown).
 
@@ -32,12 +34,12 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ._validation import require_count, require_position, require_positive
+from ..hydrodynamics.base import HydrodynamicModel, check_width
+from ..utils.units import HZ_TO_MHZ, M_TO_UM
+from ..utils.validation import require_count, require_position, require_positive
 from .beam import Beam
 from .fluid import Fluid
-from .hydrodynamics.base import HydrodynamicModel, check_width
 from .spectrum import Spectrum, _noise_spectrum
-from .units import HZ_TO_MHZ, M_TO_UM
 
 #: Upper bound of the continuum measure Wi_n + Kn below which the continuum description is
 #: accepted. Kara et al. (2017) find the continuum approximation valid for Wi + Kn <~ 1; the
@@ -59,7 +61,7 @@ class ModeDiagnostics:
     natural_frequency : float
         f_n in vacuum, Hz.
     peak_frequency : float
-        f_p,n in the fluid, Hz (see :class:`hydrofem.spectrum.Peak`).
+        f_p,n in the fluid, Hz (see :class:`hydrofem.physics.spectrum.Peak`).
     is_maximum : bool
         Whether the total noise spectrum has a local maximum for this mode.
     is_node : bool
@@ -200,7 +202,8 @@ def diagnostics_from_spectrum(spectrum: Spectrum) -> DiagnosticsTable:
     Parameters
     ----------
     spectrum : Spectrum
-        From :func:`hydrofem.spectrum.noise_spectrum`. Its peaks are located on the continuous
+        From :func:`hydrofem.physics.spectrum.noise_spectrum`. Its peaks are located on the
+        continuous
         spectrum, so the frequency sampling of ``spectrum`` does not matter.
     """
     beam: Beam = spectrum.beam

@@ -28,11 +28,11 @@ import math
 
 import numpy as np
 
-from ._validation import require_positive
+from ..hydrodynamics.base import HydrodynamicModel, check_width
+from ..utils.validation import require_positive
 from .beam import Beam
 from .constants import BOLTZMANN
 from .fluid import Fluid
-from .hydrodynamics.base import HydrodynamicModel, check_width
 from .spectrum import _noise_spectrum
 
 #: Frequency band integrated, relative to the first and the last natural frequency.
@@ -50,7 +50,8 @@ RINGDOWN_SAMPLES_PER_PERIOD = 50
 #: A ring-down window is long enough when |W(x0, t)| over its last tenth stays below this
 #: fraction of W(x0, 0) (:func:`ringdown_tail`). The paper's windows leave ~0.5-1 % (air,
 #: 40 tau_1) and far less (water); an overdamped squeeze film decays much more slowly than the
-#: unbounded Q_1 the default window is set from, and :func:`hydrofem.study.solve` then doubles
+#: unbounded Q_1 the default window is set from, and :func:`hydrofem.study.pipeline.solve` then
+#: doubles
 #: the window (:func:`longer_ringdown_times`) until the tail is below this or the window
 #: reaches RINGDOWN_MAX_PERIODS.
 RINGDOWN_TAIL = 0.05
@@ -92,8 +93,8 @@ def peak_quadrature_frequencies(natural_frequencies, centres, widths,
                                 resolution: float = 1.0) -> np.ndarray:
     """The grid of :func:`quadrature_frequencies` from its ingredients (Hz): the natural
     frequencies (for the band 1e-6 f_1 ... 100 f_N), the peak centres f_n and half-widths
-    w_n of the excited modes. For spectra that are not a :class:`hydrofem.spectrum.Spectrum`
-    (the coupled spectrum of :mod:`hydrofem.modal`): centres and widths from its peaks."""
+    w_n of the excited modes. For spectra that are not a :class:`hydrofem.physics.spectrum.Spectrum`
+    (the coupled spectrum of :mod:`hydrofem.physics.modal`): centres and widths from its peaks."""
     resolution = require_positive("resolution", resolution)
     a, b = PEAK_DENSITY * resolution, LOG_DENSITY * resolution
     fn = np.asarray(natural_frequencies, dtype=float)

@@ -21,7 +21,8 @@ that accounts for the floor, gray / red dashed for the odd / even modal terms
 * :func:`plot_timeseries`, :func:`plot_ringdowns` — ring-down W (nm, left axis) and
   autocorrelation (nm^2, right axis) against t / tau_1.
 * :func:`plot_gamma` — Gamma' and Gamma'' vs Re, log-log, one panel each.
-* :func:`plot_closeup`, :func:`plot_fit`; the sweep figure is in :mod:`hydrofem.plotting_sweep`.
+* :func:`plot_closeup`, :func:`plot_fit`; the sweep figure is in
+:mod:`hydrofem.report.plotting_sweep`.
 """
 
 from __future__ import annotations
@@ -39,8 +40,8 @@ from matplotlib.figure import Figure
 from matplotlib.mathtext import MathTextParser
 from matplotlib.ticker import NullLocator
 
-from .constants import BOLTZMANN
-from .units import HZ_TO_MHZ, M2_TO_NM2, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ, S_TO_US
+from ..physics.constants import BOLTZMANN
+from ..utils.units import HZ_TO_MHZ, M2_TO_NM2, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ, S_TO_US
 
 #: Resolution of saved PNGs.
 DPI = 150

@@ -1,4 +1,4 @@
-"""The Dataset schema of every study: what :func:`hydrofem.study.solve` returns.
+"""The Dataset schema of every study: what :func:`hydrofem.study.pipeline.solve` returns.
 
 Dimensions: the sweep coordinates (in the order given, e.g. ``wall_gap`` or ``tension``), then
 ``floor_gap`` (m), ``x0`` (position / length), ``mode`` (1..N), ``frequency`` (Hz), ``time``
@@ -27,7 +27,7 @@ natural_frequency         (..., mode)                            Hz          alw
 
 With axial flow (``attrs["hydrodynamics"]`` ``"diagonal"`` or ``"full"``, ``attrs["n_harmonics"]``
 J, 0 when no harmonic sum is used) the variables keep their names and dims, with the meanings
-of :mod:`hydrofem.study_axial`; ``gamma_real``/``gamma_imag`` are the kappa = 0 slice (the 2D
+of :mod:`hydrofem.study.axial`; ``gamma_real``/``gamma_imag`` are the kappa = 0 slice (the 2D
 Gamma), and ``axial_gamma_real``/``axial_gamma_imag`` hold Gamma(Re, kappa) over an extra
 ``axial_wavenumber`` dim (kappa = k b of the table nodes; only when every sweep point has the
 same nodes, i.e. no sweep of the length or width). The unbounded reference stays Sader's 2D
@@ -48,9 +48,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .io import canonical_json
-from .spectrum import Peak, Spectrum
-from .timedomain import DEFAULT_INITIAL_DEFLECTION
+from ..physics.spectrum import Peak, Spectrum
+from ..physics.timedomain import DEFAULT_INITIAL_DEFLECTION
+from ..utils.io import canonical_json
 
 __all__ = ["INITIAL_DEFLECTION", "REFERENCE_MODEL", "STAGES", "VARIABLES", "ModelResult",
            "assemble", "peaks_of"]
@@ -74,7 +74,7 @@ class ModelResult:
     spectrum : Spectrum
         G_W(x0, f) on the case's frequency grid (m^2/Hz).
     peaks : tuple of Peak
-        One per mode (see :meth:`hydrofem.spectrum.Spectrum.peaks`).
+        One per mode (see :meth:`hydrofem.physics.spectrum.Spectrum.peaks`).
     times : ndarray or None
         t in s (None if the time series were not asked for).
     ringdown : ndarray or None
@@ -308,8 +308,8 @@ def _point_key(study, index: tuple, gap: float) -> str:
 
 
 def _provenance(study, box, builds, points, timings, elapsed) -> dict:
-    from . import __version__
-    from .tables import SectionInfo
+    from ..tables import SectionInfo
+    from ..version import __version__
 
     case, gaps = study.case, study.gaps
     failures, task_warnings, seconds, cpu = {}, {}, [], []
@@ -368,7 +368,7 @@ def _provenance(study, box, builds, points, timings, elapsed) -> dict:
 
 def _factory_description(factory) -> str:
     """Import path of a model factory (plus its repr for configured instances)."""
-    from .tables.build import factory_identity
+    from ..tables.build import factory_identity
 
     return factory_identity(factory)
 
@@ -376,7 +376,7 @@ def _factory_description(factory) -> str:
 
 
 def peaks_of(ds, x0: float, floor_gap: float | None = None) -> tuple[Peak, ...]:
-    """The :class:`~hydrofem.spectrum.Peak` of every mode at ``x0`` from a study Dataset.
+    """The :class:`~hydrofem.physics.spectrum.Peak` of every mode at ``x0`` from a study Dataset.
 
     ``floor_gap=None`` gives the unbounded reference (``unbounded_*`` variables). The Dataset
     must hold the ``peaks`` outputs and no sweep dimension other than floor_gap and x0.

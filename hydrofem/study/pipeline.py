@@ -7,7 +7,7 @@ works in two stages:
 1. **Gamma tables.** For every box geometry of the study (the case's cross-section and wall
    gap, or each value of a swept geometry parameter) one :class:`~hydrofem.tables.GammaTable`
    over all floor gaps is built, or loaded from the disk cache, on the chosen execution
-   backend (:mod:`hydrofem.parallel`: in-process, local processes or Dask). A floor gap whose
+   backend (:mod:`hydrofem.utils.parallel`: in-process, local processes or Dask). A floor gap whose
    solve fails is recorded (NaN in the result, ``failed`` True, the error in
    ``attrs["failures"]``) and the study goes on.
    With ``case.hydrodynamics`` ``"diagonal"`` or ``"full"`` the tables are over (floor gap,
@@ -17,10 +17,10 @@ works in two stages:
    autocorrelation and ring-down (eqs. ``eq:auto``, ``eq:noise``), computed in this process
    (analytic modal sums, milliseconds each); and the same for the unbounded reference, Sader's
    zero-thickness blade (the paper's theory). With axial flow: the coupled spectrum of
-   :mod:`hydrofem.modal` and its cosine transform (:mod:`hydrofem.study_axial`, which says
+   :mod:`hydrofem.physics.modal` and its cosine transform (:mod:`hydrofem.study.axial`, which says
    what each variable means then).
 
-The result follows one schema, described (and assembled) in :mod:`hydrofem.schema`.
+The result follows one schema, described (and assembled) in :mod:`hydrofem.study.schema`.
 """
 
 from __future__ import annotations
@@ -36,21 +36,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validation import require_positive_array
-from .case import BOX_PARAMETERS, SWEEPABLE, Case, check_plausible_geometry, load_case
-from .diagnostics import ContinuumWarning, gap_knudsen_warning
-from .hydrodynamics import SaderBlade
-from .io import canonical_json
-from .parallel import Backend, choose_backend, reissue_warnings
-from .schema import INITIAL_DEFLECTION, STAGES, ModelResult, assemble
-from .spectrum import noise_spectrum
-from .study_axial import (
-    axial_model_result,
-    axial_wavenumbers_of,
-    check_axial_factory,
-    record_timings,
-)
-from .timedomain import (
+from ..hydrodynamics import SaderBlade
+from ..physics.diagnostics import ContinuumWarning, gap_knudsen_warning
+from ..physics.spectrum import noise_spectrum
+from ..physics.timedomain import (
     RINGDOWN_TAIL,
     autocorrelation,
     longer_ringdown_times,
@@ -58,7 +47,13 @@ from .timedomain import (
     ringdown_tail,
     ringdown_times,
 )
-from .units import M_TO_UM
+from ..utils.io import canonical_json
+from ..utils.parallel import Backend, choose_backend, reissue_warnings
+from ..utils.units import M_TO_UM
+from ..utils.validation import require_positive_array
+from .axial import axial_model_result, axial_wavenumbers_of, check_axial_factory, record_timings
+from .case import BOX_PARAMETERS, SWEEPABLE, Case, check_plausible_geometry, load_case
+from .schema import INITIAL_DEFLECTION, STAGES, ModelResult, assemble
 
 __all__ = [
     "INITIAL_DEFLECTION",
@@ -97,7 +92,7 @@ def model_result(case: Case, model, x0: float, *, times=None, timeseries: bool =
     x0 : float
         Normalised position in (0, 1).
     times : ndarray, optional
-        Ring-down times in s (default: :func:`hydrofem.timedomain.ringdown_times` of the
+        Ring-down times in s (default: :func:`hydrofem.physics.timedomain.ringdown_times` of the
         model's own first peak).
     timeseries : bool
         Compute C(t) and W(x0, t) (the slow part: one cosine transform, ~0.3 s).
@@ -131,7 +126,8 @@ def ringdown_window(case: Case) -> np.ndarray:
     Q_1 is that of the unbounded reference at the case's first position, so every model and
     floor gap of a study shares one time axis (40 tau_1 in air, 10 tau_1 in water, as in the
     paper). :func:`solve` doubles it while a ring-down has not decayed below
-    :data:`~hydrofem.timedomain.RINGDOWN_TAIL` in its last tenth (a floor's squeeze film can make
+    :data:`~hydrofem.physics.timedomain.RINGDOWN_TAIL` in its last tenth (a floor's squeeze film
+    can make
     the decay far slower than the unbounded Q_1 says), up to RINGDOWN_MAX_PERIODS tau_1.
     """
     probe = noise_spectrum(case.beam, case.fluid, SaderBlade(), case.x0[0],
@@ -157,7 +153,7 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     Parameters
     ----------
     case : Case, str or path-like, optional
-        A :class:`~hydrofem.case.Case`, a TOML case file or a built-in case name (default:
+        A :class:`~hydrofem.study.case.Case`, a TOML case file or a built-in case name (default:
         ``paper-air``).
     floor_gaps : array_like, optional
         Floor gaps l_f in m (> 0, distinct; sorted in the result). Default: the case's.
@@ -165,12 +161,12 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
         Positions in (0, 1), overriding the case's.
     sweep : mapping, optional
         Further coordinates, ``{name: values}``, with names from
-        :data:`hydrofem.case.SWEEPABLE` (e.g. ``{"wall_gap": [5e-6, 10e-6]}`` in m,
+        :data:`hydrofem.study.case.SWEEPABLE` (e.g. ``{"wall_gap": [5e-6, 10e-6]}`` in m,
         ``{"tension": [...]}`` in N). Each becomes a dimension of the result, in the order
         given, before ``floor_gap``.
     outputs : sequence of str
         Any of :data:`OUTPUTS`: ``"peaks"``, ``"spectra"``, ``"timeseries"``, ``"gamma"``.
-    backend : hydrofem.parallel.Backend, optional
+    backend : hydrofem.utils.parallel.Backend, optional
         Where the FEM solves run; or give one of ``workers`` (local processes, default all
         cores; 1: in-process), ``scheduler`` (``"tcp://HOST:PORT"`` of a Dask scheduler) or
         ``dask_local`` (a temporary Dask LocalCluster of that many workers).
@@ -196,7 +192,7 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     ------
     ValueError
         Bad input (before any work is done).
-    hydrofem.parallel.SchedulerConnectionError
+    hydrofem.utils.parallel.SchedulerConnectionError
         The Dask scheduler cannot be reached.
     """
     t_start = time.perf_counter()
@@ -320,7 +316,7 @@ def _backend(backend, workers, scheduler, dask_local) -> Backend:
     if backend is None:
         return choose_backend(workers=workers, scheduler=scheduler, dask_local=dask_local)
     if not isinstance(backend, Backend):
-        raise ValueError(f"backend must be a hydrofem.parallel.Backend, got {backend!r}")
+        raise ValueError(f"backend must be a hydrofem.utils.parallel.Backend, got {backend!r}")
     if any(v is not None for v in (workers, scheduler, dask_local)):
         raise ValueError("give either backend or one of workers, scheduler, dask_local")
     return backend
@@ -331,7 +327,7 @@ def _backend(backend, workers, scheduler, dask_local) -> Backend:
 # ============================================================================================
 def _geometry_key(case: Case) -> str:
     """What a Gamma table depends on, besides the floor gaps and the Re grid."""
-    from .tables import SectionInfo
+    from ..tables import SectionInfo
 
     return canonical_json({"section": SectionInfo.from_section(case.fem_section()).as_dict(),
                            "wall_gap": case.wall_gap, "fem": dict(case.fem)})
@@ -341,7 +337,7 @@ def table_requests(case) -> list:
     """The Gamma tables that :func:`solve` of ``case`` builds, as
     :class:`hydrofem.tables.prefetch.TableRequest` (for :func:`hydrofem.tables.prefetch.prefetch`:
     several studies' tables solved in one pool)."""
-    from .tables.prefetch import TableRequest
+    from ..tables.prefetch import TableRequest
 
     case = _as_case(case)
     section, wall_gap, gaps, reynolds, kappas, discretisation = _table_arguments(
@@ -359,7 +355,7 @@ def _table_arguments(case, gaps, reynolds) -> tuple:
 
 def _build_tables(cases, gaps, reynolds, backend, cache, progress, model_factory) -> list:
     """One :class:`hydrofem.tables.BuildResult` per point (points of one geometry share it)."""
-    from .tables import AxialGammaTable, GammaTable
+    from ..tables import AxialGammaTable, GammaTable
 
     by_geometry: dict[str, object] = {}
     out = []
@@ -428,7 +424,7 @@ def _box_results(cases, gaps, builds, times, outputs, progress, timings) -> _Box
 
 
 def _ringdown_tail(box: _BoxResults, reference: dict) -> float:
-    """The largest :func:`~hydrofem.timedomain.ringdown_tail` of a study's ring-downs."""
+    """The largest :func:`~hydrofem.physics.timedomain.ringdown_tail` of a study's ring-downs."""
     results = [r for rs in [*box.results.values(), *reference.values()] for r in rs]
     tails = [ringdown_tail(r.ringdown) for r in results if r.ringdown is not None]
     return max((t for t in tails if math.isfinite(t)), default=0.0)  # NaN: a failed point

@@ -3,7 +3,7 @@ natural frequencies, mode shapes, modal spring constants.
 
 ``Beam(..., ends="clamped-clamped")`` (the default) is the paper's tensioned beam below;
 ``ends="clamped-free"`` is a cantilever (tension must be 0), whose modes are in
-:mod:`hydrofem._cantilever`, and whose free tip x0 = 1 is a legal position.
+:mod:`hydrofem.physics.cantilever`, and whose free tip x0 = 1 is a legal position.
 
 Theory (Bokaian 1990; paper Sec. III, refs. ari:2021 and barbish:2022). With x in [0, 1] the
 axial coordinate normalised by the length L, the free vibrations W(x) e^{-i omega t} obey
@@ -38,13 +38,13 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
-from ._cantilever import cantilever_mode_shapes, cantilever_roots
-from ._validation import (
+from ..utils.validation import (
     require_count,
     require_nonnegative,
     require_position,
     require_positive,
 )
+from .cantilever import cantilever_mode_shapes, cantilever_roots
 
 # A mode whose |phi_n(x0)| (normalised, rms 1) is below this is treated as having a node at x0:
 # its spring constant is infinite and it contributes nothing. 1e-9 corresponds to

@@ -1,7 +1,7 @@
-"""Linear algebra of :mod:`hydrofem.modal`: the sine coefficients of eq. (M1), the modal
+"""Linear algebra of :mod:`hydrofem.physics.modal`: the sine coefficients of eq. (M1), the modal
 sums of eq. (M3) as matrix products, the two parity blocks, and H on large grids reused.
 
-Private (no public API): :mod:`hydrofem.modal` documents the equations.
+Private (no public API): :mod:`hydrofem.physics.modal` documents the equations.
 """
 
 from __future__ import annotations
@@ -125,7 +125,8 @@ _shared: OrderedDict = OrderedDict()
 
 def shared_response(compute, beam: Beam, fluid: Fluid, model, f: np.ndarray, n_modes: int,
                     n_harmonics: int, uncoupled: bool) -> np.ndarray:
-    """``compute(beam, fluid, model, f, ...)`` (``hydrofem.modal._coupled_response``), reused
+    """``compute(beam, fluid, model, f, ...)`` (``hydrofem.physics.modal._coupled_response``),
+    reused
     for the same immutable model on the same large grid.
 
     H does not depend on x0, so the spectra of one floor gap at several positions (the

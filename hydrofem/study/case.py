@@ -26,7 +26,15 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ._case_file import (
+from ..physics.beam import Beam
+from ..physics.fluid import Fluid
+from ..utils.validation import (
+    require_plausible_beam,
+    require_plausible_gap,
+    require_position,
+    require_positive_array,
+)
+from .case_file import (
     BUILTIN_CASES,
     DEFAULT_HYDRODYNAMICS,
     DEFAULT_N_FREQUENCIES,
@@ -52,14 +60,6 @@ from ._case_file import (
     distinct_positives,
     read_section,
 )
-from ._validation import (
-    require_plausible_beam,
-    require_plausible_gap,
-    require_position,
-    require_positive_array,
-)
-from .beam import Beam
-from .fluid import Fluid
 
 try:  # Python >= 3.11
     import tomllib
@@ -135,11 +135,12 @@ class Case:
     hydrodynamics : str
         One of :data:`HYDRODYNAMICS_CHOICES`: ``"2d"`` (one Gamma(Re) per floor gap, paper eq.
         ``eq:gx``), ``"diagonal"`` (axial flow, Gamma_nn = Gamma(omega, kappa_n)) or
-        ``"full"`` (the modal matrix Gamma_nm and the coupled spectrum, :mod:`hydrofem.modal`).
+        ``"full"`` (the modal matrix Gamma_nm and the coupled spectrum,
+        :mod:`hydrofem.physics.modal`).
         Default :data:`DEFAULT_HYDRODYNAMICS`.
     n_harmonics : int or None
         J, the axial harmonics of ``"full"`` (>= n_modes); ``None``: the package default
-        (:data:`hydrofem.modal.DEFAULT_HARMONICS`); ignored by ``"2d"`` and ``"diagonal"``
+        (:data:`hydrofem.physics.modal.DEFAULT_HARMONICS`); ignored by ``"2d"`` and ``"diagonal"``
         (see :meth:`harmonics`).
     """
 
@@ -307,13 +308,14 @@ class Case:
         return self.hydrodynamics != "2d"
 
     def harmonics(self) -> int:
-        """J used by the case: ``n_harmonics`` or :data:`hydrofem.modal.DEFAULT_HARMONICS` for
+        """J used by the case: ``n_harmonics`` or :data:`hydrofem.physics.modal.DEFAULT_HARMONICS`
+        for
         ``"full"``; 0 (none) for ``"2d"`` and ``"diagonal"``, which use no harmonic sum."""
         if self.hydrodynamics != "full":
             return 0
         if self.n_harmonics is not None:
             return self.n_harmonics
-        from .modal import DEFAULT_HARMONICS
+        from ..physics.modal import DEFAULT_HARMONICS
 
         return max(DEFAULT_HARMONICS, self.n_modes)
 
@@ -334,7 +336,7 @@ class Case:
             return np.array(self.reynolds)
         if self.table:
             return _table_grid(self.table)
-        from .tables import reynolds_grid, reynolds_grid_for
+        from ..tables import reynolds_grid, reynolds_grid_for
 
         grid = reynolds_grid_for(self.beam, self.fluid, self.n_modes)
         f = self.frequencies()
@@ -351,7 +353,7 @@ class Case:
         ``hydrofem.fem.Rectangle(width, thickness)`` or ``Circle(width)``."""
         if not isinstance(self.section, str):
             return self.section
-        from .fem.geometry import Circle, Rectangle
+        from ..fem.geometry import Circle, Rectangle
 
         if self.section == "circle":
             return Circle(self.beam.width)
@@ -359,7 +361,7 @@ class Case:
 
     def boxes(self) -> tuple:
         """One ``hydrofem.fem.Box(wall_gap, floor_gap)`` per floor gap."""
-        from .fem.geometry import Box
+        from ..fem.geometry import Box
 
         return tuple(Box(self.wall_gap, g) for g in self.floor_gaps)
 
@@ -395,7 +397,7 @@ def _cantilever_positions(x0) -> tuple[float, ...]:
 def check_plausible_geometry(beam: Beam, wall_gap: float | None = None, floor_gaps=()) -> None:
     """``ValueError`` for geometry implausible for the beam (a unit slip, e.g. micrometres
     typed as metres): a beam larger than a millimetre (a centimetre long), or a wall or floor
-    gap (m) more than :data:`hydrofem._validation.MAX_GAP_WIDTHS` beam widths away. The
+    gap (m) more than :data:`hydrofem.utils.validation.MAX_GAP_WIDTHS` beam widths away. The
     message names the key, the value and the likely slip ("did you mean 10e-6 (10 um)?")."""
     require_plausible_beam(beam.length, beam.width, beam.thickness)
     if wall_gap is not None:

@@ -1,13 +1,13 @@
 """The floor-gap sweep figure (:func:`sweep_figure`, :func:`plot_sweep`), in the conventions of
-:mod:`hydrofem.plotting` (constrained layout, legend outside, mathtext units)."""
+:mod:`hydrofem.report.plotting` (constrained layout, legend outside, mathtext units)."""
 
 from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..utils.units import M_TO_UM, PSD_TO_NM2_PER_GHZ
 from .plotting import CYCLE_COLOURS, LEGEND, _new_figure, _save, x0_text
-from .units import M_TO_UM, PSD_TO_NM2_PER_GHZ
 
 __all__ = ["MODE_MARKERS", "plot_sweep", "sweep_figure"]
 

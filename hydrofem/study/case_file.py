@@ -2,9 +2,10 @@
 
 One row (:class:`Key`) per key of every TOML table: section, key, SI unit, default, check (the
 TOML type and the accepted range, :class:`Check`) and meaning. From it come the checks and the
-error messages of :func:`read_section` (used by :func:`hydrofem.case.parse_case`) and the schema
+error messages of :func:`read_section` (used by :func:`hydrofem.study.case.parse_case`) and the
+schema
 comment at the top of the built-in case texts (:func:`schema_comment`, :data:`BUILTIN_CASES`).
-The public home of these names is :mod:`hydrofem.case`, which re-exports them.
+The public home of these names is :mod:`hydrofem.study.case`, which re-exports them.
 """
 
 from __future__ import annotations
@@ -16,15 +17,15 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ._validation import (
+from ..physics.fluid import AIR, WATER, Fluid
+from ..utils.units import to_si
+from ..utils.validation import (
     require_count,
     require_nonnegative,
     require_position,
     require_positive,
     require_positive_array,
 )
-from .fluid import AIR, WATER, Fluid
-from .units import to_si
 
 #: Fluids selectable with ``[fluid] preset = "..."``.
 FLUID_PRESETS: Mapping[str, Fluid] = MappingProxyType({"air": AIR, "water": WATER})
@@ -37,7 +38,7 @@ DEFAULT_TEMPERATURE = 298.0
 DEFAULT_N_FREQUENCIES = 3000
 #: Allowed ``[spectrum] hydrodynamics`` values: ``"2d"`` one Gamma(Re) per floor gap (paper eq.
 #: ``eq:gx``), ``"diagonal"`` Gamma_nn = Gamma(omega, kappa_n), ``"full"`` the modal matrix
-#: Gamma_nm (:mod:`hydrofem.modal`, eqs. M3-M6).
+#: Gamma_nm (:mod:`hydrofem.physics.modal`, eqs. M3-M6).
 HYDRODYNAMICS_CHOICES = ("2d", "diagonal", "full")
 #: The hydrodynamics of a case that does not choose one.
 DEFAULT_HYDRODYNAMICS = "2d"
@@ -131,7 +132,7 @@ class Key:
         """``value`` range-checked (any Python type); errors start with ``name`` (the key).
 
         A key with a unit takes quantities: ``"10 um"`` (or a list of them) is converted to
-        the SI :attr:`unit` (:func:`hydrofem.units.to_si`); a plain number is SI."""
+        the SI :attr:`unit` (:func:`hydrofem.utils.units.to_si`); a plain number is SI."""
         name = name or self.key
         if self.check.kind in ("number", "numbers") and self.unit:
             many = self.check.kind == "numbers" and isinstance(value, (list, tuple))
@@ -221,7 +222,7 @@ def default_frequency_range(beam, fluid, n_modes: int) -> tuple[float, float]:
     fluid-loaded first peak (the mass-loading estimate of paper eq. ``eq:gx`` with Sader's
     blade at the vacuum f_1); f_max = :data:`F_MAX_FACTOR` f_N, N = ``n_modes``.
     """
-    from .spectrum import loaded_first_frequency
+    from ..physics.spectrum import loaded_first_frequency
 
     f_n = float(beam.natural_frequencies(n_modes)[-1])
     return float(F_MIN_FACTOR * loaded_first_frequency(beam, fluid)), float(F_MAX_FACTOR * f_n)
@@ -272,7 +273,7 @@ def read_section(section: str | None, data: Mapping, *, toml: bool = True,
 
 
 # --------------------------------------------------------------------------------------------
-# checks of Case fields (hydrofem.case.Case)
+# checks of Case fields (hydrofem.study.case.Case)
 # --------------------------------------------------------------------------------------------
 def _validated_section(section):
     if isinstance(section, str):
@@ -300,7 +301,7 @@ def _validated_table(table: Mapping) -> dict:
 
 
 def _table_grid(table: Mapping) -> np.ndarray:
-    from .tables import reynolds_grid
+    from ..tables import reynolds_grid
 
     return reynolds_grid(table["re_min"], table["re_max"], table["n"], table["kind"])
 

@@ -39,8 +39,8 @@ from collections.abc import Callable, Generator, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
-from ._progress import Progress, report_progress, reporting, validated_weights
-from ._validation import require_count
+from .progress import Progress, report_progress, reporting, validated_weights
+from .validation import require_count
 
 __all__ = [
     "BACKEND_KINDS",
@@ -314,7 +314,7 @@ def run(func: Callable, tasks, backend: Backend, *, progress: bool = True, desc:
         A dask backend is asked for but dask.distributed is not installed.
     """
     if not isinstance(backend, Backend):
-        raise ValueError(f"backend must be a hydrofem.parallel.Backend (see choose_backend), "
+        raise ValueError(f"backend must be a hydrofem.utils.parallel.Backend (see choose_backend), "
                          f"got {backend!r}")
     tasks = list(tasks)
     tracker = Progress(validated_weights(weights, len(tasks)), progress, desc, unit)

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import require_positive, require_positive_array
+from ..utils.validation import require_positive, require_positive_array
 
 
 @dataclass(frozen=True)
