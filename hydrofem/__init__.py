@@ -7,17 +7,36 @@ The public API, in one place (SI units throughout; Sader's e^{-i omega t} conven
 * :mod:`hydrofem.hydrodynamics` — the model contract, ``SaderCylinder``, ``SaderBlade``.
 * :mod:`hydrofem.fem` — cross-section FEM Gamma in a bounded box (NGSolve, imported lazily);
   :mod:`hydrofem.tables` — cached, interpolated Gamma tables (``GammaTable``).
-* :func:`fit_spectrum` — fit a measured spectrum (:mod:`hydrofem.fit`); :func:`read_spectrum`.
+* :func:`fit_spectrum` — fit a measured spectrum (:mod:`hydrofem.fit`), with
+  :class:`FitOptions`; :func:`read_spectrum`.
 * :func:`noise_spectrum` — eq. ``eq:gx``; :func:`autocorrelation`, :func:`ringdown` — eqs.
   ``eq:noise``, ``eq:auto``.
 * :class:`Case`, :func:`load_case` — the problem (a TOML case file, or
   :meth:`Case.from_parameters`).
 * :func:`solve` — the study pipeline: a case in, one :class:`xarray.Dataset` out (schema:
-  :mod:`hydrofem.study.schema`), over floor gaps, positions and any swept parameter.
+  :mod:`hydrofem.study.schema`), over floor gaps, positions and any swept parameter;
+  :class:`Execution` — where its tasks run (processes, dask) and whether bars show.
 * :func:`run_case` (``hydrofem run``, returns :class:`Results`), :func:`sweep_floor_gaps`
   (``hydrofem sweep``), :func:`reproduce` (``hydrofem reproduce``).
+* The exceptions and warnings of :mod:`hydrofem.errors` (``GeometryError``, ``CaseError``,
+  ``ContinuumWarning``, ``WidthMismatchWarning``, ...), to catch or filter by class.
 """
 
+from .errors import (
+    CacheWarning,
+    CaseError,
+    ContinuumWarning,
+    ExtrapolationWarning,
+    FitWarning,
+    GeometryError,
+    MeshScaleWarning,
+    SchedulerConnectionError,
+    SolverError,
+    SolverFallbackWarning,
+    StokesLayerWarning,
+    SweepWarning,
+    WidthMismatchWarning,
+)
 from .physics.beam import Beam
 from .physics.constants import BOLTZMANN
 from .physics.fluid import AIR, WATER, Fluid
@@ -26,19 +45,35 @@ from .physics.timedomain import autocorrelation, ringdown, static_compliance
 from .study.case import Case, load_case
 from .study.pipeline import solve
 from .study.sweep import sweep_floor_gaps
+from .utils.parallel import Execution
 from .version import __version__
 
 __all__ = [
     "AIR",
     "BOLTZMANN",
     "Beam",
+    "CacheWarning",
     "Case",
+    "CaseError",
+    "ContinuumWarning",
+    "Execution",
+    "ExtrapolationWarning",
+    "FitOptions",
     "FitResult",
+    "FitWarning",
     "Fluid",
+    "GeometryError",
+    "MeshScaleWarning",
     "Peak",
     "Results",
+    "SchedulerConnectionError",
+    "SolverError",
+    "SolverFallbackWarning",
     "Spectrum",
+    "StokesLayerWarning",
+    "SweepWarning",
     "WATER",
+    "WidthMismatchWarning",
     "__version__",
     "autocorrelation",
     "fit_spectrum",
@@ -54,11 +89,9 @@ __all__ = [
     "sweep_floor_gaps",
 ]
 
-#: Names exported lazily: hydrofem.fit imports scipy.stats and scipy.signal (~0.3 s), which
-#: nothing but a fit needs (``hydrofem reproduce``, ``run``, ``sweep`` start faster without).
-#: ``Results``, ``run_case`` and ``reproduce`` are the report layer's: ``import hydrofem``
-#: loads no figures or reports.
-_LAZY = {"FitResult": "fit", "fit_spectrum": "fit", "read_spectrum": "fit",
+#: Names exported lazily, from the layers above the study pipeline: ``import hydrofem`` loads
+#: neither the fitting stack (scipy.stats, scipy.signal) nor the figures and reports.
+_LAZY = {"FitOptions": "fit", "FitResult": "fit", "fit_spectrum": "fit", "read_spectrum": "fit",
          "Results": "report.results", "run_case": "report.results",
          "reproduce": "report.reproduce"}
 

@@ -148,7 +148,7 @@ def fit_pulls(beam, fluid, model, x0, frequencies, truth, free, n_draws: int, n_
     backgrounds, no intrinsic loss); each fit starts at the truth, without spike flagging or
     profiles. Returns name -> ndarray of pulls.
     """
-    from .fit import fit_spectrum
+    from .fit import FitOptions, fit_spectrum
     from .fit.model import SpectrumModel
 
     f = np.asarray(frequencies, dtype=float)
@@ -161,10 +161,10 @@ def fit_pulls(beam, fluid, model, x0, frequencies, truth, free, n_draws: int, n_
     pulls = {n: [] for n in free}
     for _ in range(int(n_draws)):
         p = s * rng.gamma(n_averages, 1.0 / n_averages, size=s.size)
-        r = fit_spectrum(f, p, beam, fluid, model, x0, n_averages=n_averages, free=free,
-                         start={n: values[n] for n in free}, seed_from_peaks=False,
-                         flag_spikes=False, profile=(), n_modes=n_modes,
-                         temperature=temperature)
+        options = FitOptions(free=free, start={n: values[n] for n in free},
+                             seed_from_peaks=False, flag_spikes=False, profile=())
+        r = fit_spectrum(f, p, beam, fluid, model, x0, n_averages=n_averages, options=options,
+                         n_modes=n_modes, temperature=temperature)
         for n in free:
             pulls[n].append((r.values[n] - values[n]) / r.errors[n])
     return {n: np.array(v) for n, v in pulls.items()}

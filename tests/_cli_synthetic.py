@@ -8,8 +8,9 @@ import sys
 
 from hydrofem.cli import build_parser, execute
 from hydrofem.cli.sweep import sweep_command
+from hydrofem.errors import GeometryError
 from hydrofem.testing import SyntheticSqueezeFilmFactory
-from hydrofem.utils.validation import GeometryError
+from hydrofem.utils.parallel import Execution
 
 
 class FailingFactory(SyntheticSqueezeFilmFactory):
@@ -29,7 +30,7 @@ def _run(args, factory) -> int:
     """``hydrofem run`` with the synthetic model (all or nothing, as the real command)."""
     from hydrofem.report.results import run_case
 
-    run_case(args.case, out=args.out, progress=False, workers=args.workers,
+    run_case(args.case, out=args.out, execution=Execution(workers=args.workers, progress=False),
              model_factory=factory)
     return 0
 

@@ -9,6 +9,7 @@ from scipy.integrate import quad
 import hydrofem
 from hydrofem.hydrodynamics import SaderBlade
 from hydrofem.physics.spectrum import modal_psd
+from hydrofem.study.case import FrequencyGrid
 
 #: Classical roots of 1 + cos(l) cosh(l) = 0 (e.g. Rao 2007, Table 11.1), to the 4 printed
 #: decimals.
@@ -64,11 +65,11 @@ def test_cantilever_rejects_tension_and_tip_only_for_cantilevers():
     s = hydrofem.noise_spectrum(_cantilever(), hydrofem.AIR, SaderBlade(), 1.0, f, n_modes=3)
     assert np.all(s.psd > 0)
     case = hydrofem.Case.from_parameters(_cantilever(), hydrofem.AIR, wall_gap=10e-6, x0=1.0,
-                                         f_min=1e3, f_max=1e6)
+                                         frequencies=FrequencyGrid(1e3, 1e6))
     assert case.x0 == (1.0,)
     with pytest.raises(ValueError, match="open interval"):
         hydrofem.Case.from_parameters(cc, hydrofem.AIR, wall_gap=10e-6, x0=1.0,
-                                         f_min=1e3, f_max=1e6)
+                                         frequencies=FrequencyGrid(1e3, 1e6))
     with pytest.raises(ValueError, match="half-open"):
         _cantilever().spring_constants(1.2, 3)
 

@@ -8,6 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from hydrofem import AIR, WATER, CaseError, Fluid
+from hydrofem.fem.geometry import Polygon, Rectangle
+from hydrofem.report.paper import PAPER_BEAM
 from hydrofem.study.case import (
     BOX_PARAMETERS,
     BUILTIN_CASES,
@@ -16,14 +20,11 @@ from hydrofem.study.case import (
     SCHEMA,
     SWEEPABLE,
     Case,
-    CaseError,
+    FrequencyGrid,
+    Numerics,
     load_case,
     parse_case,
 )
-
-from hydrofem import AIR, WATER, Fluid
-from hydrofem.fem.geometry import Polygon, Rectangle
-from hydrofem.report.paper import PAPER_BEAM
 
 tomllib = pytest.importorskip("tomllib" if sys.version_info >= (3, 11) else "tomli")
 
@@ -278,7 +279,16 @@ def test_schema_errors_in_files_name_section_and_key(tmp_path):
 # cases from parameters
 # --------------------------------------------------------------------------------------------
 def _from_parameters(**kwargs):
-    args = dict(beam=PAPER_BEAM, fluid=AIR, wall_gap=10e-6, x0=0.25, f_min=1e5, f_max=6e7)
+    """Case.from_parameters of the paper's beam in air; the keys of FrequencyGrid (f_min,
+    f_max, n) and Numerics (section, fem, reynolds, n_harmonics) may be given flat."""
+    grid = {k: kwargs.pop(k) for k in ("f_min", "f_max", "n") if k in kwargs}
+    numerics = {k: kwargs.pop(k) for k in ("section", "fem", "reynolds", "n_harmonics")
+                if k in kwargs}
+    if numerics:
+        kwargs["numerics"] = Numerics(**numerics)
+    if "frequencies" not in kwargs:
+        kwargs["frequencies"] = FrequencyGrid(**{"f_min": 1e5, "f_max": 6e7, **grid})
+    args = dict(beam=PAPER_BEAM, fluid=AIR, wall_gap=10e-6, x0=0.25)
     args.update(kwargs)
     return Case.from_parameters(**args)
 
@@ -302,15 +312,15 @@ def test_from_parameters_defaults_and_paper_case():
     paper = load_case("paper-air")
     rebuilt = Case.from_parameters(
         paper.beam, paper.fluid, wall_gap=paper.wall_gap, x0=paper.x0,
-        floor_gaps=paper.floor_gaps, f_min=paper.f_min, f_max=paper.f_max,
-        fem=paper.fem, name=paper.name, description=paper.description)
+        floor_gaps=paper.floor_gaps, frequencies=FrequencyGrid(paper.f_min, paper.f_max),
+        numerics=Numerics(fem=paper.fem), name=paper.name, description=paper.description)
     assert dataclasses.replace(rebuilt, table=paper.table) == paper
     hash(rebuilt)
 
 
 def test_from_parameters_explicit_grids():
     f = np.geomspace(1e5, 6e7, 200)
-    case = _from_parameters(frequencies=f, f_min=None, f_max=None, reynolds=[1.0, 0.1, 10.0],
+    case = _from_parameters(frequencies=f, reynolds=[1.0, 0.1, 10.0],
                             floor_gaps=[3e-6, 1e-6], section=Rectangle(0.9e-6, 93e-9))
     np.testing.assert_array_equal(case.frequencies(), f)
     assert (case.f_min, case.f_max, case.n_frequencies) == (f[0], f[-1], 200)
@@ -351,10 +361,13 @@ def test_from_parameters_reynolds_mapping():
     (dict(floor_gaps=[1e-6, 1e-6]), "floor_gap values must be distinct"),
     (dict(floor_gaps=[1e-6, 0.0]), "floor_gap must be a finite number > 0"),
     (dict(wall_gap=-1.0), "wall_gap must be a finite number > 0 \\(in m\\)"),
-    (dict(frequencies=[1e5, 1e6]), "give either frequencies"),
-    (dict(frequencies=[1e5, np.nan], f_min=None, f_max=None), "frequencies must be finite"),
-    (dict(frequencies=[1e5, 1e5], f_min=None, f_max=None), "frequencies must hold at least 2"),
+    (dict(frequencies=[1e5, np.nan]), "frequencies must be finite"),
+    (dict(frequencies=[1e5, 1e5]), "frequencies must hold at least 2"),
     (dict(f_min=6e7, f_max=1e5), "f_min must be < f_max"),
+    (dict(f_min=-1.0), "f_min must be a finite number > 0"),
+    (dict(n=1), "n must be an integer >= 2"),
+    (dict(n_harmonics=0), "n_harmonics must be an integer >= 1"),
+    (dict(numerics={"fem": {}}), "numerics must be a hydrofem.study.case.Numerics"),
     (dict(n_modes=0), "n_modes must be an integer >= 1"),
     (dict(temperature=0.0), "temperature must be a finite number > 0"),
     (dict(section="ellipse"), "section shape must be one of rectangle, circle"),
@@ -429,7 +442,7 @@ def test_as_dict_is_json():
     assert d["frequencies"] == {"f_min": 1e5, "f_max": 6e7, "n": 3000}
     assert d["beam"]["tension"] == 8.5e-6 and d["fluid"]["name"] == "water"
     polygon = Polygon([(0.0, 0.0), (1e-6, 0.0), (0.0, 1e-7)])
-    d = _from_parameters(section=polygon, frequencies=[1e5, 2e5], f_min=None, f_max=None)
+    d = _from_parameters(section=polygon, frequencies=[1e5, 2e5])
     d = d.as_dict()
     assert json.loads(json.dumps(d)) == d and d["section"]["kind"] == "Polygon"
     assert d["section"]["params"]["points"][1] == [1e-6, 0.0]
@@ -453,7 +466,7 @@ def test_spectrum_range_defaults_from_the_beam(name):
     assert case.f_min > f_p1 / 100  # not decades of empty low-frequency tail
     assert NATURAL_FREQUENCIES_MHZ[-1] * 1e6 < case.f_max < 2 * NATURAL_FREQUENCIES_MHZ[-1] * 1e6
     partial = Case.from_parameters(explicit.beam, explicit.fluid, wall_gap=5e-6, x0=0.5,
-                                   f_min=2e5)
+                                   frequencies=FrequencyGrid(f_min=2e5))
     assert partial.f_min == 2e5 and partial.f_max == case.f_max
 
 
@@ -481,4 +494,4 @@ def test_hydrodynamics_choice_in_files_and_cases(tmp_path):
         dataclasses.replace(case, hydrodynamics="3d")
     with pytest.raises(ValueError, match="n_harmonics"):
         Case.from_parameters(case.beam, case.fluid, wall_gap=1e-5, x0=0.25,
-                             hydrodynamics="full", n_harmonics=3)
+                             hydrodynamics="full", numerics=Numerics(n_harmonics=3))

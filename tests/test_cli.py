@@ -8,12 +8,12 @@ import re
 
 import numpy as np
 import pytest
-from hydrofem.study.case import BUILTIN_CASES
 
 import hydrofem.study.pipeline
 from hydrofem import __version__, cli
+from hydrofem.errors import SolverError
 from hydrofem.report.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ, FLUID_TABLE
-from hydrofem.utils.validation import SolverError
+from hydrofem.study.case import BUILTIN_CASES
 
 
 @pytest.fixture(scope="module")

@@ -9,20 +9,17 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hydrofem.study.case import load_case
-from hydrofem.study.sweep import sweep_floor_gaps
 from matplotlib.colors import same_color
 
-from hydrofem import AIR, noise_spectrum
+from hydrofem import AIR, Execution, noise_spectrum
 from hydrofem.hydrodynamics import SaderBlade
-from hydrofem.report.figures import write_gamma_figure
+from hydrofem.report.figures import _closeup, _fem_curves, write_figures, write_gamma_figure
 from hydrofem.report.paper import PAPER_BEAM
 from hydrofem.report.plotting import (
     FAR_FLOOR_COLOUR,
     NEAR_FLOOR_COLOUR,
     THEORY_COLOUR,
     floor_gap_colours,
-    floor_gap_label,
     plot_closeup,
     plot_gamma,
     plot_ringdowns,
@@ -30,6 +27,11 @@ from hydrofem.report.plotting import (
     plot_timeseries,
 )
 from hydrofem.report.plotting_sweep import sweep_figure
+from hydrofem.report.reproduce import paper_cases
+from hydrofem.report.results import run_case
+from hydrofem.study.case import load_case
+from hydrofem.study.pipeline import gap_label
+from hydrofem.study.sweep import sweep_floor_gaps
 from hydrofem.testing import SyntheticSqueezeFilmFactory, synthetic_gamma_table
 
 GAPS = (10e-6, 2e-6)
@@ -74,7 +76,7 @@ def test_floor_gap_colours_follow_the_paper():
     assert same_color(colours[2e-6], NEAR_FLOOR_COLOUR)  # the near floor: blue
     assert same_color(FAR_FLOOR_COLOUR, "tab:red") and same_color(NEAR_FLOOR_COLOUR, "tab:blue")
     assert len(set(colours.values())) == 3
-    assert floor_gap_label(2e-6) == r"FEM, $l_f$ = 2 $\mu$m"
+    assert gap_label(2e-6, mathtext=True) == r"FEM, $l_f$ = 2 $\mu$m"
 
 
 def test_gamma_figure_colours_as_in_every_command(tmp_path):
@@ -86,11 +88,11 @@ def test_gamma_figure_colours_as_in_every_command(tmp_path):
                           if ax is fig.axes[0] else ax.get_lines()[0].get_color(),
                           THEORY_COLOUR)
     ax = fig.axes[0]
-    assert same_color(colour_of(ax, floor_gap_label(10e-6)), FAR_FLOOR_COLOUR)
-    assert same_color(colour_of(ax, floor_gap_label(2e-6)), NEAR_FLOOR_COLOUR)
+    assert same_color(colour_of(ax, gap_label(10e-6, mathtext=True)), FAR_FLOOR_COLOUR)
+    assert same_color(colour_of(ax, gap_label(2e-6, mathtext=True)), NEAR_FLOOR_COLOUR)
     assert sorted(legend_labels(fig)) == sorted(
-        ["Sader blade (unbounded, zero thickness)", floor_gap_label(10e-6),
-         floor_gap_label(2e-6)])
+        ["Sader blade (unbounded, zero thickness)", gap_label(10e-6, mathtext=True),
+         gap_label(2e-6, mathtext=True)])
     assert fig.axes[1].get_ylabel().startswith(r"$\Gamma''$")
     assert_not_clipped(fig)
     assert_legend_off_the_axes(fig)
@@ -102,13 +104,13 @@ def test_spectrum_legend_only_for_curves_drawn(x0, entries):
     f = np.geomspace(1e6, 5e7, 300)
     s = noise_spectrum(PAPER_BEAM, AIR, SaderBlade(), x0, f, n_modes=5)
     far = (f, 2 * s.psd)
-    fig = plot_spectrum(s, comparison={floor_gap_label(10e-6): far},
-                        colours={floor_gap_label(10e-6): FAR_FLOOR_COLOUR},
+    fig = plot_spectrum(s, comparison={gap_label(10e-6, mathtext=True): far},
+                        colours={gap_label(10e-6, mathtext=True): FAR_FLOOR_COLOUR},
                         label="Sader blade (theory)")
-    assert legend_labels(fig) == entries + ["Sader blade (theory)", floor_gap_label(10e-6)]
+    assert legend_labels(fig) == entries + ["Sader blade (theory)", gap_label(10e-6, mathtext=True)]
     ax = fig.axes[0]
     assert same_color(colour_of(ax, "Sader blade (theory)"), THEORY_COLOUR)
-    assert same_color(colour_of(ax, floor_gap_label(10e-6)), FAR_FLOOR_COLOUR)
+    assert same_color(colour_of(ax, gap_label(10e-6, mathtext=True)), FAR_FLOOR_COLOUR)
     assert ax.get_title() == rf"$x_0$ = {x0:g}" and ax.get_xlabel() == "$f$ (MHz)"
     assert_not_clipped(fig)
     assert_legend_off_the_axes(fig)
@@ -121,8 +123,8 @@ def _ringdown(t, q=26.0, f1=2.5e6):
 def test_ringdown_figure_defines_tau1_keeps_labels_and_inset_off_the_curves():
     tau = 1 / 2.5e6
     t = np.linspace(0.0, 40 * tau, 2000)
-    curves = {floor_gap_label(10e-6): (_ringdown(t), FAR_FLOOR_COLOUR),
-              floor_gap_label(2e-6): (0.9 * _ringdown(t), NEAR_FLOOR_COLOUR),
+    curves = {gap_label(10e-6, mathtext=True): (_ringdown(t), FAR_FLOOR_COLOUR),
+              gap_label(2e-6, mathtext=True): (0.9 * _ringdown(t), NEAR_FLOOR_COLOUR),
               "Sader blade (theory)": (0.95 * _ringdown(t), THEORY_COLOUR)}
     fig = plot_ringdowns(t, curves, force=1e-9, temperature=298.0, tau=tau, inset=(0.0, 3.0))
     main, inset, right = fig.axes[0], main_inset(fig), fig.axes[-1]
@@ -171,13 +173,13 @@ def test_timeseries_and_closeup_are_not_clipped():
 def test_gamma_of_a_single_gap_is_red_and_not_clipped():
     re = np.geomspace(1e-2, 1e2, 80)
     fig = plot_gamma(re, {2e-6: SaderBlade().gamma(re)}, title="t")
-    assert same_color(colour_of(fig.axes[0], floor_gap_label(2e-6)), FAR_FLOOR_COLOUR)
+    assert same_color(colour_of(fig.axes[0], gap_label(2e-6, mathtext=True)), FAR_FLOOR_COLOUR)
     assert_not_clipped(fig)
 
 
 def test_sweep_figure_readable_with_eleven_modes():
     case = dataclasses.replace(load_case("paper-air"), n_frequencies=200)
-    ds = sweep_floor_gaps(case, [2e-6, 5e-6, 10e-6], x0=0.25, workers=1, progress=False,
+    ds = sweep_floor_gaps(case, [2e-6, 5e-6, 10e-6], x0=0.25, execution=SERIAL,
                           cache=False, model_factory=SyntheticSqueezeFilmFactory())
     fig = sweep_figure(ds)
     labels = [ax.get_ylabel() for ax in fig.axes]
@@ -190,3 +192,75 @@ def test_sweep_figure_readable_with_eleven_modes():
     assert fig.axes[-1].get_xlabel() == r"floor gap $l_f$ ($\mu$m)"
     assert_not_clipped(fig)
     assert_legend_off_the_axes(fig)
+
+
+FACTORY = SyntheticSqueezeFilmFactory(axial=1.0)
+SERIAL = Execution(workers=1, progress=False)
+
+
+@pytest.fixture(scope="module")
+def coarse_air():
+    """The paper's air case, coarse (the figures, not the physics), and its Results."""
+    case = dataclasses.replace(paper_cases()[0], n_modes=3, n_frequencies=400,
+                               floor_gaps=(10e-6,))
+    return case, run_case(case, execution=SERIAL, model_factory=FACTORY, cache=False)
+
+
+def test_figure_overlay_is_checked_before_anything_is_drawn(coarse_air, tmp_path):
+    case, results = coarse_air
+    other = run_case(dataclasses.replace(case, x0=(0.5,)), execution=SERIAL,
+                     model_factory=FACTORY, cache=False)
+    with pytest.raises(ValueError, match="overlay"):
+        write_figures(results, tmp_path, overlay=other)
+    assert not list(tmp_path.iterdir())
+
+
+def test_stored_spectrum_and_psd_at_are_the_views_spectra(coarse_air):
+    # what the figures draw instead of evaluating the views' spectra again
+    _, results = coarse_air
+    view = results.fem[(10e-6, 0.25)].spectrum
+    stored = results.stored_spectrum(10e-6, 0.25)
+    np.testing.assert_array_equal(stored.psd, view.psd)
+    np.testing.assert_array_equal(stored.modal_psd, view.modal_psd)
+    f = np.linspace(2e6, 3e6, 7)
+    np.testing.assert_allclose(results.psd_at(None, 0.25, f),
+                               results.unbounded[0.25].spectrum.evaluate(f).sum(axis=0), rtol=1e-14)
+    for call in (lambda: results.stored_spectrum(3e-6, 0.25),
+                 lambda: results.psd_at(10e-6, 0.3, f)):
+        with pytest.raises(ValueError, match="floor_gap|x0"):
+            call()
+    with pytest.raises(ValueError, match="frequencies"):
+        results.psd_at(10e-6, 0.25, [-1.0])
+
+
+def test_the_closeup_does_not_reach_below_the_table(coarse_air, tmp_path):
+    # a table whose smallest Re is that of 2.3 MHz, inside the first peak's close-up window of
+    # the paper's air case (2.0 ... 3.3 MHz): the close-up starts there, drawing no Gamma that
+    # the table would extrapolate; with the paper's table (Re from 1e-3, 11 kHz) it starts at
+    # f_p - 6 f_p / Q
+    case, results = coarse_air
+    re_lo = case.fluid.reynolds(2 * np.pi * 2.3e6, case.beam.width)
+    narrow = dataclasses.replace(case, table={"re_min": re_lo, "re_max": 100.0, "n": 24})
+    short = run_case(narrow, execution=SERIAL, model_factory=FACTORY, cache=False)
+    starts = []
+    for res in (results, short):
+        fig = _closeup(res, 0.25, _fem_curves(res, None, 0.25), tmp_path / "c.png", "t")
+        starts.append(fig.axes[0].get_lines()[0].get_xdata()[0] * 1e6)  # MHz -> Hz
+    blade = results.unbounded[0.25].peaks[0]
+    expected = blade.frequency * (1 - min(0.9, 6 / max(blade.quality_factor, 0.5)))
+    assert starts[0] == pytest.approx(expected, rel=1e-12)
+    assert starts[0] < 2.3e6 and starts[1] == pytest.approx(2.3e6, rel=1e-12)
+    assert not fig.axes[0].texts  # the peak (2.49 MHz) is inside the window: no note
+
+
+def test_a_closeup_without_its_peak_says_why(coarse_air, tmp_path):
+    # a table that starts above the first peak (2.49 MHz, at 2.7 MHz): the close-up can only
+    # show a flank, and its note names the peak, the table's lowest frequency and the remedy
+    case, _ = coarse_air
+    re_lo = case.fluid.reynolds(2 * np.pi * 2.7e6, case.beam.width)
+    high = dataclasses.replace(case, table={"re_min": re_lo, "re_max": 100.0, "n": 24})
+    res = run_case(high, execution=SERIAL, model_factory=FACTORY, cache=False)
+    fig = _closeup(res, 0.25, _fem_curves(res, None, 0.25), tmp_path / "c.png", "t")
+    (note,) = [t.get_text() for t in fig.axes[0].texts]
+    assert "first peak (blade) at 2.49 MHz" in note and "f >= 2.7 MHz" in note
+    assert "re_min" in note

@@ -10,7 +10,7 @@ import pytest
 
 import hydrofem
 from hydrofem.cli import main
-from hydrofem.fit import fit_spectrum, read_spectrum, resolution_bias
+from hydrofem.fit import FitOptions, fit_spectrum, read_spectrum, resolution_bias
 from hydrofem.fit.model import SpectrumModel
 from hydrofem.hydrodynamics import SaderBlade
 from hydrofem.testing import synthetic_gamma_table
@@ -44,19 +44,29 @@ def test_recovers_tension_and_scale_from_lorentzian_seeds():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(free=("tension", "nonsense")), "unknown parameter 'nonsense'"),
-    (dict(free=("floor_gap",)), "floor_gap.*GammaTable"),
+    (dict(options=dict(free=("tension", "nonsense"))), "unknown parameter 'nonsense'"),
+    (dict(options=dict(free=("floor_gap",))), "floor_gap.*GammaTable"),
     (dict(n_averages=0.5), "n_averages"),
     (dict(n_averages=0), "n_averages"),
-    (dict(method="chi2"), "method"),
-    (dict(frequency_range=(1e9, 2e9)), "frequency_range"),
-    (dict(bounds={"x0": (0.1, 0.2)}), "not a free parameter"),
+    (dict(options=dict(method="chi2")), "method"),
+    (dict(options=dict(frequency_range=(1e9, 2e9))), "frequency_range"),
+    (dict(options=dict(frequency_range=(2e6, 1e6))), "frequency_range"),
+    (dict(options=dict(bounds={"x0": (0.1, 0.2)})), "not a free parameter"),
+    (dict(options=dict(bounds={"tension": (2e-6, 1e-6)})), r"bounds\['tension'\]"),
+    (dict(options=dict(free=("tension", "tension"))), "distinct"),
+    (dict(options=dict(profile=("x0",))), "profile: 'x0' is not a free parameter"),
+    (dict(options=dict(block=0)), "block"),
+    (dict(options=dict(bootstrap=-1)), "bootstrap"),
+    (dict(options=dict(flag_spikes="yes")), "flag_spikes"),
+    (dict(options=("tension",)), "options must be a hydrofem.FitOptions"),
 ])
 def test_bad_input_names_the_parameter(kwargs, match):
     f, p, _ = _draw()
     args = dict(n_averages=K)
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
+        if isinstance(args.get("options"), dict):
+            args["options"] = FitOptions(**args["options"])
         fit_spectrum(f, p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, **args)
 
 
@@ -90,9 +100,10 @@ def test_dc_bin_dropped_and_spike_flagged():
 
 def test_wls_agrees_with_mle():
     f, p, _ = _draw(f=np.linspace(2e5, 2.5e7, 2000))
-    kw = dict(n_averages=K, flag_spikes=False)
-    a = fit_spectrum(f, p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, **kw)
-    b = fit_spectrum(f, p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, method="wls", block=4, **kw)
+    a = fit_spectrum(f, p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, n_averages=K,
+                     options=FitOptions(flag_spikes=False))
+    b = fit_spectrum(f, p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, n_averages=K,
+                     options=FitOptions(flag_spikes=False, method="wls", block=4))
     for n in a.free:
         # WLS with data weights is biased by O(1/(K block)) relative (module docstring of
         # hydrofem.fit.likelihood): allow 1 sigma plus 2/(K block) of the value
@@ -103,9 +114,9 @@ def test_floor_gap_profile_is_one_sided_far_from_the_floor():
     """At 8 um the squeeze film is gone: the gap has only a lower bound (profile likelihood)."""
     table = synthetic_gamma_table(0.9e-6, 93e-9, 10e-6, np.geomspace(2e-6, 30e-6, 6))
     f, p, _ = _draw(model=table, floor_gap=25e-6, background=1e-28)
-    r = fit_spectrum(f, p, _beam(), hydrofem.AIR, table, 0.25, n_averages=K,
-                     free=("tension", "floor_gap", "scale", "background"),
-                     start={"floor_gap": 10e-6})
+    options = FitOptions(free=("tension", "floor_gap", "scale", "background"),
+                         start={"floor_gap": 10e-6})
+    r = fit_spectrum(f, p, _beam(), hydrofem.AIR, table, 0.25, n_averages=K, options=options)
     assert r.bounds["floor_gap"][0] == "lower"
     assert 2e-6 < r.bounds["floor_gap"][1] < 25e-6 and math.isnan(r.errors["floor_gap"])
     assert "floor_gap" in r.report() and ">" in r.report()
@@ -113,8 +124,9 @@ def test_floor_gap_profile_is_one_sided_far_from_the_floor():
 
 def test_bootstrap_errors_match_the_hessian():
     f, p, _ = _draw(f=np.linspace(2e5, 2.5e7, 600))
+    options = FitOptions(free=("tension", "scale", "background"), bootstrap=40, rng=3)
     r = fit_spectrum(f, p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, n_averages=K,
-                     free=("tension", "scale", "background"), bootstrap=40, rng=3)
+                     options=options)
     for n in r.free:
         # 40 refits: the SE of a standard deviation is sigma / sqrt(2 * 39) = 11 %; 35 % = 3 SE
         assert np.std(r.bootstrap[n], ddof=1) == pytest.approx(r.errors[n], rel=0.35)
@@ -152,10 +164,10 @@ def test_real_mrfm_thermal_tune_matches_its_authors():
     vacuum = hydrofem.Fluid(density=1e-9, viscosity=1e-15, name="vacuum")  # Q_fluid ~ 1e10
     beam = hydrofem.Beam(200e-6, 4e-6, 0.34e-6, 2330.0, 169e9, ends="clamped-free")
     with pytest.warns(UserWarning, match="scale and intrinsic_quality_factor are correlated"):
+        free = ("youngs_modulus", "scale", "background", "intrinsic_quality_factor")
         r = fit_spectrum(d.frequencies, d.psd, beam, vacuum, SaderBlade(), 1.0,
                          n_averages=d.n_averages, temperature=d.temperature, n_modes=1,
-                         free=("youngs_modulus", "scale", "background",
-                               "intrinsic_quality_factor"))
+                         options=FitOptions(free=free))
     f1 = r.beam.natural_frequencies(1)[0]
     k = r.beam.spring_constants(1.0, 1)[0] / r.values["scale"]  # N/m of calibrated motion
     assert f1 == pytest.approx(7972.48522, abs=2e-3)  # authors' f0; our sigma(f1) ~ 0.015 Hz

@@ -19,15 +19,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hydrofem.study.case import load_case
 
 import hydrofem
 from hydrofem.cli.sweep import floor_gap_grid
-from hydrofem.physics.diagnostics import ContinuumWarning, gap_knudsen_warning
+from hydrofem.errors import ContinuumWarning, GeometryError
+from hydrofem.physics.diagnostics import gap_knudsen_warning
+from hydrofem.study.case import FrequencyGrid, load_case
 from hydrofem.testing import SyntheticSqueezeFilmFactory
 
 ROOT = Path(__file__).resolve().parents[1]
 SYNTHETIC = Path(__file__).with_name("_cli_synthetic.py")
+SERIAL = hydrofem.Execution(workers=1, progress=False)
 
 
 def _env(tmp_path, **extra) -> dict:
@@ -129,7 +131,6 @@ def test_cli_sweep_of_slipped_units_writes_nothing(tmp_path):
 def test_mesh_failure_is_a_value_error_naming_the_geometry():
     pytest.importorskip("ngsolve")
     from hydrofem.fem import Box, FEMModel, Rectangle
-    from hydrofem.utils.validation import GeometryError
 
     model = FEMModel(Rectangle(0.9e-6, 93e-9), Box(10e-6, 10.0), order=2)  # no Case checks
     with pytest.raises(GeometryError, match=r"FEM mesh of Rectangle 0.9 x 0.093 um, wall gap "
@@ -199,8 +200,8 @@ def test_cli_spectrum_writes_its_own_folder_with_one_naming_scheme(tmp_path):
 def test_run_figures_follow_the_same_naming_scheme(tmp_path):
     case = hydrofem.Case.from_parameters(hydrofem.report.paper.PAPER_BEAM, hydrofem.AIR,
                                          wall_gap=10e-6, floor_gaps=[2e-6], x0=0.25,
-                                         f_min=1e5, f_max=2e7, n_frequencies=300, n_modes=3)
-    res = hydrofem.run_case(case, progress=False, workers=1,
+                                         frequencies=FrequencyGrid(1e5, 2e7, 300), n_modes=3)
+    res = hydrofem.run_case(case, execution=hydrofem.Execution(workers=1, progress=False),
                             model_factory=SyntheticSqueezeFilmFactory())
     names = [p.name for p in res.write(tmp_path / "run")]
     assert "spectrum_x0-0.25.png" in names and all(_NAME.fullmatch(n) for n in names), names
@@ -212,7 +213,7 @@ def test_run_figures_follow_the_same_naming_scheme(tmp_path):
 @pytest.fixture(scope="module")
 def water_ds():
     case = load_case("paper-water").with_parameters(floor_gap=3e-6, n_modes=3, x0=0.25)
-    return hydrofem.solve(case, outputs=("peaks",), workers=1, progress=False,
+    return hydrofem.solve(case, outputs=("peaks",), execution=SERIAL,
                           model_factory=SyntheticSqueezeFilmFactory())
 
 
@@ -273,7 +274,7 @@ def test_gap_knudsen_warning_uses_floor_and_wall_gaps():
 def test_solve_warns_about_a_rarefied_gap_through_the_api():
     case = load_case("paper-air").with_parameters(floor_gap=50e-9, n_modes=2, x0=0.25)
     with pytest.warns(ContinuumWarning, match="floor gap 0.05 um"):
-        ds = hydrofem.solve(case, outputs=("peaks",), workers=1, progress=False,
+        ds = hydrofem.solve(case, outputs=("peaks",), execution=SERIAL,
                             model_factory=SyntheticSqueezeFilmFactory())
     assert "floor gap 0.05 um" in ds.attrs["continuum_warning"]
     assert "continuum: floor gap 0.05 um" in hydrofem.report.summary_text(ds)
@@ -337,8 +338,11 @@ def test_readme_api_snippet_uses_the_cli_grid_and_solve_counts_match():
     snippet = reynolds_grid(*(float(v) for v in call[1].split(",")))
     case = load_case("paper-air")
     np.testing.assert_array_equal(snippet, case.reynolds_grid())
-    solves = int(re.search(r"the paper's Gamma table \((\d+) solves\)", readme)[1])
-    assert solves == len(case.floor_gaps) * case.reynolds_grid().size
+    # the solve count the README states for the paper's table must be that of the case
+    stated = re.findall(r"the paper's Gamma table \((\d+) solves\)", readme)
+    assert stated, "the README states the paper's Gamma table's solve count"
+    for count in stated:
+        assert int(count) == len(case.floor_gaps) * case.reynolds_grid().size
 
 
 # ============================================================================================

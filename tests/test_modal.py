@@ -8,6 +8,7 @@ from scipy.integrate import simpson
 from hydrofem import AIR, WATER, noise_spectrum
 from hydrofem.hydrodynamics import SaderBlade, VanEysdenSader, broadcast_axial
 from hydrofem.physics.modal import (
+    _coupled_response,
     compare_diagonal,
     coupled_spectrum,
     coupling_strengths,
@@ -75,7 +76,7 @@ def test_wavenumbers():
 def test_diagonal_kappa_independent_equals_eq_gx_to_roundoff():
     for x0 in (0.25, 0.5, 0.37):
         ref = noise_spectrum(BEAM, AIR, SaderBlade(), x0, F)
-        s = coupled_spectrum(BEAM, AIR, FlatBlade(), x0, F, hydrodynamics="diagonal")
+        s = coupled_spectrum(BEAM, AIR, FlatBlade(), x0, F, coupling="diagonal")
         assert np.max(np.abs(s.psd / ref.psd - 1.0)) < 1e-12
         assert np.max(np.abs(s.modal_psd - ref.modal_psd)) < 1e-12 * ref.psd.max()
         assert np.max(np.abs(s.cross_psd)) < 1e-12 * ref.psd.max()
@@ -96,7 +97,7 @@ def test_full_matrix_kappa_independent_is_eq_gx_up_to_parseval():
 
 def test_peaks_reproduce_spectrum_peaks():
     ref = noise_spectrum(BEAM, AIR, SaderBlade(), 0.25, F).peaks()
-    got = coupled_spectrum(BEAM, AIR, FlatBlade(), 0.25, F[:1], hydrodynamics="diagonal"
+    got = coupled_spectrum(BEAM, AIR, FlatBlade(), 0.25, F[:1], coupling="diagonal"
                            ).peaks(grid_points=8000)
     for a, b in zip(got, ref, strict=True):
         # both refine a smooth maximum with Brent to xatol 1e-12 in log f: the location is
@@ -155,8 +156,7 @@ def test_harmonics_convergence_rule():
     (lambda: sine_coefficients(BEAM, 11, 10), "n_harmonics"),
     (lambda: coupled_spectrum(BEAM, AIR, VanEysdenSader(), 0.25, F, 11, 5), "n_harmonics"),
     (lambda: modal_gamma(BEAM, AIR, VanEysdenSader(), F, 3, 300), "axial_wavenumber"),
-    (lambda: coupled_spectrum(BEAM, AIR, FlatBlade(), 0.25, F, hydrodynamics="3d"),
-     "hydrodynamics"),
+    (lambda: coupled_spectrum(BEAM, AIR, FlatBlade(), 0.25, F, coupling="3d"), "coupling"),
     (lambda: mode_wavenumbers(BEAM, 3, "mean"), "own_wavenumber"),
     (lambda: coupled_spectrum(BEAM, AIR, FlatBlade(), 1.0, F), "x0"),
 ])
@@ -209,3 +209,35 @@ def test_peak_grid_points_are_checked(points):
     s = coupled_spectrum(BEAM, AIR, VanEysdenSader(), 0.25, F, n_harmonics=64)
     with pytest.raises(ValueError, match="grid_points"):
         s.peaks(grid_points=points)
+
+
+def test_parity_blocks_give_the_full_response():
+    # H from the two parity blocks against the inverse of the whole (N, N) matrix of eq. M4 with
+    # Gamma_nm of eq. M3 (whose cross-parity entries are round-off, ~1e-15 of the diagonal)
+    f = np.geomspace(1e5, 6e7, 1500)
+    for fluid in (AIR, WATER):
+        full = response_matrix(BEAM, fluid, f, modal_gamma(BEAM, fluid, VanEysdenSader(), f,
+                                                           11, 64))
+        blocks = _coupled_response(BEAM, fluid, VanEysdenSader(), f, 11, 64)
+        scale = np.abs(full).max(axis=(1, 2))[:, None, None]
+        assert np.max(np.abs(blocks - full) / scale) < 1e-13
+        n = np.arange(11)
+        cross = (n[:, None] + n[None, :]) % 2 == 1
+        assert np.all(blocks[:, cross] == 0.0)  # the parities do not couple
+
+
+def test_the_old_hydrodynamics_keyword_is_deprecated_and_still_works():
+    # coupled_spectrum(hydrodynamics=) took other values than Case.hydrodynamics under the
+    # same word: renamed coupling=, the old keyword kept one release
+    new = coupled_spectrum(BEAM, AIR, FlatBlade(), 0.25, F[:50], coupling="uncoupled")
+    with pytest.warns(DeprecationWarning, match=r"hydrodynamics=.*use coupling="):
+        old = coupled_spectrum(BEAM, AIR, FlatBlade(), 0.25, F[:50], hydrodynamics="uncoupled")
+    np.testing.assert_array_equal(old.psd, new.psd)
+    assert old.coupling == "uncoupled"
+    with pytest.warns(DeprecationWarning, match="CoupledSpectrum.coupling"):
+        assert old.hydrodynamics == "uncoupled"
+    with pytest.raises(ValueError, match="not both"):
+        coupled_spectrum(BEAM, AIR, FlatBlade(), 0.25, F[:50], coupling="full",
+                         hydrodynamics="full")
+    with pytest.raises(TypeError, match="unexpected keyword argument 'coupling_kind'"):
+        coupled_spectrum(BEAM, AIR, FlatBlade(), 0.25, F[:50], coupling_kind="full")

@@ -11,8 +11,9 @@ import warnings
 
 import pytest
 
+from hydrofem.errors import SchedulerConnectionError
 from hydrofem.utils import parallel
-from hydrofem.utils.parallel import Backend, Outcome, SchedulerConnectionError, choose_backend, run
+from hydrofem.utils.parallel import Backend, Outcome, choose_backend, run
 
 HAS_DASK = importlib.util.find_spec("distributed") is not None
 needs_dask = pytest.mark.skipif(not HAS_DASK, reason="dask.distributed is not installed")

@@ -35,33 +35,3 @@ def test_plot_timeseries_and_gamma(tmp_path):
                      tmp_path / "g.png", theory={"blade": SaderBlade().gamma(re)})
     assert (tmp_path / "g.png").read_bytes()[:8] == PNG
     assert len(fig.axes) == 2 and fig.axes[1].get_ylabel() == r"$\Gamma''$ (damping)"
-
-
-def test_minor_ticks_drawn_as_markers_give_the_same_png(tmp_path, monkeypatch):
-    # plotting._minor_ticks_as_markers draws the unlabelled minor ticks of log axes from one
-    # line of markers (matplotlib's Tick objects are ~45 % of a log-log figure's time): the
-    # PNG must be byte-identical to the one with matplotlib's ticks. A close-up over less than
-    # a decade labels some minor ticks: those stay matplotlib's.
-    from matplotlib.ticker import NullLocator
-
-    import hydrofem.report.plotting as plotting
-
-    f = np.geomspace(1e6, 5e7, 400)
-    s = noise_spectrum(PAPER_BEAM, AIR, SaderBlade(), 0.5, f, n_modes=5)
-    narrow = np.linspace(2e6, 3e6, 100)
-    curves = {"narrow": (3e-21 * (1 + 0.5 * np.sin(narrow / 3e5)), "C0", "line")}
-
-    def draw(tag):
-        return (plot_spectrum(s, tmp_path / f"s-{tag}.png"),
-                plotting.plot_closeup(narrow, curves, tmp_path / f"c-{tag}.png"))
-
-    spectrum, closeup = draw("markers")
-    for axis in (spectrum.axes[0].xaxis, spectrum.axes[0].yaxis):
-        assert isinstance(axis.get_minor_locator(), NullLocator)  # drawn as markers
-    assert not isinstance(closeup.axes[0].yaxis.get_minor_locator(), NullLocator)  # labelled
-    assert len(spectrum.axes[0].lines) == 3 + 1  # the marks are not lines of the axes
-    monkeypatch.setattr(plotting, "_minor_ticks_as_markers", lambda ax: None)
-    draw("matplotlib")
-    for kind in ("s", "c"):
-        assert (tmp_path / f"{kind}-markers.png").read_bytes() == \
-            (tmp_path / f"{kind}-matplotlib.png").read_bytes()

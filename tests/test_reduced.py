@@ -100,8 +100,8 @@ def test_default_table_build_is_the_reduced_model(tmp_path, monkeypatch):
 def test_reduced_table_falls_back_to_direct_solves(monkeypatch):
     # a 2D greedy that does not converge (SolverError) must not lose the floor gap: the
     # default table factory then solves directly, and says so
+    from hydrofem.errors import SolverError
     from hydrofem.fem import ReducedTableFEMModel
-    from hydrofem.utils.validation import SolverError
 
     table_model = ReducedTableFEMModel(Rectangle(B, 0.1 * B), Box(2 * B, 1 * B), **COARSE)
 
@@ -119,9 +119,9 @@ def test_reduced_table_falls_back_to_direct_solves(monkeypatch):
 def test_default_table_factory_has_axial_flow():
     # the default factory serves the axial studies too ("diagonal"/"full" need axial_flow)
     from hydrofem.hydrodynamics.base import supports_axial_flow
-    from hydrofem.tables.build import _fem_model_factory
+    from hydrofem.tables.build import fem_model_factory
 
-    model = _fem_model_factory(Rectangle(B, 0.1 * B), Box(2 * B, 1 * B), **COARSE)
+    model = fem_model_factory(Rectangle(B, 0.1 * B), Box(2 * B, 1 * B), **COARSE)
     assert supports_axial_flow(model)
     g = model.gamma(RE[:2], axial_wavenumber=0.8)
     np.testing.assert_allclose(g, model._model.gamma(RE[:2], axial_wavenumber=0.8), rtol=1e-12)

@@ -75,8 +75,8 @@ def test_bad_input(model):
 
 
 def test_table_cache_key_names_the_joint_model():
-    from hydrofem.tables.axial import _tabulation
-    from hydrofem.tables.build import _fem_model_factory
+    from hydrofem.tables.axial import axial_tabulation
+    from hydrofem.tables.build import fem_model_factory
 
-    assert "joint" in _tabulation(_fem_model_factory)
-    assert "joint" not in _tabulation(lambda *a, **k: None)
+    assert "joint" in axial_tabulation(fem_model_factory)
+    assert "joint" not in axial_tabulation(lambda *a, **k: None)

@@ -14,13 +14,22 @@ import json
 
 import numpy as np
 import pytest
-from hydrofem.study.case import load_case
-from hydrofem.report.results import run_case
 
+from hydrofem import Execution
 from hydrofem.cli.reproduce import register as add_reproduce_subcommand
+from hydrofem.report.figures import OVERLAY_LABEL
 from hydrofem.report.notes import SHARE_THRESHOLD, axial_share
 from hydrofem.report.paper import AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ as PSD
-from hydrofem.report.reproduce import AXIAL_HYDRODYNAMICS, build_report, paper_cases, reproduce
+from hydrofem.report.reproduce import (
+    AXIAL_HYDRODYNAMICS,
+    Report,
+    build_report,
+    paper_cases,
+    reproduce,
+)
+from hydrofem.report.results import run_case
+from hydrofem.study.case import load_case
+from hydrofem.study.pipeline import gap_label
 from hydrofem.testing import SyntheticSqueezeFilmFactory
 
 FLAT = SyntheticSqueezeFilmFactory(axial=0.0)  # declared axial, independent of kappa
@@ -29,10 +38,10 @@ RELIEVED = SyntheticSqueezeFilmFactory(axial=1.0)  # Gamma falls with kappa, as 
 
 def _runs(factory, hydrodynamics=AXIAL_HYDRODYNAMICS):
     cases = dict(zip(("air", "water"), paper_cases(), strict=True))
-    two_d = {k: run_case(c, progress=False, workers=1, model_factory=factory)
-             for k, c in cases.items()}
-    axial = {k: run_case(dataclasses.replace(c, hydrodynamics=hydrodynamics), progress=False,
-                         workers=1, model_factory=factory) for k, c in cases.items()}
+    serial = Execution(workers=1, progress=False)
+    two_d = {k: run_case(c, execution=serial, model_factory=factory) for k, c in cases.items()}
+    axial = {k: run_case(dataclasses.replace(c, hydrodynamics=hydrodynamics), execution=serial,
+                         model_factory=factory) for k, c in cases.items()}
     return two_d, axial
 
 
@@ -134,3 +143,67 @@ def test_cli_adds_the_axial_column_unless_no_axial():
     assert parser.parse_args(["reproduce"]).no_axial is False
     assert parser.parse_args(["reproduce", "--no-axial"]).no_axial is True
     assert load_case("paper-air").hydrodynamics == "2d"  # the 2D columns stay 2D
+
+
+@pytest.fixture(scope="module")
+def coarse_air():
+    """The paper's air case, coarse (the files, not the physics), in 2D and with axial flow."""
+    case = dataclasses.replace(paper_cases()[0], n_modes=3, n_frequencies=400,
+                               floor_gaps=(10e-6,))
+    serial = Execution(workers=1, progress=False)
+    return tuple(run_case(c, execution=serial, model_factory=RELIEVED, cache=False)
+                 for c in (case, dataclasses.replace(case, hydrodynamics=AXIAL_HYDRODYNAMICS)))
+
+
+def test_report_files_draw_each_axial_run_into_its_2d_figures(coarse_air, tmp_path,
+                                                              monkeypatch):
+    """Each case's figures, with its axial-flow run drawn dashed into them (labelled
+    OVERLAY_LABEL, in the colours of the 2D FEM), then its data files, then the axial run's
+    data files (no figures of its own), then the report; nothing else in the folder (but
+    its hidden manifest)."""
+    import hydrofem.report.plotting as plotting
+
+    two_d, axial = coarse_air
+    figures = []
+
+    def kept(draw):
+        def keep(*args, **kwargs):
+            figures.append(draw(*args, **kwargs))
+            return figures[-1]
+        return keep
+
+    for name in ("plot_ringdowns", "plot_spectrum", "plot_closeup"):
+        monkeypatch.setattr(plotting, name, kept(getattr(plotting, name)))
+    report = Report(tables=(), results={"a": two_d, "a-axial": axial})
+    out = tmp_path / "rep"
+    paths = report.write(out)
+    names = [p.name for p in paths]
+    assert names == ["a_ringdown_x0-0.25.png", "a_spectrum_x0-0.25.png",
+                     "a_closeup_x0-0.25.png", "a_results.nc", "a_summary.json",
+                     "a_summary.md", "a-axial_results.nc", "a-axial_summary.json",
+                     "a-axial_summary.md", "report.md", "report.json"]
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == sorted(names)
+    assert all(p.parent == out for p in paths)
+    assert len(figures) == 3
+    for fig in figures:
+        lines = {ln.get_label(): ln for ax in fig.axes for ln in ax.get_lines()}
+        solid = lines[gap_label(10e-6, mathtext=True)]
+        dashed = lines[gap_label(10e-6, OVERLAY_LABEL, mathtext=True)]
+        assert dashed.get_linestyle() == "--" and dashed.get_color() == solid.get_color()
+        assert not np.array_equal(dashed.get_ydata(), solid.get_ydata())  # the axial run's
+
+
+def test_axial_runs_unbounded_reference_is_the_2d_runs(coarse_air):
+    # Sader's blade in unbounded fluid depends on neither the box nor the hydrodynamics: the
+    # axial run's reference columns are the 2D run's, bit for bit
+    two_d, axial = coarse_air
+    reference = [v for v in two_d.dataset.data_vars if v.startswith("unbounded_")]
+    assert reference
+    for name in reference:
+        np.testing.assert_array_equal(axial.dataset[name].values, two_d.dataset[name].values)
+
+
+def test_cases_of_one_name_are_refused_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="different names"):  # files of one prefix
+        reproduce(tmp_path / "r", progress=False, air="paper-air", water="paper-air")
+    assert not (tmp_path / "r").exists()

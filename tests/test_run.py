@@ -15,11 +15,8 @@ import math
 
 import numpy as np
 import pytest
-from hydrofem.study.case import load_case
-from hydrofem.study.pipeline import INITIAL_DEFLECTION
-from hydrofem.report.results import Results, run_case
 
-from hydrofem import BOLTZMANN, static_compliance
+from hydrofem import BOLTZMANN, Execution, static_compliance
 from hydrofem.cli.reproduce import register as add_reproduce_subcommand
 from hydrofem.cli.run import register as add_run_subcommand
 from hydrofem.physics.timedomain import ringdown_times
@@ -30,7 +27,12 @@ from hydrofem.report.paper import (
     SPRING_CONSTANTS_QUARTER,
 )
 from hydrofem.report.reproduce import Report, reproduce
+from hydrofem.report.results import Results, run_case
 from hydrofem.report.summary import first_minimum
+from hydrofem.study.case import load_case
+from hydrofem.study.pipeline import INITIAL_DEFLECTION
+
+SERIAL = Execution(workers=1, progress=False)
 
 
 class ChannelModel:
@@ -60,7 +62,7 @@ def cache_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def air(cache_dir):
-    return run_case("paper-air", model_factory=ChannelModel, workers=1, progress=False)
+    return run_case("paper-air", model_factory=ChannelModel, execution=SERIAL)
 
 
 @pytest.fixture(scope="module")
@@ -70,12 +72,20 @@ def written(air, tmp_path_factory):
 
 
 # ------------------------------------------------------------------------------ contents
+def test_results_blade_is_a_deprecated_alias_of_unbounded(air):
+    # one name for the unbounded reference (Sader's blade in unbounded fluid): "unbounded"
+    with pytest.warns(DeprecationWarning, match="use Results.unbounded"):
+        views = air.blade
+    assert views is air.unbounded
+    assert air.peak(None, 0.25, 1) == air.unbounded[0.25].peaks[0]
+
+
 def test_results_hold_every_gap_and_position(air):
     case = air.case
     assert isinstance(air, Results)
     assert set(air.fem) == {(g, x) for g in case.floor_gaps for x in case.x0}
-    assert set(air.blade) == set(case.x0)
-    for r in [*air.fem.values(), *air.blade.values()]:
+    assert set(air.unbounded) == set(case.x0)
+    for r in [*air.fem.values(), *air.unbounded.values()]:
         assert len(r.peaks) == 11
         assert r.spectrum.psd.shape == case.frequencies().shape
         assert r.ringdown.shape == r.autocorrelation.shape == air.times.shape
@@ -107,23 +117,22 @@ def test_ringdown_window_is_40_periods_in_air(air):
     """The paper's 40 tau_1 in air (from the unbounded Q_1); the synthetic channel damps less
     than the FEM (which keeps 40 tau_1: its tails are <= 1.1 %), so the study doubled the
     window at the same step until every ring-down had decayed (RINGDOWN_TAIL)."""
-    from hydrofem.study.pipeline import ringdown_window
-
     from hydrofem.physics.timedomain import RINGDOWN_TAIL, ringdown_tail
+    from hydrofem.study.pipeline import ringdown_window
 
     f1 = PAPER_BEAM.natural_frequencies(1)[0]
     default = ringdown_window(air.case)
     assert default[-1] * f1 == pytest.approx(40.0)
     assert air.times[-1] * f1 / 40.0 in (1.0, 2.0, 4.0, 5.0)  # doubled, capped at 200 tau_1
     np.testing.assert_allclose(air.times[:default.size], default, rtol=1e-12, atol=0)
-    tails = [ringdown_tail(r.ringdown) for r in [*air.fem.values(), *air.blade.values()]]
+    tails = [ringdown_tail(r.ringdown) for r in [*air.fem.values(), *air.unbounded.values()]]
     assert max(tails) <= RINGDOWN_TAIL
     assert ringdown_times(1e6, 0.9)[-1] == pytest.approx(10e-6)  # water: 10 tau_1
 
 
 def test_sader_blade_columns_match_the_paper_theory(air):
     # tab:air-x0p25-fn / -gwn, theory columns at l_f = 10 um (= unbounded blade).
-    peaks = air.blade[0.25].peaks
+    peaks = air.unbounded[0.25].peaks
     f = np.array([p.frequency for p in peaks]) / 1e6
     g = np.array([p.psd for p in peaks]) * 1e27
     np.testing.assert_allclose(f, AIR_QUARTER_PEAK_MHZ["theory_10um"], rtol=5e-4)
@@ -192,7 +201,7 @@ def test_write_produces_all_files(written, air):
         assert ds["psd"].shape == (2, 2, air.case.n_frequencies)
         assert ds["unbounded_ringdown"].shape == (2, air.times.size)
         np.testing.assert_allclose(ds["unbounded_psd"].sel(x0=0.25).values,
-                                   air.blade[0.25].spectrum.psd)
+                                   air.unbounded[0.25].spectrum.psd)
         assert ds["frequency"].attrs["units"] == "Hz"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["case"] == "paper-air"
@@ -225,6 +234,17 @@ def test_write_into_existing_directory_keeps_other_files(air, tmp_path):
     assert (out / "summary.json").exists()
 
 
+def test_cases_and_results_pickle_to_equal_objects(air):
+    # e.g. to send them to other processes
+    import pickle
+
+    again = pickle.loads(pickle.dumps(air))
+    assert again.case == air.case and again.dataset.identical(air.dataset)
+    assert dict(again.case.fem) == dict(air.case.fem)
+    assert isinstance(again.case.fem, type(air.case.fem))
+    assert again.fem[(10e-6, 0.25)].peaks == air.fem[(10e-6, 0.25)].peaks
+
+
 # ------------------------------------------------------------------------------ bad input
 @pytest.mark.parametrize("change, match", [
     ({"floor_gaps": (10e-6, 0.0)}, "floor_gap"),
@@ -234,24 +254,24 @@ def test_write_into_existing_directory_keeps_other_files(air, tmp_path):
 ])
 def test_bad_case_values_raise_value_error(change, match):
     with pytest.raises(ValueError, match=match):
-        run_case(dataclasses.replace(load_case("paper-air"), **change), progress=False,
-                 model_factory=ChannelModel, workers=1)
+        run_case(dataclasses.replace(load_case("paper-air"), **change), execution=SERIAL,
+                 model_factory=ChannelModel)
 
 
 def test_unknown_case_and_bad_files_raise_value_error(tmp_path):
     with pytest.raises(ValueError, match="not found"):
-        run_case("no-such-case", progress=False)
+        run_case("no-such-case", execution=SERIAL)
     from hydrofem.study.case import PAPER_AIR_TOML
 
     text = load_case("paper-air").source and PAPER_AIR_TOML
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("wall_gap = 10e-6", "wall_gap = 10e-6\nflor_gap = 1e-6"))
     with pytest.raises(ValueError, match="unknown key 'flor_gap'"):
-        run_case(bad, progress=False)
+        run_case(bad, execution=SERIAL)
     missing = tmp_path / "missing.toml"
     missing.write_text(text.replace("[box]", "[boxx]"))
     with pytest.raises(ValueError):
-        run_case(missing, progress=False)
+        run_case(missing, execution=SERIAL)
 
 
 def _parser():
@@ -277,7 +297,7 @@ def test_output_path_that_is_a_file_fails_before_any_work(tmp_path):
     path = tmp_path / "file"
     path.write_text("x")
     with pytest.raises(ValueError, match="not a directory"):
-        run_case("paper-air", out=path, progress=False, model_factory=ChannelModel, workers=1)
+        run_case("paper-air", out=path, execution=SERIAL, model_factory=ChannelModel)
     with pytest.raises(ValueError, match="not a directory"):
         reproduce(path, progress=False, model_factory=ChannelModel, workers=1)
     assert path.read_text() == "x"
@@ -295,7 +315,7 @@ def test_coarse_fem_run_is_close_to_the_blade(cache_dir):
     case = dataclasses.replace(load_case("paper-air"), x0=(0.25,), floor_gaps=(10e-6, 2e-6),
                                fem={"order": 3, "section_h": 0.3, "corner_h": 0.01},
                                table={"re_min": 1e-2, "re_max": 1e2, "n": 8, "kind": "chebyshev"})
-    res = run_case(case, workers=1, progress=False)
+    res = run_case(case, execution=SERIAL)
     for n in (1, 6, 11):
         fem, blade = res.peak(10e-6, 0.25, n), res.peak(None, 0.25, n)
         assert fem.frequency == pytest.approx(blade.frequency, rel=2e-3)
@@ -349,7 +369,7 @@ def test_report_names_tables_as_the_paper_notes_once_ratios(cache_dir):
     if tex.exists():  # the numbering follows the source's table order
         labels = regex.findall(r"\\label\{(tab:[^}]+)\}", tex.read_text(encoding="utf-8"))
         assert list(TABLE_NUMBERS) == labels
-    air, water = (run_case(name, progress=False, workers=1, model_factory=ChannelModel)
+    air, water = (run_case(name, execution=SERIAL, model_factory=ChannelModel)
                   for name in ("paper-air", "paper-water"))
     report = build_report(air, water)
     assert report.table("tab:fn-kn").title.startswith("Table III:")
@@ -364,8 +384,8 @@ def test_report_names_tables_as_the_paper_notes_once_ratios(cache_dir):
 
 def test_summary_names_the_discretisation():
     """The summary states the FEM discretisation: the overrides, or "defaults" (not "{}")."""
-    from hydrofem.report.summary import _discretisation
+    from hydrofem.report.summary import discretisation_text
 
-    assert _discretisation({"discretisation_json": "{}"}) == "defaults"
-    assert _discretisation({"discretisation_json": '{"section_h": 0.2, "order": 3}'}) == (
+    assert discretisation_text({"discretisation_json": "{}"}) == "defaults"
+    assert discretisation_text({"discretisation_json": '{"section_h": 0.2, "order": 3}'}) == (
         "order = 3, section_h = 0.2")

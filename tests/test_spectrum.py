@@ -5,10 +5,12 @@ import warnings
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from scipy.optimize import minimize_scalar
 
 from hydrofem import AIR, BOLTZMANN, WATER, autocorrelation, noise_spectrum, ringdown
 from hydrofem.hydrodynamics import HydrodynamicModel, SaderBlade, SaderCylinder
 from hydrofem.physics.diagnostics import mode_diagnostics
+from hydrofem.physics.spectrum import PEAK_XATOL, refine_maxima
 from hydrofem.report.paper import (
     AIR_QUARTER_PEAK_MHZ,
     AIR_QUARTER_PEAK_PSD_NM2_PER_GHZ,
@@ -185,3 +187,38 @@ def test_model_without_width_is_treated_as_scale_free(paper_beam_module):
         warnings.simplefilter("error")
         s = noise_spectrum(paper_beam_module, AIR, GammaOnly(), 0.25, [1e6], n_modes=3)
     assert s.peaks()[0].is_maximum
+
+
+def lorentzian(f, f0, width):
+    return 1.0 / ((f - f0) ** 2 + width**2)
+
+
+# the batched peak search against an independent reference: scipy's scalar bounded Brent
+# search
+def test_batched_peak_search_is_scipys_bounded_brent_step_for_step():
+    # one lockstep search of 40 Lorentzians (maximum at f0) against one scipy search each: the
+    # same algorithm fed the same values gives the same iterates, so the results are equal
+    # bit for bit, and within the search tolerance of the known maximum
+    rng = np.random.default_rng(7)
+    f0 = rng.uniform(1e5, 1e7, 40)
+    width = f0 * 10.0 ** rng.uniform(-3.0, -0.5, 40)
+    brackets = [(a * rng.uniform(0.7, 0.999), a * rng.uniform(1.001, 1.4)) for a in f0]
+    calls = []
+
+    def batch(f, active):
+        calls.append(f.size)
+        return lorentzian(f, f0[active], width[active])
+
+    got = refine_maxima(batch, brackets)
+    for k, (lo, hi) in enumerate(brackets):
+        res = minimize_scalar(lambda s, k=k: -lorentzian(np.exp(s), f0[k], width[k]),
+                              bounds=(np.log(lo), np.log(hi)), method="bounded",
+                              options={"xatol": PEAK_XATOL})
+        assert got[k] == float(np.exp(res.x))
+    # and within Brent's tolerance in ln f, 2 (sqrt(eps) |ln f| + xatol / 3), of the maximum
+    assert np.all(np.abs(np.log(got / f0)) < 2.0 * (1.5e-8 * np.log(f0) + PEAK_XATOL / 3.0))
+    assert len(calls) < 60 and max(calls) == 40  # one call per step, not per step and peak
+
+
+def test_batched_peak_search_without_brackets():
+    assert refine_maxima(lambda f, active: f, []).size == 0

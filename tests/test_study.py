@@ -10,14 +10,15 @@ import dataclasses
 import numpy as np
 import pytest
 import xarray as xr
+
+from hydrofem import Execution, run_case, solve, sweep_floor_gaps
 from hydrofem.study.case import load_case
 from hydrofem.study.pipeline import OUTPUTS
-
-from hydrofem import run_case, solve, sweep_floor_gaps
 from hydrofem.testing import SyntheticSqueezeFilmFactory
 
 SYNTHETIC = SyntheticSqueezeFilmFactory()
-QUIET = dict(progress=False, cache=False, workers=1, model_factory=SYNTHETIC)
+QUIET = dict(execution=Execution(workers=1, progress=False), cache=False,
+             model_factory=SYNTHETIC)
 
 
 @pytest.fixture(scope="module")
@@ -74,8 +75,9 @@ def test_a_beam_parameter_sweep_moves_the_reference_too(case):
 
 def test_run_and_sweep_share_one_schema(case, tmp_path, monkeypatch):
     monkeypatch.setenv("HYDROFEM_CACHE_DIR", str(tmp_path))
-    sweep = sweep_floor_gaps(case, workers=1, model_factory=SYNTHETIC, progress=False)
-    run = run_case(case, workers=1, model_factory=SYNTHETIC, progress=False).dataset
+    quiet = Execution(workers=1, progress=False)
+    sweep = sweep_floor_gaps(case, execution=quiet, model_factory=SYNTHETIC)
+    run = run_case(case, execution=quiet, model_factory=SYNTHETIC).dataset
     for name, var in sweep.data_vars.items():
         assert name in run, name
         assert run[name].dims == var.dims, name
@@ -110,10 +112,9 @@ def test_ringdown_window_grows_for_a_slow_overdamped_decay(case):
     """A squeeze film in a viscous liquid decays far more slowly than the unbounded Q_1 that
     sets the default window (10 tau_1 here): the window is doubled, at the same time step,
     until the ring-down has decayed below RINGDOWN_TAIL in its last tenth."""
-    from hydrofem.study.pipeline import ringdown_window
-
     from hydrofem.physics.fluid import Fluid
     from hydrofem.physics.timedomain import RINGDOWN_TAIL, ringdown_tail
+    from hydrofem.study.pipeline import ringdown_window
 
     viscous = dataclasses.replace(case, fluid=Fluid(density=1150.0, viscosity=6e-3),
                                   n_frequencies=200, n_modes=3)

@@ -8,11 +8,11 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hydrofem.study.case import load_case
 
-from hydrofem import run_case, solve
+from hydrofem import Execution, run_case, solve
 from hydrofem.physics.modal import sine_coefficients
 from hydrofem.report.summary import summary_dict
+from hydrofem.study.case import load_case
 from hydrofem.tables import GammaTable
 from hydrofem.tables.axial import AxialGammaTable
 from hydrofem.tables.grid import axial_wavenumber_grid
@@ -20,7 +20,7 @@ from hydrofem.testing import SyntheticSqueezeFilmFactory, SyntheticSqueezeFilmMo
 
 AXIAL = SyntheticSqueezeFilmFactory(axial=1.0)
 FLAT = SyntheticSqueezeFilmFactory(axial=0.0)  # kappa-independent, with the capability
-QUIET = dict(progress=False, cache=False, workers=1)
+QUIET = dict(execution=Execution(workers=1, progress=False), cache=False)
 J = 16
 
 
@@ -110,7 +110,7 @@ def test_axial_table_interpolates_in_kappa_and_refuses_outside():
     # spacing 0.25 (38 nodes) for the accuracy claim; the default 0.5 (20 nodes) gives 1.9e-5
     kappa = axial_wavenumber_grid(PAPER_BEAM, 128, 11, spacing=0.25)
     table = AxialGammaTable.build(Rectangle(0.9e-6, 93e-9), 10e-6, [2e-6, 10e-6], re, kappa,
-                                  model_factory=AXIAL, **QUIET)
+                                  model_factory=AXIAL, progress=False, cache=False, workers=1)
     assert isinstance(table, AxialGammaTable) and table.values.shape == (2, kappa.size, 41)
     model = table.at_floor_gap(2e-6)
     assert model.axial_flow
@@ -149,7 +149,7 @@ def test_axial_cache_round_trip(tmp_path, monkeypatch):
 def test_run_case_views_and_summary(case):
     res = run_case(dataclasses.replace(case, hydrodynamics="full", x0=(0.25,),
                                        floor_gaps=(2e-6,)), model_factory=AXIAL,
-                   progress=False, cache=False, workers=1)
+                   **QUIET)
     view = res.fem[(2e-6, 0.25)]
     rows = view.spectrum.evaluate(res.case.frequencies()[:50])
     np.testing.assert_allclose(rows.sum(axis=0), view.spectrum.psd[:50], rtol=1e-12)

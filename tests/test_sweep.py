@@ -16,23 +16,28 @@ import warnings
 import numpy as np
 import pytest
 import xarray as xr
-from hydrofem.study.case import Case, load_case
-from hydrofem.study.pipeline import SweepWarning
-from hydrofem.study.sweep import sweep_floor_gaps
 
 from hydrofem import AIR, Beam
 from hydrofem.cli.sweep import floor_gap_grid
 from hydrofem.cli.sweep import register as add_subcommand
 from hydrofem.cli.sweep import sweep_command as run_sweep_command
+from hydrofem.errors import SchedulerConnectionError, SweepWarning
 from hydrofem.report.plotting_sweep import sweep_figure
+from hydrofem.study.case import Case, Numerics, load_case
+from hydrofem.study.sweep import sweep_floor_gaps
 from hydrofem.testing import SyntheticSqueezeFilmFactory
 from hydrofem.utils.io import load_dataset as load_sweep
 from hydrofem.utils.io import save_dataset as save_sweep
-from hydrofem.utils.parallel import SchedulerConnectionError
+from hydrofem.utils.parallel import Execution
 
 GAPS = [1e-6, 2e-6, 5e-6, 10e-6]
 SYNTHETIC = SyntheticSqueezeFilmFactory()
-QUIET = dict(progress=False, cache=False)
+QUIET = dict(cache=False)
+
+
+def quiet(**backend) -> Execution:
+    """The execution of these tests: no progress bars, ``backend`` as given."""
+    return Execution(progress=False, **backend)
 HAS_DASK = importlib.util.find_spec("distributed") is not None
 needs_dask = pytest.mark.skipif(not HAS_DASK, reason="dask.distributed is not installed")
 
@@ -51,7 +56,8 @@ def case():
 @pytest.fixture(scope="module")
 def serial(case):
     """The reference result: in-process, synthetic model."""
-    return sweep_floor_gaps(case, GAPS, workers=1, model_factory=SYNTHETIC, **QUIET)
+    return sweep_floor_gaps(case, GAPS, execution=quiet(workers=1),
+                            model_factory=SYNTHETIC, **QUIET)
 
 
 def data_only(ds):
@@ -149,9 +155,11 @@ def test_plain_parameters_without_case(case):
                 youngs_modulus=300e9, tension=8.5e-6)
     problem = Case.from_parameters(beam, AIR, wall_gap=10e-6, x0=0.25,
                                    frequencies=np.geomspace(1e5, 6e7, 200), n_modes=3,
-                                   section=Rectangle(beam.width, beam.thickness),
-                                   reynolds={"re_min": 1e-3, "re_max": 1e2, "n": 12})
-    ds = sweep_floor_gaps(problem, [3e-6, 1e-6], workers=1, model_factory=SYNTHETIC, **QUIET)
+                                   numerics=Numerics(
+                                       section=Rectangle(beam.width, beam.thickness),
+                                       reynolds={"re_min": 1e-3, "re_max": 1e2, "n": 12}))
+    ds = sweep_floor_gaps(problem, [3e-6, 1e-6], execution=quiet(workers=1),
+                          model_factory=SYNTHETIC, **QUIET)
     assert dict(ds.sizes) == {"floor_gap": 2, "x0": 1, "mode": 3}
     np.testing.assert_array_equal(ds["floor_gap"], [1e-6, 3e-6])  # sorted
     assert json.loads(ds.attrs["case_json"])["name"] == "custom"
@@ -159,12 +167,13 @@ def test_plain_parameters_without_case(case):
 
 
 def test_floor_gaps_default_to_the_case_s(case):
-    ds = sweep_floor_gaps(case, workers=1, x0=0.25, model_factory=SYNTHETIC, **QUIET)
+    ds = sweep_floor_gaps(case, execution=quiet(workers=1), x0=0.25,
+                          model_factory=SYNTHETIC, **QUIET)
     np.testing.assert_array_equal(ds["floor_gap"], sorted(case.floor_gaps))
     problem = Case.from_parameters(case.beam, case.fluid, wall_gap=case.wall_gap, x0=case.x0,
                                    frequencies=case.frequencies())
     with pytest.raises(ValueError, match="floor_gaps is required"):
-        sweep_floor_gaps(problem, workers=1, model_factory=SYNTHETIC, **QUIET)
+        sweep_floor_gaps(problem, execution=quiet(workers=1), model_factory=SYNTHETIC, **QUIET)
 
 
 # (every bad backend option is checked in tests/test_parallel.py; two show they reach it)
@@ -176,27 +185,31 @@ def test_floor_gaps_default_to_the_case_s(case):
 ])
 def test_bad_options_raise_value_error(case, kwargs, match):
     with pytest.raises(ValueError, match=match):
-        sweep_floor_gaps(case, GAPS, **{"model_factory": SYNTHETIC, **QUIET, **kwargs})
+        backend = {k: kwargs.pop(k) for k in ("workers", "dask_local", "scheduler")
+                   if k in kwargs}
+        sweep_floor_gaps(case, GAPS, **{"model_factory": SYNTHETIC, **QUIET, **kwargs},
+                         execution=quiet(**backend))
 
 
 @pytest.mark.parametrize("gaps", [[], [1e-6, 1e-6], [1e-6, -1e-6], [np.nan]])
 def test_bad_floor_gaps_raise_value_error(case, gaps):
     with pytest.raises(ValueError, match="floor_gaps"):
-        sweep_floor_gaps(case, gaps, workers=1, model_factory=SYNTHETIC, **QUIET)
+        sweep_floor_gaps(case, gaps, execution=quiet(workers=1), model_factory=SYNTHETIC, **QUIET)
 
 
 # --------------------------------------------------------------------------------------------
 # backends: identical results
 # --------------------------------------------------------------------------------------------
 def test_local_processes_equal_serial(case, serial):
-    ds = sweep_floor_gaps(case, GAPS, workers=2, model_factory=SYNTHETIC, **QUIET)
+    ds = sweep_floor_gaps(case, GAPS, execution=quiet(workers=2), model_factory=SYNTHETIC, **QUIET)
     assert "workers=2" in ds.attrs["execution_backend"]
     xr.testing.assert_identical(data_only(ds), data_only(serial))
 
 
 @needs_dask
 def test_dask_local_cluster_equals_serial(case, serial):
-    ds = sweep_floor_gaps(case, GAPS, dask_local=2, model_factory=SYNTHETIC, **QUIET)
+    ds = sweep_floor_gaps(case, GAPS, execution=quiet(dask_local=2),
+                          model_factory=SYNTHETIC, **QUIET)
     assert "LocalCluster" in ds.attrs["execution_backend"]
     xr.testing.assert_identical(data_only(ds), data_only(serial))
 
@@ -207,7 +220,7 @@ def test_existing_scheduler_equals_serial(case, serial):
 
     with LocalCluster(n_workers=1, threads_per_worker=2, processes=True,
                       dashboard_address=None) as cluster:
-        ds = sweep_floor_gaps(case, GAPS, scheduler=cluster.scheduler_address,
+        ds = sweep_floor_gaps(case, GAPS, execution=quiet(scheduler=cluster.scheduler_address),
                               model_factory=SYNTHETIC, **QUIET)
     assert cluster.scheduler_address in ds.attrs["execution_backend"]
     xr.testing.assert_identical(data_only(ds), data_only(serial))
@@ -217,16 +230,17 @@ def test_existing_scheduler_equals_serial(case, serial):
 def test_unreachable_scheduler_fails_fast(case):
     t0 = time.perf_counter()
     with pytest.raises(SchedulerConnectionError, match="tcp://127.0.0.1:1"):
-        sweep_floor_gaps(case, GAPS, scheduler="tcp://127.0.0.1:1", model_factory=SYNTHETIC,
+        sweep_floor_gaps(case, GAPS, execution=quiet(scheduler="tcp://127.0.0.1:1"),
+                         model_factory=SYNTHETIC,
                          **QUIET)
     assert time.perf_counter() - t0 < 10.0
 
 
 def test_cache_is_reused(case, serial, tmp_path):
-    first = sweep_floor_gaps(case, GAPS, workers=1, model_factory=SYNTHETIC, progress=False)
+    first = sweep_floor_gaps(case, GAPS, execution=quiet(workers=1), model_factory=SYNTHETIC)
     files = sorted((tmp_path / "cache").glob("gamma_*.nc"))
     assert len(files) == len(GAPS)  # one Gamma table per floor gap
-    second = sweep_floor_gaps(case, GAPS, workers=1, model_factory=SYNTHETIC, progress=False)
+    second = sweep_floor_gaps(case, GAPS, execution=quiet(workers=1), model_factory=SYNTHETIC)
     xr.testing.assert_identical(data_only(first), data_only(second))
     xr.testing.assert_identical(data_only(first), data_only(serial))
 
@@ -239,7 +253,8 @@ def test_failed_gap_is_nan_with_error_and_one_warning(case, serial, workers):
     factory = SyntheticSqueezeFilmFactory(fail_gaps=(2e-6,))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        ds = sweep_floor_gaps(case, GAPS, workers=workers, model_factory=factory, **QUIET)
+        ds = sweep_floor_gaps(case, GAPS, execution=quiet(workers=workers),
+                              model_factory=factory, **QUIET)
     assert len(caught) == 1, [str(w.message) for w in caught]
     assert issubclass(caught[0].category, SweepWarning)
     assert "1 of 4 floor gaps failed" in str(caught[0].message)
@@ -260,7 +275,8 @@ def test_failed_gap_is_nan_with_error_and_one_warning(case, serial, workers):
 def test_all_gaps_failing_still_returns_a_dataset(case):
     factory = SyntheticSqueezeFilmFactory(fail_gaps=tuple(GAPS[:2]))
     with pytest.warns(SweepWarning, match="2 of 2 floor gaps failed"):
-        ds = sweep_floor_gaps(case, GAPS[:2], workers=1, model_factory=factory, **QUIET)
+        ds = sweep_floor_gaps(case, GAPS[:2], execution=quiet(workers=1),
+                              model_factory=factory, **QUIET)
     assert ds["failed"].all() and np.isnan(ds["peak_frequency"]).all()
     assert np.isfinite(ds["unbounded_peak_frequency"]).all()
 
@@ -343,8 +359,8 @@ def _fem_unavailable() -> str:
 def test_real_fem_coarse(case):
     coarse = dict(order=3, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
     # (its speed is measured by validation/benchmark_sweep.py, not here)
-    ds = sweep_floor_gaps(case, [2e-6, 10e-6], x0=0.25, workers=1, discretisation=coarse,
-                          reynolds={"re_min": 1e-2, "re_max": 1e2, "n": 8}, progress=False)
+    ds = sweep_floor_gaps(case, [2e-6, 10e-6], x0=0.25, execution=quiet(workers=1),
+                          discretisation=coarse, reynolds={"re_min": 1e-2, "re_max": 1e2, "n": 8})
     assert not ds["failed"].any(), ds.attrs["failures"]
     assert ds.attrs["hydrodynamic_model"] == "hydrofem.fem.model.ReducedTableFEMModel"
     assert json.loads(ds.attrs["discretisation_json"]) == coarse

@@ -33,7 +33,7 @@ from hydrofem.tables import (
     reynolds_grid,
     store,
 )
-from hydrofem.tables.build import _BuildPlan
+from hydrofem.tables.build import GapPlan
 from hydrofem.utils.parallel import Backend
 
 WIDTH, THICKNESS, WALL = 1e-6, 1e-7, 3e-6
@@ -401,7 +401,7 @@ def test_cache_key_changes_with_every_parameter(monkeypatch):
     def path(section=sec, wall=WALL, gaps=GAPS[:1], reynolds=re, factory=ChannelBoxModel,
              **disc):
         disc = disc or {"order": 3}
-        return _BuildPlan.create(section, wall, gaps, reynolds, factory, disc).cache_path(0).name
+        return GapPlan.create(section, wall, gaps, reynolds, factory, disc).cache_path(0).name
 
     base = path()
     re2 = re.copy()

@@ -14,7 +14,7 @@ import warnings
 import numpy as np
 from _common import is_quick, script_parser
 
-from hydrofem import AIR, fit_spectrum
+from hydrofem import AIR, FitOptions, fit_spectrum
 from hydrofem.fit.model import SpectrumModel
 from hydrofem.hydrodynamics import SaderBlade
 from hydrofem.report.paper import PAPER_BEAM
@@ -53,6 +53,8 @@ def _table(quick):
                              [1e-6, 2e-6, 5e-6, 10e-6], reynolds_grid(1e-3, 1e2, 41))
     return table, f"FEM table (build/load {time.perf_counter() - t0:.1f} s)"
 
+FLOOR_GAP_FREE = ("tension", "floor_gap", "scale", "background")
+
 
 def main():
     args = script_parser(__doc__).parse_args()
@@ -61,18 +63,18 @@ def main():
     warnings.simplefilter("ignore")
     p = _draw(SaderBlade(), None, f)
     t, r = _time(lambda: fit_spectrum(f, p, beam, AIR, SaderBlade(), 0.25, n_averages=K,
-                                      free=("tension", "scale", "background", "flicker")))
+                                      options=FitOptions(free=("tension", "scale", "background",
+                                                               "flicker"))))
     print(f"analytic (Sader blade), 4 free, {N_BINS} bins: {t:.2f} s "
           f"(target < 2 s); tension {r.values['tension']:.5g} +- {r.errors['tension']:.2g} N")
     table, label = _table(is_quick(args))
     p = _draw(table, 2e-6, f, flicker=0.0)
     t, r = _time(lambda: fit_spectrum(f, p, beam, AIR, table, 0.25, n_averages=K,
-                                      free=("tension", "floor_gap", "scale", "background"),
-                                      profile=()))
+                                      options=FitOptions(free=FLOOR_GAP_FREE, profile=())))
     print(f"{label}, floor gap free, 4 free, {N_BINS} bins: {t:.2f} s (target < 10 s); "
           f"floor gap {r.values['floor_gap'] * 1e6:.4g} +- {r.errors['floor_gap'] * 1e6:.2g} um")
     t, r = _time(lambda: fit_spectrum(f, p, beam, AIR, table, 0.25, n_averages=K,
-                                      free=("tension", "floor_gap", "scale", "background")), 1)
+                                      options=FitOptions(free=FLOOR_GAP_FREE)), 1)
     print(f"  ... with the floor-gap profile likelihood (13 refits): {t:.2f} s")
 
 

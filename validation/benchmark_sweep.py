@@ -8,9 +8,9 @@ Usage::
 Sweeps the built-in ``paper-air`` case (beam of the paper in air, wall gap 10 um, x0 = 0.5 and
 0.25, 11 modes) over ``--gaps`` log-spaced floor gaps from 1 um to 20 um, three times:
 
-1. ``workers=1``   - in-process, no pool (the serial reference);
-2. ``workers=2``   - ``ProcessPoolExecutor`` with 2 spawned processes;
-3. ``dask_local=2`` - a fresh ``dask.distributed.LocalCluster`` of 2 single-threaded
+1. ``Execution(workers=1)``   - in-process, no pool (the serial reference);
+2. ``Execution(workers=2)``   - ``ProcessPoolExecutor`` with 2 spawned processes;
+3. ``Execution(dask_local=2)`` - a fresh ``dask.distributed.LocalCluster`` of 2 single-threaded
    worker processes (its start-up is included in the time).
 
 Each gap is one task: a Gamma table of ``--n-re`` Reynolds numbers on the Re range of the case
@@ -39,9 +39,9 @@ for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import numpy as np  # noqa: E402
 from _common import fem_available, script_parser  # noqa: E402  (puts the repo on sys.path)
-from hydrofem.study.case import load_case  # noqa: E402
 
-from hydrofem import sweep_floor_gaps  # noqa: E402
+from hydrofem import Execution, sweep_floor_gaps  # noqa: E402
+from hydrofem.study.case import load_case  # noqa: E402
 from hydrofem.testing import SyntheticSqueezeFilmFactory  # noqa: E402
 
 COARSE_FEM = dict(order=4, max_reynolds=100.0, section_h=0.1, stokes_layer_resolution=2.0)
@@ -71,7 +71,8 @@ def run(label, case, gaps, common, pin=False, **backend):
         os.sched_setaffinity(0, {min(cores)})
     try:
         t0 = time.perf_counter()
-        ds = sweep_floor_gaps(case, gaps, progress=False, cache=False, **common, **backend)
+        ds = sweep_floor_gaps(case, gaps, execution=Execution(progress=False, **backend),
+                              cache=False, **common)
         wall = time.perf_counter() - t0
     finally:
         os.sched_setaffinity(0, cores)

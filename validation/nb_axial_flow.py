@@ -94,9 +94,9 @@ assert np.all(relief > 100 * err_a[4].max())
 
 fig, ax = plt.subplots(figsize=(5, 3.5))
 for i, r in enumerate(re_a):
-    for j, kap in enumerate(kappa_a):
+    for j, kappa in enumerate(kappa_a):
         ax.semilogy(orders, [err_a[k][i, j] for k in orders], "o-",
-                    label=f"Re = {r:g}, kappa = {kap:g}")
+                    label=f"Re = {r:g}, kappa = {kappa:g}")
 ax.set(xlabel="order k", ylabel="|Gamma_FEM / Gamma_exact - 1|",
        title=f"2.5D FEM, concentric cylinders R = {RATIO:g}a")
 ax.legend(fontsize=7)
@@ -115,14 +115,15 @@ points = [(1.0, 0.5), (10.0, 1.0)] if QUICK else [(1.0, 0.5), (1.0, 1.0), (10.0,
                                                    (10.0, 1.0), (100.0, 0.5), (1.0, 2.0)]
 plate = plate_model()
 rows_b = []
-for r, kap in points:
-    fem_g, ves_g = complex(plate.gamma(r, kap)), complex(VES.gamma(r, kap))
-    rows_b.append((r, kap, fem_g, ves_g, fem_g.real / ves_g.real - 1, fem_g.imag / ves_g.imag - 1))
+for r, kappa in points:
+    fem_g, ves_g = complex(plate.gamma(r, kappa)), complex(VES.gamma(r, kappa))
+    rows_b.append((r, kappa, fem_g, ves_g, fem_g.real / ves_g.real - 1,
+                   fem_g.imag / ves_g.imag - 1))
 print(f"plate h/b = {THICKNESS}: FEM / table - 1")
 print(f"{'Re':>6s} {'kappa':>6s} {'Gamma_FEM':>22s} {'Gamma_VES':>22s} {'Re part':>9s} "
       f"{'Im part':>9s}")
-for r, kap, f, t, dr, di in rows_b:
-    print(f"{r:6g} {kap:6g} {f:22.5f} {t:22.5f} {dr:+9.2e} {di:+9.2e}")
+for r, kappa, f, t, dr, di in rows_b:
+    print(f"{r:6g} {kappa:6g} {f:22.5f} {t:22.5f} {dr:+9.2e} {di:+9.2e}")
 d_b = np.array([[dr, di] for *_, dr, di in rows_b])
 # the thickness effect (~2e-3, positive) plus the table's interpolation (a few 1e-3 for
 # kappa >= 0.5, ves.py docstring): 0.6 % bounds both; the plate has more fluid to push
@@ -135,12 +136,12 @@ print(f"table kappa = 0 vs Sader's blade, Re 1e-2 ... 1e3: max {blade0.max():.1e
 assert blade0.max() < 1e-3  # the table's 5-6 digits and the spline; ves.py: ~1e-4 at nodes
 
 fig, axes = plt.subplots(1, 2, figsize=(8, 3.5))
-kap_line = np.linspace(0.0, 3.0, 61)
+kappa_line = np.linspace(0.0, 3.0, 61)
 for r, colour in ((1.0, "C0"), (10.0, "C1"), (100.0, "C2")):
-    g = VES.gamma(r, kap_line)
-    axes[0].plot(kap_line, g.real, color=colour, label=f"table, Re = {r:g}")
-    axes[1].plot(kap_line, g.imag, color=colour)
-    pts = [(kap, f) for rr, kap, f, *_ in rows_b if rr == r]
+    g = VES.gamma(r, kappa_line)
+    axes[0].plot(kappa_line, g.real, color=colour, label=f"table, Re = {r:g}")
+    axes[1].plot(kappa_line, g.imag, color=colour)
+    pts = [(kappa, f) for rr, kappa, f, *_ in rows_b if rr == r]
     if pts:
         axes[0].plot(*zip(*[(k, f.real) for k, f in pts], strict=True), "o", color=colour)
         axes[1].plot(*zip(*[(k, f.imag) for k, f in pts], strict=True), "o", color=colour)

@@ -96,8 +96,9 @@ for gap in (1.2e-6, 25e-6):
     s = SpectrumModel(PAPER_BEAM, hydrofem.AIR, table, fg, 11, 298.0)(dict(truth,
                                                                            floor_gap=gap))
     p = s * np.random.default_rng(1).gamma(K, 1 / K, size=fg.size)
+    free = ("tension", "floor_gap", "scale", "background")
     r = hydrofem.fit_spectrum(fg, p, PAPER_BEAM, hydrofem.AIR, table, 0.25, n_averages=K,
-                              free=("tension", "floor_gap", "scale", "background"))
+                              options=hydrofem.FitOptions(free=free))
     print(f"truth {gap * 1e6:g} um: fit {r.values['floor_gap'] * 1e6:.3g} um, "
           f"error {r.errors['floor_gap'] * 1e6:.2g} um, bound {r.bounds.get('floor_gap')}")
     if gap < 2e-6:
@@ -117,10 +118,10 @@ for gap in (1.2e-6, 25e-6):
 d = hydrofem.read_spectrum(ROOT / "tests" / "data" / "mrfm_brownian_20250924.csv",
                            psd_unit=1e-18)
 vacuum = hydrofem.Fluid(density=1e-9, viscosity=1e-15, name="vacuum")
+free = ("youngs_modulus", "scale", "background", "intrinsic_quality_factor")
 r = hydrofem.fit_spectrum(d.frequencies, d.psd, cantilever, vacuum, SaderBlade(), 1.0,
                           n_averages=d.n_averages, temperature=d.temperature, n_modes=1,
-                          free=("youngs_modulus", "scale", "background",
-                                "intrinsic_quality_factor"))
+                          options=hydrofem.FitOptions(free=free))
 f1 = r.beam.natural_frequencies(1)[0]
 k = r.beam.spring_constants(1.0, 1)[0] / r.values["scale"]
 print(r.report())

@@ -25,10 +25,10 @@ import dataclasses
 
 import numpy as np
 from _common import QUICK, output_dir
-from hydrofem.study.case import load_case
 
 from hydrofem.report import paper
 from hydrofem.report.reproduce import reproduce
+from hydrofem.study.case import load_case
 
 OUT = output_dir()
 

@@ -42,8 +42,8 @@ import sys
 import warnings
 from pathlib import Path
 
+from ..errors import GeometryError, SolverError
 from ..study.case import DEFAULT_CASE
-from ..utils.validation import GeometryError, SolverError
 from ..version import __version__
 
 PROG = "hydrofem"
@@ -264,18 +264,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def run() -> None:
-    """The ``hydrofem`` script (and ``python -m hydrofem.cli``): :func:`main`, then exit.
-
-    Before exiting, every object still alive is frozen (:func:`gc.freeze`): interpreter
-    shutdown then skips its garbage collections over them, which after ``hydrofem
-    reproduce`` take ~0.2 s (numpy, scipy, xarray and the results); the process frees its
-    memory as it ends either way. Files are closed and output flushed before, as always.
-    Not in :func:`main`, which tests and other programs call in their own process."""
-    import gc
-
-    code = main()
-    gc.freeze()
-    sys.exit(code)
+    """The ``hydrofem`` script (and ``python -m hydrofem.cli``): :func:`main`, then exit."""
+    sys.exit(main())
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -78,7 +78,8 @@ def _model(args, case, free):
 
 def fit_command(args) -> int:
     """Handler of ``hydrofem fit``."""
-    from ..fit import fit_spectrum, read_spectrum  # the fitting stack: only for this command
+    # the fitting stack: only for this command
+    from ..fit import FitOptions, fit_spectrum, read_spectrum
 
     case = load_case(args.case)
     free = tuple(n.strip() for n in args.free.split(",") if n.strip())
@@ -90,10 +91,11 @@ def fit_command(args) -> int:
     x0 = args.x0 if args.x0 is not None else case.x0[0]
     model, model_name = _model(args, case, free)
     temperature = data.temperature if data.temperature is not None else case.temperature
+    options = FitOptions(free=free, frequency_range=_range(args.range), method=args.method,
+                         bootstrap=args.bootstrap)
     result = fit_spectrum(data.frequencies, data.psd, case.beam, case.fluid, model, x0,
-                          n_averages=k, free=free, frequency_range=_range(args.range),
-                          n_modes=case.n_modes, temperature=temperature, method=args.method,
-                          bootstrap=args.bootstrap)
+                          n_averages=k, options=options, n_modes=case.n_modes,
+                          temperature=temperature)
     print(f"fit of {args.data} with case {case.name} ({model_name}, x0 = {x0:g}, "
           f"T = {temperature:g} K)")
     print(result.report())

@@ -12,6 +12,7 @@ from __future__ import annotations
 from ..report.results import run_case
 from ..study.case import load_case
 from ..utils.io import check_output_path
+from ..utils.parallel import Execution
 from . import (
     add_case_argument,
     add_hydrodynamics_arguments,
@@ -44,7 +45,8 @@ def run_command(args) -> int:
     check_workers(args.workers)
     case = with_hydrodynamics(load_case(args.case), args)
     check_output_path(args.out)
-    results = run_case(case, progress=progress_wanted(args), workers=args.workers)
+    results = run_case(case, execution=Execution(workers=args.workers,
+                                                 progress=progress_wanted(args)))
     written = results.write(args.out)
     print(results.summary_table())
     print(f"wrote {len(written)} files to {args.out}")

@@ -15,11 +15,12 @@ import warnings
 
 import numpy as np
 
+from ..errors import SweepWarning
 from ..report import sweep_summary
 from ..study.case import load_case
-from ..study.pipeline import SweepWarning
 from ..study.sweep import sweep_floor_gaps
 from ..utils.io import atomic_output_dir, save_dataset
+from ..utils.parallel import Execution
 from ..utils.units import to_si
 from ..utils.validation import require_positive
 from . import (
@@ -129,10 +130,10 @@ def sweep_command(args, model_factory=None) -> int:
     case = with_hydrodynamics(load_case(args.case), args)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SweepWarning)  # reported below, as the exit status
-        ds = sweep_floor_gaps(case, gaps, x0=args.x0, workers=args.workers,
-                              scheduler=args.scheduler, dask_local=args.dask_local,
-                              progress=progress_wanted(args), model_factory=model_factory,
-                              cache=not args.no_cache)
+        execution = Execution(workers=args.workers, scheduler=args.scheduler,
+                              dask_local=args.dask_local, progress=progress_wanted(args))
+        ds = sweep_floor_gaps(case, gaps, x0=args.x0, execution=execution,
+                              model_factory=model_factory, cache=not args.no_cache)
     failures = json.loads(ds.attrs["failures"])
     listing = "; ".join(f"{float(g):.4g} m: {msg}" for g, msg in failures.items())
     if failures and len(failures) == gaps.size:

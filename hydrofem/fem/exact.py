@@ -30,20 +30,20 @@ stays well scaled for large k R.
 Concentric cylinders with axial flow (derivation)
 ------------------------------------------------
 The inner cylinder now translates as e_y e^{ikz} (a flexural deflection with wavenumber k along
-the axis z), the outer one is fixed. Same units (a, V, mu V / a); kap = k a = kappa / 2 with
-kappa = k b. Every field carries e^{ikz}; the 3D Laplacian is L - kap^2 with L the 2D one. The
+the axis z), the outer one is fixed. Same units (a, V, mu V / a); ka = k a = kappa / 2 with
+kappa = k b. Every field carries e^{ikz}; the 3D Laplacian is L - ka^2 with L the 2D one. The
 flow is the sum of three parts (Lamb's decomposition), each with the cylinder's sin/cos
 dependence on theta:
 
-* potential, u = grad phi, phi = F(r) sin(theta), (L - kap^2) phi = 0, pressure p = i Re phi:
-  F = a1 kap K_1(kap r) + a2 I_1(kap r) / kap (scaled so that kap -> 0 gives 1/r, r/2);
-* vortical, (L - s^2) psi = 0 with s^2 = kap^2 - i Re (Re(s) > 0), divergence-free:
+* potential, u = grad phi, phi = F(r) sin(theta), (L - ka^2) phi = 0, pressure p = i Re phi:
+  F = a1 ka K_1(ka r) + a2 I_1(ka r) / ka (scaled so that ka -> 0 gives 1/r, r/2);
+* vortical, (L - s^2) psi = 0 with s^2 = ka^2 - i Re (Re(s) > 0), divergence-free:
   u = curl(psi e_z), psi = G(r) cos(theta), G = b1 K_1(s r) + b2 I_1(s r), and
   u = curl curl(chi e_z), chi = H(r) sin(theta), H = c1 K_1(s r) + c2 I_1(s r).
 
 With u_r = U sin, u_theta = V cos, u_z = W sin:
 
-    U = F' - G/r + i kap H',   V = F/r - G' + i kap H/r,   W = i kap F - s^2 H.        (eq. S6)
+    U = F' - G/r + i ka H',   V = F/r - G' + i ka H/r,   W = i ka F - s^2 H.        (eq. S6)
 
 No slip, U = V = 1, W = 0 at r = 1 and U = V = W = 0 at r = R, is a 6x6 linear system. On
 r = 1 continuity gives U'(1) = 0, so sigma_rr = -p and sigma_rtheta = V'(1) cos(theta), and the
@@ -51,7 +51,7 @@ force is F_y = pi (V'(1) - i Re F(1)), i.e.
 
     Gamma = F_y / (i pi Re) = (V'(1) - i Re F(1)) / (i Re).                          (eq. S7)
 
-At kap = 0, H decouples (H = 0) and eqs. S6-S7 are the 2D solution (eq. S4; tested to 1e-13).
+At ka = 0, H decouples (H = 0) and eqs. S6-S7 are the 2D solution (eq. S4; tested to 1e-13).
 The second derivatives follow from Bessel's equation, b'' = -b'/r + (1/r^2 + z^2) b.
 
 Squeeze film (derivation)
@@ -193,23 +193,23 @@ def _bessel_pair(z, r, big_r):
     return vals, ders, -ders / r + (1.0 / r**2 + z * z) * vals
 
 
-def _potential_pair(kap, r, big_r):
-    """(value, d/dr, d2/dr2) of kap K_1(kap r), I_1(kap r) / kap (-> 1/r, r/2 as kap -> 0)."""
-    if kap == 0.0:
+def _potential_pair(ka, r, big_r):
+    """(value, d/dr, d2/dr2) of ka K_1(ka r), I_1(ka r) / ka (-> 1/r, r/2 as ka -> 0)."""
+    if ka == 0.0:
         return (np.array([1.0 / r, 0.5 * r]), np.array([-1.0 / r**2, 0.5]),
                 np.array([2.0 / r**3, 0.0]))
-    vals, ders, secs = _bessel_pair(complex(kap), r, big_r)
-    scale = np.array([kap, 1.0 / kap])
+    vals, ders, secs = _bessel_pair(complex(ka), r, big_r)
+    scale = np.array([ka, 1.0 / ka])
     return vals * scale, ders * scale, secs * scale
 
 
-def _axial_one(re: float, kap: float, big_r: float) -> complex:
-    """Solve the 6x6 no-slip system of eq. S6 for one (Re, kap) and return eq. S7."""
-    s = np.sqrt(kap * kap - 1j * re)  # principal root: Re(s) > 0
-    ik = 1j * kap
+def _axial_one(re: float, ka: float, big_r: float) -> complex:
+    """Solve the 6x6 no-slip system of eq. S6 for one (Re, ka) and return eq. S7."""
+    s = np.sqrt(ka * ka - 1j * re)  # principal root: Re(s) > 0
+    ik = 1j * ka
     rows, cache = [], {}
     for r in (1.0, big_r):
-        f, df, d2f = _potential_pair(kap, r, big_r)
+        f, df, d2f = _potential_pair(ka, r, big_r)
         g, dg, d2g = _bessel_pair(s, r, big_r)
         h, dh = g / (s * s), dg / (s * s)  # chi columns scaled by 1/s^2
         zero = np.zeros(2)
@@ -221,7 +221,7 @@ def _axial_one(re: float, kap: float, big_r: float) -> complex:
     coef = np.linalg.solve(np.array(rows, dtype=complex), rhs)
     a, b, c = coef[:2], coef[2:4], coef[4:]
     f, df, d2f, g, dg, d2g, h, dh = cache[1.0]
-    dv = a @ (df - f) - b @ d2g + ik * (c @ (dh - h))  # V'(1) = F' - F - G'' + i kap (H' - H)
+    dv = a @ (df - f) - b @ d2g + ik * (c @ (dh - h))  # V'(1) = F' - F - G'' + i ka (H' - H)
     return complex((dv - 1j * re * (a @ f)) / (1j * re))
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import MeshScaleWarning
 from ..utils.validation import require_count, require_positive
 
 SECTION = "section"
@@ -333,7 +334,8 @@ def concentric_annulus_mesh(inner_diameter: float, outer_diameter: float, maxh: 
         length_unit=...)``. Default 1 (metres). For diameters below 0.1 mm use e.g. 1e-6
         (micrometres) or ``inner_diameter``: OpenCascade's tolerance (~1e-7 units) spoils
         geometry smaller than ~1e-4 units (see :meth:`FEMModel.from_mesh`); a
-        :class:`RuntimeWarning` is issued if ``inner_diameter / length_unit < 1e-4``.
+        :class:`~hydrofem.errors.MeshScaleWarning` (a RuntimeWarning) is issued if
+        ``inner_diameter / length_unit < 1e-4``.
 
     Returns
     -------
@@ -357,7 +359,7 @@ def concentric_annulus_mesh(inner_diameter: float, outer_diameter: float, maxh: 
             f"concentric_annulus_mesh: the inner circle is only {d_in * s:.3g} mesh units wide; "
             "OpenCascade (tolerance ~1e-7 units) is unreliable at that size. Pass "
             "length_unit=1e-6 (um) or length_unit=inner_diameter, and the same length_unit to "
-            "FEMModel.from_mesh.", RuntimeWarning, stacklevel=2)
+            "FEMModel.from_mesh.", MeshScaleWarning, stacklevel=2)
     outer = WorkPlane().Circle(0.0, 0.0, d_out * s / 2).Face()
     outer.edges.name = WALL
     inner = WorkPlane().Circle(0.0, 0.0, d_in * s / 2).Face()

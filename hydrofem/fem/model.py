@@ -14,16 +14,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import (
+    GeometryError,
+    MeshScaleWarning,
+    SolverError,
+    SolverFallbackWarning,
+    StokesLayerWarning,
+)
 from ..hydrodynamics.base import as_axial_wavenumber, as_reynolds, broadcast_axial
 from ..utils.validation import (
-    GeometryError,
-    SolverError,
     require_count,
     require_positive,
     require_positive_array,
 )
 from .geometry import SECTION, WALL, Box, Circle, Polygon, Rectangle, build_box_mesh
-from .stokes import _DIRECT_SOLVERS, DEFAULT_CONDENSE, DEFAULT_ORDER, StokesSolver
+from .stokes import DEFAULT_CONDENSE, DEFAULT_ORDER, DIRECT_SOLVERS, StokesSolver
 
 #: How :meth:`FEMModel.gamma_table` reduces its kappa > 0 rows (see there).
 _TABLE_METHODS = ("joint", "per_kappa")
@@ -86,8 +91,8 @@ class Discretisation:
         g = require_positive("grading", self.grading)
         if g > 1.0:
             raise ValueError(f"grading must lie in (0, 1], got {g!r}")
-        if self.inverse not in _DIRECT_SOLVERS:
-            raise ValueError(f"inverse must be one of {_DIRECT_SOLVERS}, got {self.inverse!r}")
+        if self.inverse not in DIRECT_SOLVERS:
+            raise ValueError(f"inverse must be one of {DIRECT_SOLVERS}, got {self.inverse!r}")
 
     def section_cell(self) -> float:
         """Section cell size, fraction of b: min(section_h, resolution * delta(max_Re)/b)."""
@@ -154,10 +159,10 @@ class FEMModel:
         1e-6-1e-5 units large. A concentric annulus with b = 0.9 um drawn in metres gives
         0.4-1 % errors in Gamma, b = 1e-5 m ~2e-6, while the same mesh drawn in um (or in units
         of b, or at b >= 1e-4 units) is accurate to 1e-8. Build the geometry in um or in units
-        of b and pass the matching ``length_unit``. A :class:`RuntimeWarning` is issued once,
-        here, if the ``section`` boundary spans less than 1e-4 mesh units, and another if
-        ``width`` disagrees with the section's extent in x by more than a factor of 2 (a
-        forgotten or wrong ``length_unit``).
+        of b and pass the matching ``length_unit``. A :class:`~hydrofem.errors.MeshScaleWarning`
+        (a RuntimeWarning) is issued once, here, if the ``section`` boundary spans less than
+        1e-4 mesh units, and another if ``width`` disagrees with the section's extent in x by
+        more than a factor of 2 (a forgotten or wrong ``length_unit``).
         """
         b = require_positive("width", width, "m")
         unit = require_positive("length_unit", length_unit, "m per mesh unit")
@@ -351,8 +356,9 @@ class FEMModel:
             How the kappa > 0 rows are reduced: ``"joint"`` (default) one field-split reduced
             model with supremizers over all of them
             (:class:`hydrofem.fem.reduced_joint.JointReducedModel`; if its greedy does not
-            converge, a RuntimeWarning and the per-kappa path), ``"per_kappa"`` one
-            :class:`hydrofem.fem.reduced.ReducedModel` per kappa (for comparison).
+            converge, a :class:`~hydrofem.errors.SolverFallbackWarning` and the per-kappa
+            path), ``"per_kappa"`` one :class:`hydrofem.fem.reduced.ReducedModel` per kappa
+            (for comparison).
 
         Returns
         -------
@@ -399,13 +405,13 @@ class FEMModel:
 
     def _joint_table(self, re: np.ndarray, kappas: np.ndarray, tol: float | None):
         """Gamma (len(kappas), len(re)) from one joint reduced model, or None (with a
-        RuntimeWarning) if its greedy does not converge."""
+        SolverFallbackWarning) if its greedy does not converge."""
         try:
             model = self.reduced_model(re, kappas, tol)
         except SolverError as exc:
             warnings.warn(f"the joint (Re, kappa) reduced model of {self.geometry_text()} did "
                           f"not converge ({exc}); one reduced model per kappa instead",
-                          RuntimeWarning, stacklevel=3)
+                          SolverFallbackWarning, stacklevel=3)
             return None
         return model.gamma_grid(re, kappas)
 
@@ -421,7 +427,7 @@ class FEMModel:
                 f"FEM boundary cells on the section ({h / 2:.3g} b) are coarser than the Stokes "
                 f"layer at Re = {re_max:.3g} (delta = {delta / 2:.3g} b); Gamma may be "
                 "inaccurate there. Increase max_reynolds (or decrease section_h).",
-                RuntimeWarning, stacklevel=3)
+                StokesLayerWarning, stacklevel=3)
 
 
 def _reason(exc: BaseException) -> str:
@@ -455,13 +461,13 @@ def _check_user_mesh_scale(mesh, width: float, unit: float):
             "geometry that small (tolerance ~1e-7 units) is unreliable (errors of ~1 % were "
             "seen for b = 0.9e-6 drawn in metres). Build the geometry in micrometres (or in "
             "units of b) and pass length_unit=1e-6 (or length_unit=width) to from_mesh.",
-            RuntimeWarning, stacklevel=3)
+            MeshScaleWarning, stacklevel=3)
     extent = float(span[0]) * unit
     if extent > 0 and not 0.5 <= width / extent <= 2.0:
         warnings.warn(
             f"width = {width:.3g} m but the 'section' boundary spans {extent:.3g} m in x "
             f"(mesh extent {span[0]:.3g} units x length_unit = {unit:.3g} m); check length_unit "
-            "(mesh coordinates x length_unit must be metres).", RuntimeWarning, stacklevel=3)
+            "(mesh coordinates x length_unit must be metres).", MeshScaleWarning, stacklevel=3)
 
 
 @dataclass(frozen=True)
@@ -516,7 +522,7 @@ class ReducedTableFEMModel:
     Its import path (``hydrofem.fem.model.ReducedTableFEMModel``) is part of the cache key,
     so its tables never mix with direct ones. If the 2D greedy does not converge
     (``SolverError``) the gap is tabulated by direct solves, with a
-    RuntimeWarning.
+    :class:`~hydrofem.errors.SolverFallbackWarning`.
     """
 
     #: the table build calls :meth:`gamma_table` once per floor gap (one task per gap)
@@ -540,7 +546,7 @@ class ReducedTableFEMModel:
             return self._model.gamma_table(reynolds, None, tol, method)
         except SolverError as exc:
             warnings.warn(f"the reduced model of the 2D table failed ({exc}); tabulating this "
-                          "floor gap by direct solves", RuntimeWarning, stacklevel=2)
+                          "floor gap by direct solves", SolverFallbackWarning, stacklevel=2)
             return self._model.gamma(np.asarray(reynolds, dtype=float))
 
     @property

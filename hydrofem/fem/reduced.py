@@ -3,26 +3,26 @@
 At fixed mesh the discrete operator of eq. N5 (:mod:`hydrofem.fem.stokes`) is affine in three
 parameters,
 
-    A(Re, kap) = K0 + kap K1 + (kap^2 - i Re) M,   kap = kappa / 2,                   (eq. R1)
+    A(Re, ka) = K0 + ka K1 + (ka^2 - i Re) M,   ka = k a = kappa / 2,             (eq. R1)
 
 with K0, K1, M real symmetric (the axial unknown is w = i u_x), so the force
 F = -l^T A x, x = l + u, A x = 0 on the free dofs (l the lifting, eq. N3), is a rational
-function of (Re, kap), and Gamma = F / (i pi Re) (eq. N2). One model serves one space: the 2D
+function of (Re, ka), and Gamma = F / (i pi Re) (eq. N2). One model serves one space: the 2D
 space (u, p) with a pinned pressure at kappa = 0, or the 2.5D space (u, w, p) without pin for
 kappa > 0 (:meth:`hydrofem.fem.FEMModel.gamma_table` uses one of each).
 
-Snapshots. At a parameter point (Re_k, kap_k) the solver's condensed LDL^T factorisation gives
-x(Re_k, kap_k), refined against the full uncondensed residual to a relative residual of
+Snapshots. At a parameter point (Re_k, ka_k) the solver's condensed LDL^T factorisation gives
+x(Re_k, ka_k), refined against the full uncondensed residual to a relative residual of
 :data:`REFINED_RESIDUAL` by GMRES right-preconditioned with the factorisation (each step one
-back-substitution and one product with A, applied as one complex CSR matrix K0 + kap K1 +
-(kap^2 - i Re) M on the shared sparsity pattern of the three parts). The pivot-free LDL^T of
+back-substitution and one product with A, applied as one complex CSR matrix K0 + ka K1 +
+(ka^2 - i Re) M on the shared sparsity pattern of the three parts). The pivot-free LDL^T of
 the pinned 2D saddle-point system leaves ~1e-5 on the paper's graded corner mesh and stationary
 refinement gained only ~1e-1 ... 1e-2 per step (about 10 steps); GMRES needs 3-4 on the paper
 section and also converges where stationary refinement does not contract (the coarse P3 test
 mesh). A snapshot whose refined residual stays above :data:`SNAPSHOT_RESIDUAL` is a breakdown
 (then umfpack, as in StokesSolver.force). By back-substitution only, the Taylor coefficient
-dx/dRe (A y = i M x, eq. R3) is added and, for a model over several kappas, dx/dkap
-(A y = -(K1 + 2 kap M) x): Hermite interpolation in both parameters.
+dx/dRe (A y = i M x, eq. R3) is added and, for a model over several kappas, dx/dka
+(A y = -(K1 + 2 ka M) x): Hermite interpolation in both parameters.
 
 Projection. The real and imaginary parts of all vectors are orthonormalised (real basis V), so
 the Galerkin projection keeps the complex symmetry,
@@ -56,8 +56,8 @@ import math
 
 import numpy as np
 
-from ..utils.validation import SolverError
-from .stokes import _threads
+from ..errors import SolverError
+from .stokes import ngsolve_threads
 
 #: Default relative tolerance of the greedy error estimate (Gamma' and Gamma'' separately).
 DEFAULT_TOL = 1e-8
@@ -92,7 +92,7 @@ CHECK_CHANGE = 1e-3
 BATCH = 3
 
 
-def _csr_parts(mats):
+def csr_parts(mats):
     """The data of NGSolve sparse matrices (one sparsity pattern) and the shared CSR pattern.
 
     K0, K1, M of eq. N5 are assembled on one space without condensation, so NGSolve gives them
@@ -115,7 +115,7 @@ def _csr_parts(mats):
     return data, pattern
 
 
-class _Columns:
+class GrowingColumns:
     """A real matrix (rows x columns) that grows by columns: stored column-major with spare
     capacity, so that appending does not copy the whole basis every snapshot."""
 
@@ -129,6 +129,7 @@ class _Columns:
         return self._store[:, :self._size]
 
     def append(self, q: np.ndarray) -> None:
+        """Append the columns of ``q`` (rows x k)."""
         size = self._size + q.shape[1]
         if size > self._store.shape[1]:
             store = np.empty((self._store.shape[0], max(size, 2 * self._store.shape[1], 64)),
@@ -140,7 +141,7 @@ class _Columns:
 
 
 def _common_nonzeros(data, pattern):
-    """The data and the shared CSR pattern of :func:`_csr_parts` restricted to the entries
+    """The data and the shared CSR pattern of :func:`csr_parts` restricted to the entries
     that are nonzero in at least one part (NGSolve's pattern also holds couplings that every
     form leaves at zero)."""
     cols, ptr, n = pattern
@@ -152,7 +153,7 @@ def _common_nonzeros(data, pattern):
 def _pruned(mat):
     """A copy of the CSR matrix ``mat`` without its explicit zeros.
 
-    K0, M and K1 share one sparsity pattern (:func:`_csr_parts`), so M (velocity only) and K1
+    K0, M and K1 share one sparsity pattern (:func:`csr_parts`), so M (velocity only) and K1
     (the axial coupling only) store mostly zeros: 78 % and 90 % of the pattern on the paper's
     2.5D section. Their products with the basis run 3-7x faster without them, and give the
     same numbers (only zero terms are left out).
@@ -262,19 +263,19 @@ class ReducedModel:
         re = np.unique(np.asarray(reynolds, dtype=float).ravel())
         if re.size == 0 or not np.all(np.isfinite(re)) or re.min() <= 0:
             raise ValueError("reynolds must be finite and > 0")
-        kap = np.unique(np.asarray(kappas, dtype=float).ravel())
-        if kap.size == 0 or not np.all(np.isfinite(kap)) or kap.min() < 0:
+        kappa = np.unique(np.asarray(kappas, dtype=float).ravel())
+        if kappa.size == 0 or not np.all(np.isfinite(kappa)) or kappa.min() < 0:
             raise ValueError("axial_wavenumber must be finite and >= 0")
-        self.axial = bool(kap.max() > 0.0)
-        if self.axial and kap.min() == 0.0:
+        self.axial = bool(kappa.max() > 0.0)
+        if self.axial and kappa.min() == 0.0:
             raise ValueError("axial_wavenumber: kappa = 0 (2D space) and kappa > 0 (2.5D space) "
                              "need separate reduced models")
-        self.joint = kap.size > 1  # one model over several kappas (see the module notes)
-        self.op = solver._operator(self.axial)
+        self.joint = kappa.size > 1  # one model over several kappas (see the module notes)
+        self.op = solver.operator(self.axial)
         self._re_c = math.sqrt(re.min() * re.max())
-        with _threads(solver.threads):
+        with ngsolve_threads(solver.threads):
             self._setup()
-            self._greedy(re, kap, int(max_snapshots))
+            self._greedy(re, kappa, int(max_snapshots))
 
     # ---------------------------------------------------------------- offline
     def _setup(self):
@@ -282,7 +283,7 @@ class ReducedModel:
 
         op = self.op
         parts = [m for m in op.affine_parts() if m is not None]  # K0, M (, K1)
-        data, (cols, ptr, n) = _common_nonzeros(*_csr_parts(parts))
+        data, (cols, ptr, n) = _common_nonzeros(*csr_parts(parts))
         if len(data) == 2:  # the 2D space has no axial coupling: K1 = 0 (one code path)
             data.append(np.zeros_like(data[0]))
         self._data = data
@@ -300,8 +301,8 @@ class ReducedModel:
         self.history: list[tuple[float, float, float, float]] = []
         self.final_check = None
         self.refinement_steps: list[int] = []
-        self._basis = _Columns(n)
-        self._scaled = _Columns(n)  # the basis in weighted coordinates (orthonormal)
+        self._basis = GrowingColumns(n)
+        self._scaled = GrowingColumns(n)  # the basis in weighted coordinates (orthonormal)
         self._scale = None
         sizes = [c.ndof for c in op.space.components]
         edges = np.concatenate([[0], np.cumsum(sizes)])
@@ -311,26 +312,26 @@ class ReducedModel:
         self._vl = [np.zeros(0) for _ in self._mats]              # V^T K l
         self._ll = [float(self._lift @ kl) for kl in self._lifted]  # l^T K l
 
-    def _coefficients(self, re: float, kap: float):
-        """Weights of (K0, M, K1) in A(Re, kap) (eq. R1)."""
-        return (1.0, kap * kap - 1j * re, kap)
+    def _coefficients(self, re: float, ka: float):
+        """Weights of (K0, M, K1) in A(Re, ka) (eq. R1)."""
+        return (1.0, ka * ka - 1j * re, ka)
 
-    def _matrix(self, re: float, kap: float):
-        """A(Re, kap) of eq. R1 as one complex CSR matrix (one matvec per product)."""
+    def _matrix(self, re: float, ka: float):
+        """A(Re, ka) of eq. R1 as one complex CSR matrix (one matvec per product)."""
         import scipy.sparse as sps
 
         k0, mass, k1 = self._data
         values = np.empty(k0.size, dtype=complex)
-        values.real = k0 + (kap * kap) * mass + kap * k1  # K0 + kap K1 + kap^2 M ...
+        values.real = k0 + (ka * ka) * mass + ka * k1  # K0 + ka K1 + ka^2 M ...
         values.imag = -re * mass                          # ... - i Re M
         cols, ptr, n = self._pattern
         return sps.csr_matrix((values, cols, ptr), shape=(n, n))
 
-    def _solve(self, re: float, kap: float):
-        """Refined x(Re, kap) (lifting included), the basis vectors of the snapshot, and the
+    def _solve(self, re: float, ka: float):
+        """Refined x(Re, ka) (lifting included), the basis vectors of the snapshot, and the
         relative residual reached."""
         op, solver = self.op, self.solver
-        op.set(re, kap)
+        op.set(re, ka)
         inv = op.factor(not self.axial, solver.inverse)
         f = op.lift.CreateVector()
         u = op.lift.CreateVector()
@@ -347,7 +348,7 @@ class ReducedModel:
                 u.data = inv * f
             return np.where(free, u.FV().NumPy(), 0.0)
 
-        a = self._matrix(re, kap)
+        a = self._matrix(re, ka)
         b = -np.where(free, a @ self._lift, 0.0)
         x, residual = _gmres(lambda v: np.where(free, a @ v, 0.0), solve, b,
                              REFINED_RESIDUAL, MAX_REFINEMENT)
@@ -359,9 +360,9 @@ class ReducedModel:
         for _ in range(moments):  # Taylor coefficients: A y_j = i M y_{j-1} (R3)
             y = solve(1j * (self._mass @ y))
             vectors.append(_normalised(y))
-        if self.joint:  # dx/dkap: A y = -(K1 + 2 kap M) x
+        if self.joint:  # dx/dka: A y = -(K1 + 2 ka M) x
             vectors.append(_normalised(solve(-(self._coupling @ x
-                                               + 2.0 * kap * (self._mass @ x)))))
+                                               + 2.0 * ka * (self._mass @ x)))))
         return x, vectors, residual, complex(-self._lift @ (a @ x))
 
     def _good(self, x: np.ndarray, vectors, residual: float) -> bool:
@@ -374,12 +375,12 @@ class ReducedModel:
         """The checked snapshot at (Re, kappa): its basis vectors (real and imaginary parts as
         columns) and the direct Gamma there, recorded. The LDL^T, and umfpack if that broke
         down (as in StokesSolver.force)."""
-        kap = 0.5 * kappa
-        x, vectors, residual, force = self._solve(re, kap)
+        ka = 0.5 * kappa
+        x, vectors, residual, force = self._solve(re, ka)
         if not self._good(x, vectors, residual) and self.solver.inverse == "sparsecholesky":
-            self.solver._switch_to_umfpack(f" at Re = {re:.3g}, kappa = {kappa:.3g} (refined "
+            self.solver.switch_to_umfpack(f" at Re = {re:.3g}, kappa = {kappa:.3g} (refined "
                                            f"residual {residual:.1e})", stacklevel=6)
-            x, vectors, residual, force = self._solve(re, kap)
+            x, vectors, residual, force = self._solve(re, ka)
         if not self._good(x, vectors, residual):
             raise FloatingPointError(f"the snapshot solve failed at Re = {re!r}, "
                                      f"kappa = {kappa!r} (refined residual {residual:.1e})")
@@ -424,36 +425,36 @@ class ReducedModel:
             self._vl[i] = np.concatenate([self._vl[i], q.T @ self._lifted[i]])
         self._basis.append(q)
 
-    def _greedy(self, re: np.ndarray, kap: np.ndarray, max_snapshots: int):
+    def _greedy(self, re: np.ndarray, kappa: np.ndarray, max_snapshots: int):
         lo, hi = float(re.min()), float(re.max())
         decades = max(math.log10(hi / lo), 1e-12)
         grid = np.geomspace(lo, hi, max(2, int(math.ceil(decades * CANDIDATES_PER_DECADE)) + 1))
         cand_re = np.unique(np.concatenate([grid, re]))
         keep = np.concatenate([[True], np.diff(np.log(cand_re)) > 1e-9])
         cand_re = cand_re[keep]  # the grid and the requested Re often coincide to round-off
-        starts = [(r, k) for k in sorted({kap[0], kap[-1]}) for r in sorted({lo, hi})]
+        starts = [(r, k) for k in sorted({kappa[0], kappa[-1]}) for r in sorted({lo, hi})]
         for r, k in starts:
             self._add_snapshot(r, k)
-        previous = self.gamma_grid(cand_re, kap)
-        self._add_snapshot(self._re_c, float(kap[np.argmin(np.abs(kap - np.median(kap)))]))
+        previous = self.gamma_grid(cand_re, kappa)
+        self._add_snapshot(self._re_c, float(kappa[np.argmin(np.abs(kappa - np.median(kappa)))]))
         best = np.inf
         while len(self.snapshots) < max_snapshots:
-            current = self.gamma_grid(cand_re, kap)
+            current = self.gamma_grid(cand_re, kappa)
             est = _relative_change(current, previous)
             for r, k in self.snapshots:
-                est[(kap == k)[:, None] & (cand_re == r)[None, :]] = 0.0
+                est[(kappa == k)[:, None] & (cand_re == r)[None, :]] = 0.0
             best = min(best, float(est.max()))
             # a small change: checks (self.checks) at the worst candidates, else a batch
             check = est.max() <= CHECK_CHANGE
-            picks = self._pick(est, cand_re, kap, self.checks if check else self.batch, check)
+            picks = self._pick(est, cand_re, kappa, self.checks if check else self.batch, check)
             errors, solved = [], []
             for i, j in picks:
                 before = complex(current[i, j])
-                cols, direct = self._snapshot(float(cand_re[j]), float(kap[i]))
+                cols, direct = self._snapshot(float(cand_re[j]), float(kappa[i]))
                 solved.append(cols)
                 err = float(_relative_change(np.array([before]), np.array([direct]))[0])
-                self.history.append((float(cand_re[j]), float(kap[i]), float(est[i, j]), err))
-                errors.append((err, float(cand_re[j]), float(kap[i])))
+                self.history.append((float(cand_re[j]), float(kappa[i]), float(est[i, j]), err))
+                errors.append((err, float(cand_re[j]), float(kappa[i])))
             for cols in solved:  # the closing checks too: measured, leaving them out of the
                 self._absorb(cols)  # model cost 1e-11 -> 5e-8 (2D) and 8e-6 (joint 2.5D)
             err, r, k = max(errors)
@@ -464,12 +465,12 @@ class ReducedModel:
         raise SolverError(f"the reduced model did not reach tol = {self.tol:g} with "
                            f"{max_snapshots} snapshots (last estimate {best:.2e})")
 
-    def _pick(self, est, cand_re, kap, batch: int, check: bool = False):
+    def _pick(self, est, cand_re, kappa, batch: int, check: bool = False):
         """Up to ``batch`` candidates: the worst, then the worst away from those chosen (half a
         decade in Re or a quarter of the kappa range); for ``check`` also where the estimate is
         below ``tol`` (checks, not snapshots, are wanted there)."""
         lre = np.log10(cand_re)[None, :]
-        span = max(float(kap[-1] - kap[0]), 1e-300)
+        span = max(float(kappa[-1] - kappa[0]), 1e-300)
         est = est.copy()
         chosen = []
         while len(chosen) < batch:
@@ -477,7 +478,8 @@ class ReducedModel:
             if chosen and est[i, j] <= (0.0 if check else self.tol):
                 break
             chosen.append((int(i), int(j)))
-            near = (np.abs(lre - lre[0, j]) < 0.5) & (np.abs(kap - kap[i])[:, None] < 0.25 * span)
+            near = ((np.abs(lre - lre[0, j]) < 0.5)
+                    & (np.abs(kappa - kappa[i])[:, None] < 0.25 * span))
             est[near] = 0.0
         return chosen
 
@@ -501,8 +503,8 @@ class ReducedModel:
         reduced, vls = self._reduced, self._vl
         mr = reduced[1]
         for i, kappa in enumerate(np.asarray(kappas, dtype=float).ravel()):
-            kap = 0.5 * kappa
-            c0 = self._coefficients(0.0, kap)  # the Re-independent part
+            ka = 0.5 * kappa
+            c0 = self._coefficients(0.0, ka)  # the Re-independent part
             a0 = sum(c * r for c, r in zip(c0, reduced, strict=True))
             vl0 = sum(c * v for c, v in zip(c0, vls, strict=True))
             ll0 = sum(c * v for c, v in zip(c0, self._ll, strict=True))

@@ -11,15 +11,15 @@ Appl. Mech. Engrg. 196, 1244 (2007)) and Ballarin et al. (Int. J. Numer. Meth. E
   V_U, the pressure parts span V_p, each orthonormalised on its own: V_U in the velocity H1
   inner product X (the Laplacian block of K0 on the free velocity dofs, real SPD, factorised
   once per mesh), V_p in the pressure L2 inner product M_p;
-- supremizer enrichment: with B(kap) = B0 + kap B1 the divergence block of eq. N5 of
+- supremizer enrichment: with B(ka) = B0 + ka B1 the divergence block of eq. N5 of
   :mod:`hydrofem.fem.stokes` (B0: -q div u; B1: -q w, the axial coupling), every pressure
   vector p_i adds X^{-1} B0^T p_i and X^{-1} B1^T p_i to V_U. Then the supremizer
-  X^{-1} B(kap)^T p of every p in V_p lies in V_U for every kap, so the reduced inf-sup constant
+  X^{-1} B(ka)^T p of every p in V_p lies in V_U for every ka, so the reduced inf-sup constant
 
-      beta_r(kap) = min_{p in V_p} max_{v in V_U} (B(kap) v, p) / (|v|_X |p|_{M_p})     (eq. J1)
+      beta_r(ka) = min_{p in V_p} max_{v in V_U} (B(ka) v, p) / (|v|_X |p|_{M_p})     (eq. J1)
 
   is at least the discrete one of the full space (it only falls towards it as V_p grows);
-- the reduced system is blockdiag(V_U, V_p)^T A(Re, kap) blockdiag(V_U, V_p) with real bases,
+- the reduced system is blockdiag(V_U, V_p)^T A(Re, ka) blockdiag(V_U, V_p) with real bases,
   so it stays complex symmetric and the output eq. R2 (the force through the lifting) keeps its
   error quadratic in the snapshot error. Its affine parts are formed once (incrementally, as the
   basis grows), and the whole (Re, kappa) grid is evaluated as in ReducedModel.
@@ -37,7 +37,7 @@ import time
 import numpy as np
 
 from ..utils.parallel import serial_blas
-from .reduced import DEFAULT_TOL, ReducedModel, _Columns, _csr_parts
+from .reduced import DEFAULT_TOL, GrowingColumns, ReducedModel, csr_parts
 
 #: Columns whose part left after projection on the basis (unit columns) is below this norm
 #: are dropped (as :class:`ReducedModel`).
@@ -89,7 +89,7 @@ class JointReducedModel(ReducedModel):
     ------
     ValueError
         A kappa < 0, or kappa = 0 beside kappa > 0 (``axial_wavenumber``).
-    hydrofem.utils.validation.SolverError
+    hydrofem.errors.SolverError
         The greedy did not converge within ``max_snapshots``.
     """
 
@@ -112,19 +112,20 @@ class JointReducedModel(ReducedModel):
 
     def __init__(self, solver, reynolds, kappas, tol: float = DEFAULT_TOL,
                  max_snapshots: int = 60, monitor: bool = False):
-        kap = np.asarray(kappas, dtype=float).ravel()
-        two_d = kap.size > 0 and np.all(kap == 0.0)
-        if kap.size == 0 or not np.all(np.isfinite(kap)) or (kap.min() <= 0.0 and not two_d):
+        kappa = np.asarray(kappas, dtype=float).ravel()
+        two_d = kappa.size > 0 and np.all(kappa == 0.0)
+        if (kappa.size == 0 or not np.all(np.isfinite(kappa))
+                or (kappa.min() <= 0.0 and not two_d)):
             raise ValueError("axial_wavenumber: the joint reduced model needs finite kappa > 0 "
                              "or only kappa = 0 (the 2D space)")
         if two_d:
             self.checks, self.moments, self.batch = 1, self.moments_2d, self.batch_2d
-        self._kappa_set = np.unique(kap)
+        self._kappa_set = np.unique(kappa)
         self._re_set = np.unique(np.asarray(reynolds, dtype=float).ravel())
         self._monitor = bool(monitor)
         self.monitor_seconds = 0.0  # wall time spent on the monitoring (not on the model)
         with serial_blas():
-            super().__init__(solver, reynolds, kap, tol=tol, max_snapshots=max_snapshots)
+            super().__init__(solver, reynolds, kappa, tol=tol, max_snapshots=max_snapshots)
         n, size, beta, _ = self.stability[-1]
         self.stability[-1] = (n, size, beta, self.condition())
 
@@ -154,7 +155,7 @@ class JointReducedModel(ReducedModel):
         self._bt = [b.T.tocsr() for b in (self._pu[0], self._pu[2]) if b is not None]  # B^T
         trial, test = op.space.TnT()
         mp = ngs.BilinearForm(trial[-1] * test[-1] * ngs.dx).Assemble()
-        (data,), (cols, ptr, size) = _csr_parts([mp.mat])
+        (data,), (cols, ptr, size) = csr_parts([mp.mat])
         self._mp = sps.csr_matrix((data, cols, ptr), shape=(size, size))[p][:, p].tocsr()
         # X is real: a real LDL^T of it (NGSolve's, as the snapshots) is ~3x faster per
         # supremizer than that of the complex space's matrix; assembled on the real velocity
@@ -166,11 +167,11 @@ class JointReducedModel(ReducedModel):
         self._x_inv = x_mat.Inverse(x_free, inverse="sparsecholesky")
         self._xin, self._xout = x_mat.CreateColVector(), x_mat.CreateColVector()
         self._xin.FV().NumPy()[:] = 0.0
-        self._vel = _Columns(v.size)   # V_U on the free velocity dofs
-        self._pre = _Columns(p.size)   # V_p on the pressure dofs
-        self._xv = _Columns(v.size)    # X V_U and M_p V_p (the projections)
-        self._mpv = _Columns(p.size)
-        self._pv = [None if b is None else _Columns(p.size) for b in self._pu]  # K_pu V_U
+        self._vel = GrowingColumns(v.size)   # V_U on the free velocity dofs
+        self._pre = GrowingColumns(p.size)   # V_p on the pressure dofs
+        self._xv = GrowingColumns(v.size)    # X V_U and M_p V_p (the projections)
+        self._mpv = GrowingColumns(p.size)
+        self._pv = [None if b is None else GrowingColumns(p.size) for b in self._pu]  # K_pu V_U
         self._lifted_u = [kl[v] for kl in self._lifted]
         self._lifted_p = [kl[p] for kl in self._lifted]
         self._kind = np.zeros(0, dtype=bool)          # True for the pressure columns
@@ -246,8 +247,8 @@ class JointReducedModel(ReducedModel):
         with serial_blas():
             for re, kappa in ((self._re_set[0], self._kappa_set[0]),
                               (self._re_set[-1], self._kappa_set[-1])):
-                kap = 0.5 * kappa
-                a = k0 + kap * k1 + (kap * kap - 1j * re) * mass
+                ka = 0.5 * kappa
+                a = k0 + ka * k1 + (ka * ka - 1j * re) * mass
                 cond = max(cond, float(np.linalg.cond(a)))
         return cond
 
@@ -257,9 +258,9 @@ class JointReducedModel(ReducedModel):
         The field split makes this cheap and real: K1 vanishes on the velocity-velocity block,
         K0 is X there, M lives there only, and every (p, p) block is zero. With Q the
         eigenvectors of the symmetric pencil (V_U^T M V_U, V_U^T X V_U) (Q^T X Q = I,
-        Q^T M Q = diag(lam), once per call) the reduced system at s = kap^2 - i Re is
+        Q^T M Q = diag(lam), once per call) the reduced system at s = ka^2 - i Re is
 
-            (I + s diag(lam)) y + Bq^T c_p = -g_u,   Bq y = -g_p,   Bq = V_p^T B(kap) V_U Q.
+            (I + s diag(lam)) y + Bq^T c_p = -g_u,   Bq y = -g_p,   Bq = V_p^T B(ka) V_U Q.
 
         Per kappa, the real QR factorisation Bq^T = [P N] [R; 0] splits y = P a + N z:
         R^T a = -g_p from the constraint, and z from the divergence-free part, whose matrix
@@ -286,21 +287,21 @@ class JointReducedModel(ReducedModel):
         n_p = int(np.sum(p))
         out = np.empty((kappas.size, re.size), dtype=complex)
         for i, kappa in enumerate(kappas):
-            kap = 0.5 * kappa
-            s = (kap * kap - 1j * re)[:, None]                         # (n_re, 1)
-            basis, tri = np.linalg.qr((b0 + kap * b1).T, mode="complete")  # Bq^T = P R
+            ka = 0.5 * kappa
+            s = (ka * ka - 1j * re)[:, None]                           # (n_re, 1)
+            basis, tri = np.linalg.qr((b0 + ka * b1).T, mode="complete")  # Bq^T = P R
             pb, nb, tri = basis[:, :n_p], basis[:, n_p:], tri[:n_p]
             mu, w = np.linalg.eigh((nb.T * lam) @ nb)
             g = nb @ w                                                 # (r_u, m)
             glp = (g.T * lam) @ pb                                     # G^T diag(lam) P
-            gu = (vl0 + kap * vl1)[None, :] + s * vlm[None, :]         # (n_re, r_u)
-            gp = (wl0 + kap * wl1)[None, :] + s * wlm[None, :]         # (n_re, r_p)
+            gu = (vl0 + ka * vl1)[None, :] + s * vlm[None, :]          # (n_re, r_u)
+            gp = (wl0 + ka * wl1)[None, :] + s * wlm[None, :]          # (n_re, r_p)
             a = -sla.solve_triangular(tri, gp.T, trans="T").T          # R^T a = -g_p
             zeta = -(gu @ g + s * (a @ glp.T)) / (1.0 + s * mu)        # (n_re, m)
             y = a @ pb.T + zeta @ g.T
             dy = y + s * (y * lam)
             cp = -sla.solve_triangular(tri, ((gu + dy) @ pb).T).T      # R c_p = -P^T(..)
-            force = -((ll0 + kap * ll1 + s[:, 0] * llm) + np.einsum("jk,jk->j", gu, y)
+            force = -((ll0 + ka * ll1 + s[:, 0] * llm) + np.einsum("jk,jk->j", gu, y)
                       + np.einsum("jp,jp->j", gp, cp))
             out[i] = force / (1j * math.pi * re)
         return out
@@ -310,16 +311,16 @@ class JointReducedModel(ReducedModel):
         return self._min_inf_sup([kappa])
 
     def _min_inf_sup(self, kappas) -> float:
-        """min over ``kappas`` of beta_r (eq. J1): with b(kap) = b0 + kap b1 (the reduced
-        (p, u) blocks of K0 and K1, kap = kappa / 2), b b^T is a quadratic in kap of three
+        """min over ``kappas`` of beta_r (eq. J1): with b(ka) = b0 + ka b1 (the reduced
+        (p, u) blocks of K0 and K1, ka = k a = kappa / 2), b b^T is a quadratic in ka of three
         products formed once."""
         u, p = ~self._kind, self._kind
         k0, _, k1 = self._reduced
         b0, b1 = k0[np.ix_(p, u)], k1[np.ix_(p, u)]
         with serial_blas():
             c00, c01, c11 = b0 @ b0.T, b0 @ b1.T, b1 @ b1.T
-            lam = min(np.linalg.eigvalsh(c00 + kap * (c01 + c01.T) + kap * kap * c11)[0]
-                      for kap in 0.5 * np.asarray(kappas, dtype=float).ravel())
+            lam = min(np.linalg.eigvalsh(c00 + ka * (c01 + c01.T) + ka * ka * c11)[0]
+                      for ka in 0.5 * np.asarray(kappas, dtype=float).ravel())
         return float(math.sqrt(max(lam, 0.0)))
 
     @property

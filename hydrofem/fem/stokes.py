@@ -30,9 +30,10 @@ place (identical sparsity); with ``condense=True`` (the default, here and in FEM
 velocity bubbles are eliminated element by element, which requires a re-assembly per Re
 (~0.05 s for P4) but gives the pressure block non-zero pivots, so the pivot-free LDL^T does not
 break down (without it, P2 and P3 were seen to produce NaN; that case falls back to
-``umfpack`` with a RuntimeWarning). The defaults, :data:`DEFAULT_ORDER` = 4 and
-:data:`DEFAULT_CONDENSE` = True, are that safe combination (~1e-5 accuracy on the meshes of
-validation/fem_convergence.py); :class:`hydrofem.fem.Discretisation` uses the same.
+``umfpack`` with a :class:`~hydrofem.errors.SolverFallbackWarning`). The defaults,
+:data:`DEFAULT_ORDER` = 4 and :data:`DEFAULT_CONDENSE` = True, are that safe combination
+(~1e-5 accuracy on the meshes of validation/fem_convergence.py);
+:class:`hydrofem.fem.Discretisation` uses the same.
 The pressure constant (undetermined with all-Dirichlet velocity) is fixed by pinning one
 pressure dof, which leaves the velocity and the force unchanged.
 
@@ -42,11 +43,13 @@ mesh and d/dx -> ik in the gradient and the divergence. With the axial unknown w
 the test function likewise) the weak form is complex symmetric,
 
     R = int( grad u : grad v + grad w . grad w' - p div v - q div u
-             - kap (p w' + q w) + (kap^2 - i Re) (u . v + w w') ),  kap = k a = kappa/2 (eq. N5)
+             - ka (p w' + q w) + (ka^2 - i Re) (u . v + w w') ),  ka = k a = kappa/2 (eq. N5)
 
-i.e. K0 + kap K1 + (kap^2 - i Re) M with kappa = k b (van Eysden & Sader 2007). The force is
+i.e. K0 + ka K1 + (ka^2 - i Re) M. Here ``ka`` is the axial wavenumber k in units of the
+half-width a = b/2, the FEM's length unit: half of the paper's kappa = k b (van Eysden & Sader
+2007), which every public interface takes. The force is
 eq. N3 with the same lifting (w = 0 on the section: the beam does not move axially); the
-energy identity becomes Gamma = (1/pi) int |U|^2 + i (int |grad U|^2 + kap^2 int |U|^2)/(pi Re)
+energy identity becomes Gamma = (1/pi) int |U|^2 + i (int |grad U|^2 + ka^2 int |U|^2)/(pi Re)
 with U = (u, w) (eq. N4). For k > 0 the pressure has no null space and is not pinned (pinning
 would be an O(1e-5) error); at k = 0, w decouples and vanishes identically, so the 2D operator
 (u, p) is eq. N5 restricted to w = 0: one form, two spaces, and the 2D solve is unchanged.
@@ -64,7 +67,10 @@ import warnings
 
 import numpy as np
 
-_DIRECT_SOLVERS = ("sparsecholesky", "umfpack")
+from ..errors import SolverFallbackWarning
+
+#: The sparse direct solvers of NGSolve a :class:`StokesSolver` accepts (``inverse``).
+DIRECT_SOLVERS = ("sparsecholesky", "umfpack")
 #: Default velocity order k of the Taylor-Hood pair P_k/P_{k-1}.
 DEFAULT_ORDER = 4
 #: Default static condensation: keeps the pivot-free LDL^T (``sparsecholesky``) stable.
@@ -114,10 +120,10 @@ class _Operator:
         self._forms = (stiff, mass, coupling)
         self._affine = None
         if self.condense:  # re-assembled per (Re, kappa) through two parameters
-            self._re, self._kap = ngs.Parameter(1.0), ngs.Parameter(0.0)
-            form = stiff + (self._kap * self._kap - 1j * self._re) * mass
+            self._re, self._ka = ngs.Parameter(1.0), ngs.Parameter(0.0)
+            form = stiff + (self._ka * self._ka - 1j * self._re) * mass
             if coupling is not None:
-                form = form + self._kap * coupling
+                form = form + self._ka * coupling
             self.a = ngs.BilinearForm(self.space, condense=True)
             self.a += form * ngs.dx
             self._parts = None
@@ -190,19 +196,19 @@ class _Operator:
         self._affine = (stiff.mat, mass.mat, coupling[0].mat if coupling else None)
         return self._affine
 
-    def set(self, re: float, kap: float):
-        """Form the matrix K0 + kap K1 + (kap^2 - i Re) M (kap = kappa / 2, a-units)."""
-        re, kap = float(re), float(kap)  # numpy scalars times an NGSolve vector crash it
+    def set(self, re: float, ka: float):
+        """Form the matrix K0 + ka K1 + (ka^2 - i Re) M (ka = k a = kappa / 2: a-units)."""
+        re, ka = float(re), float(ka)  # numpy scalars times an NGSolve vector crash it
         if self.condense:
             self._re.Set(re)
-            self._kap.Set(kap)
+            self._ka.Set(ka)
             self.a.Assemble()
             return
         values = self._mat.AsVector()
         stiff, mass, *coupling = (f.mat.AsVector() for f in self._parts)
-        values.data = stiff + (kap * kap - 1j * re) * mass
+        values.data = stiff + (ka * ka - 1j * re) * mass
         if coupling:
-            values.data += kap * coupling[0]
+            values.data += ka * coupling[0]
 
     def factor(self, pin: bool, inverse: str):
         inv = self.factors.get(pin)
@@ -251,8 +257,8 @@ class StokesSolver:
     def __init__(self, mesh, length_unit: float = 1.0, order: int = DEFAULT_ORDER,
                  inverse: str = "sparsecholesky", condense: bool = DEFAULT_CONDENSE,
                  threads: int = 1, refinement: int | None = None):
-        if inverse not in _DIRECT_SOLVERS:
-            raise ValueError(f"inverse must be one of {_DIRECT_SOLVERS}, got {inverse!r}")
+        if inverse not in DIRECT_SOLVERS:
+            raise ValueError(f"inverse must be one of {DIRECT_SOLVERS}, got {inverse!r}")
         if refinement is not None and (isinstance(refinement, bool)
                                        or int(refinement) != refinement or refinement < 0):
             raise ValueError(f"refinement must be None or an integer >= 0, got {refinement!r}")
@@ -270,7 +276,9 @@ class StokesSolver:
             return self.refinement
         return DEFAULT_REFINEMENT if kappa > 0.0 else 0
 
-    def _operator(self, axial: bool) -> _Operator:
+    def operator(self, axial: bool) -> _Operator:
+        """The discrete operator (with its factorisations) of the 2D (``axial`` False) or the
+        2.5D problem, built once."""
         if axial not in self._ops:
             self._ops[axial] = _Operator(self, axial=True)
         return self._ops[axial]
@@ -293,7 +301,7 @@ class StokesSolver:
 
     def ndof_axial(self) -> tuple[int, int]:
         """(total, factorised) dofs of the 2.5D operator (builds it if needed)."""
-        op = self._operator(True)
+        op = self.operator(True)
         return op.space.ndof, int(sum(op.freedofs[False]))
 
     def force(self, re: float, kappa: float = 0.0, *, axial: bool | None = None) -> complex:
@@ -311,15 +319,15 @@ class StokesSolver:
             k -> 0 limit).
         """
         use_axial = kappa > 0.0 if axial is None else bool(axial)
-        op = self._operator(use_axial)
+        op = self.operator(use_axial)
         pin = kappa == 0.0  # the pressure constant is free only at k = 0
-        with _threads(self.threads):
+        with ngsolve_threads(self.threads):
             op.set(re, 0.5 * kappa)
             value = self._solve_force(op, pin, self._steps(kappa))
         if not math.isfinite(value.real) or not math.isfinite(value.imag):
             if self.inverse == "sparsecholesky":
-                self._switch_to_umfpack("", stacklevel=3)
-                with _threads(self.threads):
+                self.switch_to_umfpack("", stacklevel=3)
+                with ngsolve_threads(self.threads):
                     value = self._solve_force(op, pin, self._steps(kappa))
             if not math.isfinite(value.real) or not math.isfinite(value.imag):
                 raise FloatingPointError(
@@ -327,11 +335,11 @@ class StokesSolver:
                     f"{kappa!r} (non-finite force)")
         return value
 
-    def _switch_to_umfpack(self, where: str, stacklevel: int) -> None:
+    def switch_to_umfpack(self, where: str, stacklevel: int) -> None:
         """After a breakdown of the pivot-free LDL^T (``where``: its circumstances, for the
         warning): this solver factorises with umfpack from now on (every operator)."""
         warnings.warn(f"sparsecholesky (LDL^T without pivoting) broke down{where}; switching "
-                      "this solver to umfpack", RuntimeWarning, stacklevel=stacklevel)
+                      "this solver to umfpack", SolverFallbackWarning, stacklevel=stacklevel)
         self.inverse = "umfpack"
         for o in self._ops.values():
             o.factors.clear()
@@ -354,9 +362,9 @@ class StokesSolver:
 
     def gamma(self, reynolds, kappa=0.0) -> np.ndarray:
         """Gamma(Re, kappa) (eq. N2) for 1-D arrays of Re > 0 and kappa >= 0 (broadcast)."""
-        re, kap = np.broadcast_arrays(np.asarray(reynolds, float), np.asarray(kappa, float))
+        re, ka = np.broadcast_arrays(np.asarray(reynolds, float), np.asarray(kappa, float))
         return np.array([self.force(r, k) / (1j * math.pi * r)
-                         for r, k in zip(re.ravel(), kap.ravel(), strict=True)],
+                         for r, k in zip(re.ravel(), ka.ravel(), strict=True)],
                         dtype=complex).reshape(re.shape)
 
     def energy_gamma(self, re: float, kappa: float = 0.0) -> complex:
@@ -369,8 +377,8 @@ class StokesSolver:
 
         if self.condense:
             raise ValueError("energy_gamma needs condense=False (the bubbles are not kept)")
-        op = self._operator(kappa > 0.0)
-        with _threads(self.threads):
+        op = self.operator(kappa > 0.0)
+        with ngsolve_threads(self.threads):
             op.set(re, 0.5 * kappa)
             inv = op.factor(kappa == 0.0, self.inverse)
             gf = ngs.GridFunction(op.space)
@@ -392,7 +400,7 @@ class StokesSolver:
 
 
 @contextlib.contextmanager
-def _threads(n: int):
+def ngsolve_threads(n: int):
     """Run NGSolve kernels with ``n`` threads (a TaskManager context for n > 1)."""
     if n <= 1:
         yield

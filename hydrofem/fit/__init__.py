@@ -25,18 +25,20 @@ import warnings
 
 import numpy as np
 
+from ..errors import FitWarning
+from ..utils.deprecation import deprecated_keywords
 from ..utils.validation import require_position, require_positive
 from .core import Fitter
 from .data import MeasuredSpectrum, check_spectrum, read_spectrum
 from .likelihood import spike_probability
 from .model import PARAMETERS, SpectrumModel
+from .options import FIT_OPTION_KEYWORDS, METHODS, FitOptions
 from .result import CORRELATION_WARNING, FitResult
 from .seed import lorentzian_peaks, seed_frequency_parameter, seed_scale
 
-__all__ = ["FitResult", "MeasuredSpectrum", "PARAMETERS", "fit_spectrum", "read_spectrum",
-           "resolution_bias"]
+__all__ = ["METHODS", "PARAMETERS", "FitOptions", "FitResult", "MeasuredSpectrum",
+           "fit_spectrum", "read_spectrum", "resolution_bias"]
 
-METHODS = ("mle", "wls")
 #: Spike threshold: a bin whose tail probability under the fitted model is below
 #: SPIKE_ALPHA / (number of bins) is excluded (Bonferroni: ~1 % false flags per spectrum).
 SPIKE_ALPHA = 0.01
@@ -48,11 +50,8 @@ def resolution_bias(frequency: float, quality_factor: float, bin_width: float) -
 
 
 def fit_spectrum(frequencies, psd, beam, fluid, model, x0, *, n_averages,
-                 free=("tension", "scale", "background"), start=None, bounds=None,
-                 frequency_range=None, n_modes: int = 11, temperature: float = 298.0,
-                 method: str = "mle", block: int = 1, flag_spikes: bool = True,
-                 profile=None, bootstrap: int = 0, seed_from_peaks: bool = True,
-                 rng=None) -> FitResult:
+                 options: FitOptions | None = None, n_modes: int = 11,
+                 temperature: float = 298.0, **deprecated) -> FitResult:
     """Fit the multimode noise spectrum to a measured PSD.
 
     Parameters
@@ -68,71 +67,66 @@ def fit_spectrum(frequencies, psd, beam, fluid, model, x0, *, n_averages,
         Measurement position in (0, 1) ((0, 1] for a cantilever).
     n_averages : float
         K >= 1, the number of averaged segments.
-    free : sequence of str
-        Names from :data:`PARAMETERS` to fit; the others stay at their fixed values.
-    start, bounds : dict, optional
-        Start values and (lo, hi) bounds per name (SI / data units); start values not given
-        come from per-peak Lorentzian fits.
-    frequency_range : (f_lo, f_hi), optional
-        Fit only these bins (Hz).
-    method : {"mle", "wls"}
-        Gamma(K) maximum likelihood, or weighted least squares on blocks of ``block`` bins.
-    flag_spikes : bool
-        Exclude bins implausible under the fitted model and refit (up to 3 rounds).
-    profile : sequence of str, optional
-        Names to profile (default: "floor_gap" if free); a profile that does not reach
-        Delta(-2 ln L) = 1 on one side is reported as a one-sided bound.
-    bootstrap : int
-        Number of parametric-bootstrap refits (0: none).
+    options : FitOptions, optional
+        What to fit (free parameters, start values, bounds), on which bins (frequency range,
+        spike flagging), the estimator and the error analysis (profiles, bootstrap); default
+        ``FitOptions()``: tension, scale and background by Gamma(K) maximum likelihood.
+    n_modes : int
+        Modes in the model spectrum (default 11).
+    temperature : float
+        T in K (default 298).
+    **deprecated
+        The fields of :class:`FitOptions` (``free``, ``start``, ``bounds``,
+        ``frequency_range``, ``method``, ``block``, ``flag_spikes``, ``profile``,
+        ``bootstrap``, ``seed_from_peaks``, ``rng``), one release longer as keywords
+        (DeprecationWarning).
 
     Returns
     -------
     FitResult
     """
+    if options is not None and not isinstance(options, FitOptions):
+        raise ValueError(f"options must be a hydrofem.FitOptions, got {options!r}")
+    old = deprecated_keywords(
+        "fit_spectrum", deprecated, FIT_OPTION_KEYWORDS,
+        f"options=hydrofem.FitOptions({', '.join(f'{k}=...' for k in deprecated)})",
+        options is not None)
+    options = FitOptions(**old) if old else (options or FitOptions())
     k = require_positive("n_averages", n_averages)
     if k < 1:
         raise ValueError(f"n_averages must be >= 1 (the number of averaged segments), got {k!r}")
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     f, p, _dropped = check_spectrum(frequencies, psd, source="psd")
-    if frequency_range is not None:
-        lo, hi = (require_positive("frequency_range", v, "Hz") for v in frequency_range)
+    if options.frequency_range is not None:
+        lo, hi = options.frequency_range
         keep = (f >= lo) & (f <= hi)
-        if keep.sum() < 8 or not lo < hi:
+        if keep.sum() < 8:
             raise ValueError(f"frequency_range must be (lo, hi) with lo < hi holding >= 8 bins, "
-                             f"got {frequency_range!r} ({int(keep.sum())} bins)")
+                             f"got {options.frequency_range!r} ({int(keep.sum())} bins)")
         f, p = f[keep], p[keep]
     if k > 1 and np.any(p == 0):
         raise ValueError("psd must be > 0 for n_averages > 1 (a K-averaged PSD of a Gaussian "
                          "process is never exactly 0)")
     x0 = require_position("x0", x0, allow_tip=beam.is_cantilever)
     sm = SpectrumModel(beam, fluid, model, f, n_modes, temperature)
-    free = tuple(free)
+    free = options.free
     legal = sm.legal_names()
     for name in free:
-        if name not in PARAMETERS:
-            raise ValueError(f"free: unknown parameter {name!r}; allowed: {', '.join(legal)}")
         if name not in legal:
             why = ("needs a GammaTable over several floor gaps as the model"
                    if name == "floor_gap" else "a clamped-free beam has no tension")
             raise ValueError(f"free: {name!r} is not identifiable here ({why}); "
                              f"allowed: {', '.join(legal)}")
-    if len(set(free)) != len(free) or not free:
-        raise ValueError(f"free must name distinct parameters, got {free!r}")
-    start = dict(start or {})
-    for name in start:
-        if name not in PARAMETERS:
-            raise ValueError(f"start: unknown parameter {name!r}")
+    start = dict(options.start)
     values = _defaults(sm, beam, x0, free, start)
-    bounds = _bounds(sm, free, bounds or {})
-    if seed_from_peaks:
+    bounds = _bounds(sm, free, options.bounds)
+    if options.seed_from_peaks:
         _seed(sm, values, free, start, f, p)
-    fitter = Fitter(sm, p, k, values, free, bounds, method=method, block=block)
+    fitter = Fitter(sm, p, k, values, free, bounds, method=options.method, block=options.block)
     if "floor_gap" in free and "floor_gap" not in start:
         _scan_floor_gap(fitter)  # the likelihood can have several maxima in the gap
     fitter.fit()
     spikes = np.zeros(0)
-    if flag_spikes:
+    if options.flag_spikes:
         for _ in range(3):
             prob = spike_probability(p, fitter.expected(fitter.values), k)
             bad = (prob < SPIKE_ALPHA / p.size) & fitter.mask
@@ -141,7 +135,8 @@ def fit_spectrum(frequencies, psd, beam, fluid, model, x0, *, n_averages,
             fitter.mask &= ~bad
             fitter.fit()
         spikes = f[~fitter.mask]
-    return _result(fitter, sm, f, p, k, free, profile, bootstrap, rng, spikes)
+    return _result(fitter, sm, f, p, k, free, options.profiled(), options.bootstrap,
+                   options.rng, spikes)
 
 
 def _defaults(sm, beam, x0, free, start) -> dict:
@@ -166,14 +161,7 @@ def _bounds(sm, free, user) -> dict:
             b = (0.0, np.inf)
         else:
             b = (0.0, np.inf)
-        if n in user:
-            b = tuple(float(x) for x in user[n])
-            if len(b) != 2 or not b[0] < b[1]:
-                raise ValueError(f"bounds[{n!r}] must be (lo, hi) with lo < hi, got {user[n]!r}")
-        out[n] = b
-    for n in user:
-        if n not in free:
-            raise ValueError(f"bounds: {n!r} is not a free parameter (free: {', '.join(free)})")
+        out[n] = user.get(n, b)  # FitOptions checked the user's bounds
     return out
 
 
@@ -210,9 +198,7 @@ def _result(fitter, sm, f, p, k, free, profile, bootstrap, rng, spikes,
     dev = float(2 * k * np.sum(pm / s - 1 - np.log(pm / s)))
     loglik = fitter.log_likelihood(values)
     bounds, profiles = {}, {}
-    names = list(profile) if profile is not None else (["floor_gap"] if "floor_gap" in free
-                                                       else [])
-    for name in names:
+    for name in profile:
         grid, delta = profile_likelihood(fitter, name, loglik)
         if delta.min() < -0.1 and restarts:  # the profile found a better optimum: restart
             fitter.values = dict(values, **{name: float(grid[np.argmin(delta)])})
@@ -237,7 +223,7 @@ def _result(fitter, sm, f, p, k, free, profile, bootstrap, rng, spikes,
     for a, b, rho in result.correlated_pairs(CORRELATION_WARNING):
         warnings.warn(f"fit_spectrum: {a} and {b} are correlated (rho = {rho:+.3f} beyond "
                       f"+-{CORRELATION_WARNING}): their errors are not separately meaningful",
-                      stacklevel=2)
+                      FitWarning, stacklevel=2)
     return result
 
 

@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..errors import FitWarning
 from .likelihood import block_average, deviance_residuals, gamma_log_likelihood
 from .model import SpectrumModel
 
@@ -167,7 +168,7 @@ class Fitter:
         except np.linalg.LinAlgError:
             warnings.warn("the observed information is not positive definite at the optimum "
                           "(a parameter at a bound, or not identifiable); using the expected "
-                          "(Fisher) information", stacklevel=3)
+                          "(Fisher) information", FitWarning, stacklevel=3)
             h, kind = self.fisher(), "expected"
         cov_u = np.linalg.pinv(h)
         d = self.dtheta_du(self.values)

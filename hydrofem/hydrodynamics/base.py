@@ -52,6 +52,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from ..errors import WidthMismatchWarning
 from ..utils.validation import require_positive_array
 
 #: Relative difference between a model's width and the beam's width above which
@@ -182,8 +183,8 @@ def check_width(model, width: float, *, stacklevel: int = 2) -> None:
 
     Warns
     -----
-    UserWarning
-        Once per call, naming both widths.
+    hydrofem.errors.WidthMismatchWarning
+        (A UserWarning) once per call, naming both widths.
     """
     model_width = getattr(model, "width", None)
     if model_width is None or abs(model_width - width) <= WIDTH_RTOL * abs(width):
@@ -192,4 +193,4 @@ def check_width(model, width: float, *, stacklevel: int = 2) -> None:
         f"the hydrodynamic model {type(model).__name__} was built for a section of width "
         f"{model_width:.6g} m, but the beam's width is {width:.6g} m; Re = rho omega b^2/(4 mu) "
         "is evaluated with the beam's width, so Gamma belongs to another section (build the "
-        "model for the beam's cross-section)", UserWarning, stacklevel=stacklevel + 1)
+        "model for the beam's cross-section)", WidthMismatchWarning, stacklevel=stacklevel + 1)

@@ -53,13 +53,13 @@ def load_table(corrected: bool = True):
         Apply :data:`CORRECTIONS` (default True); False returns the source's values unchanged.
     """
     data = np.loadtxt(DATA_FILE, delimiter=",", comments="#", skiprows=_header_rows())
-    lre, kap = np.unique(data[:, 0]), np.unique(data[:, 1])
-    gamma = (data[:, 2] + 1j * data[:, 3]).reshape(len(lre), len(kap))
+    lre, kappa = np.unique(data[:, 0]), np.unique(data[:, 1])
+    gamma = (data[:, 2] + 1j * data[:, 3]).reshape(len(lre), len(kappa))
     if corrected:
         for (x, k), value in CORRECTIONS.items():
-            i, j = int(np.flatnonzero(lre == x)[0]), int(np.flatnonzero(kap == k)[0])
+            i, j = int(np.flatnonzero(lre == x)[0]), int(np.flatnonzero(kappa == k)[0])
             gamma[i, j] = gamma[i, j].real + 1j * value
-    return lre, kap, gamma
+    return lre, kappa, gamma
 
 
 def _header_rows() -> int:
@@ -71,10 +71,10 @@ def _header_rows() -> int:
 def _splines():
     from scipy.interpolate import RectBivariateSpline
 
-    lre, kap, gamma = load_table()
-    t = np.log(kap + KAPPA_OFFSET)
+    lre, kappa, gamma = load_table()
+    t = np.log(kappa + KAPPA_OFFSET)
     return tuple(RectBivariateSpline(lre, t, np.log(part), kx=3, ky=3, s=0)
-                 for part in (gamma.real, gamma.imag)), (lre[0], lre[-1], kap[-1])
+                 for part in (gamma.real, gamma.imag)), (lre[0], lre[-1], kappa[-1])
 
 
 @dataclass(frozen=True)

@@ -253,23 +253,37 @@ def _mode_shape_unnormalised(x, alpha, beta):
             - np.cos(beta * x) + r * ratio * np.sin(beta * x))
 
 
+def mode_quadrature(n_uniform: int, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """Composite 16-point Gauss-Legendre nodes and weights on [0, 1] (x normalised by the
+    length) for integrals of the clamped-clamped mode shapes.
+
+    ``n_uniform`` uniform panels resolve the oscillating part (each panel at most half a
+    period of the fastest oscillation of the integrand), and 24 geometrically graded panels
+    of sizes 1e-3 / alpha ... 40 / alpha (at most 1/2) at both clamps resolve the boundary
+    layers e^{-alpha x}, e^{-alpha (1 - x)} of a tensioned beam (alpha > 0, dimensionless, as
+    ``Beam.wavenumbers``).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Nodes x in [0, 1] and their weights (sum 1).
+    """
+    nodes, weights = np.polynomial.legendre.leggauss(16)
+    layer = np.minimum(np.geomspace(1e-3, 40.0, 24) / alpha, 0.5)
+    edges = np.unique(np.concatenate([np.linspace(0.0, 1.0, n_uniform + 1), layer, 1.0 - layer]))
+    a, b = edges[:-1, None], edges[1:, None]
+    return (0.5 * (b - a) * nodes + 0.5 * (a + b)).ravel(), (0.5 * (b - a) * weights).ravel()
+
+
 @lru_cache(maxsize=1024)
 def _mode_norm(alpha: float, beta: float) -> float:
     """Signed sqrt(int_0^1 phi^2 dx) of the unnormalised shape (sign makes phi > 0 near x = 0).
 
-    Memoised: a pure function of the two wavenumbers, asked for every mode of every spectrum
-    (~0.4 ms a call, ~140 calls per case of ``hydrofem run``).
-
-    Composite Gauss-Legendre: uniform panels resolve the trigonometric part and geometrically
-    graded panels of size ~1/alpha resolve the boundary layers e^{-alpha x}, e^{-alpha (1 - x)}.
+    Memoised: a pure function of the two wavenumbers, asked for every mode of every spectrum.
+    The quadrature is :func:`mode_quadrature` with 4 uniform panels per half period of the
+    trigonometric part (plus 4).
     """
-    nodes, weights = np.polynomial.legendre.leggauss(16)
-    n_uniform = int(np.ceil(beta / np.pi)) * 4 + 4
-    layer = np.minimum(np.geomspace(1e-3, 40.0, 24) / alpha, 0.5)
-    edges = np.unique(np.concatenate([np.linspace(0.0, 1.0, n_uniform + 1), layer, 1.0 - layer]))
-    a, b = edges[:-1, None], edges[1:, None]
-    xs = (0.5 * (b - a) * nodes + 0.5 * (a + b)).ravel()
-    ws = (0.5 * (b - a) * weights).ravel()
+    xs, ws = mode_quadrature(int(np.ceil(beta / np.pi)) * 4 + 4, alpha)
     phi = _mode_shape_unnormalised(xs, alpha, beta)
     # Sign: phi'' (0) = alpha^2 + beta^2 - (terms)... simpler: look just off the clamp.
     x_probe = min(1e-3, 0.1 / max(alpha, beta))

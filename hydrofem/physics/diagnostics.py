@@ -39,7 +39,7 @@ from ..utils.units import HZ_TO_MHZ, M_TO_UM
 from ..utils.validation import require_count, require_position, require_positive
 from .beam import Beam
 from .fluid import Fluid
-from .spectrum import Spectrum, _noise_spectrum
+from .spectrum import Spectrum, noise_spectrum
 
 #: Upper bound of the continuum measure Wi_n + Kn below which the continuum description is
 #: accepted. Kara et al. (2017) find the continuum approximation valid for Wi + Kn <~ 1; the
@@ -273,7 +273,8 @@ def mode_diagnostics(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: flo
     check_width(model, beam.width)
     # Spectrum.peaks() searches the continuous spectrum; the sampling grid is irrelevant.
     probe = beam.natural_frequencies(n_modes)
-    spectrum = _noise_spectrum(beam, fluid, model, x0, probe, n_modes, temperature)
+    spectrum = noise_spectrum(beam, fluid, model, x0, probe, n_modes, temperature,
+                              warn_width=False)
     return diagnostics_from_spectrum(spectrum)
 
 
@@ -324,10 +325,6 @@ def continuum_warning(rows: Iterable[ModeDiagnostics]) -> str | None:
 #: gap is questioned: Kn > 0.1 is the transition regime of rarefied gas flow (slip flow for
 #: 0.01 <= Kn < 0.1), where a no-slip squeeze film overestimates the damping.
 GAP_KNUDSEN_LIMIT = 0.1
-
-
-class ContinuumWarning(UserWarning):
-    """A length of the problem (a gap, the width) is not large against the mean free path."""
 
 
 def gap_knudsen_warning(fluid: Fluid, wall_gap: float | None = None, floor_gaps=(),

@@ -54,17 +54,19 @@ Diagonal approximation. Gamma_nm ~ Gamma(omega, kappa_n) delta_nm with the mode'
 
 (beta_n the trigonometric root of ``Beam.wavenumbers``: phi_n ~ sin(beta_n x + ...) away from
 the clamps; ``own_wavenumber="harmonic"`` uses instead n pi b / L, the dominant harmonic
-j = n). ``hydrodynamics="uncoupled"`` keeps the diagonal of (M3) (drops only the couplings).
+j = n). ``coupling="uncoupled"`` keeps the diagonal of (M3) (drops only the couplings).
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
 
 from ..hydrodynamics.base import check_width, gamma_at, supports_axial_flow
+from ..utils.deprecation import deprecated_keywords
 from ..utils.validation import (
     require_count,
     require_position,
@@ -74,11 +76,12 @@ from ..utils.validation import (
 from .beam import Beam
 from .constants import BOLTZMANN
 from .fluid import Fluid
-from .modal_linalg import inverse, modal_sum, pair_coefficients, parity_blocks, shared_response
+from .modal_linalg import inverse, modal_sum, pair_coefficients, parity_blocks
 from .modal_linalg import sine_coefficients as _sine_coefficients
-from .spectrum import Peak, _bracket, _refine_maxima, mass_loading
+from .spectrum import Peak, mass_loading, mode_peaks, own_peaks
 
-HYDRODYNAMICS = ("full", "uncoupled", "diagonal")
+#: The values of ``coupling`` (:func:`coupled_spectrum`): which modal hydrodynamic matrix.
+COUPLINGS = ("full", "uncoupled", "diagonal")
 OWN_WAVENUMBERS = ("beta", "harmonic")
 #: Default number of axial harmonics J: the smallest J at which the full-matrix G_W at the
 #: peaks of the paper's beam (VanEysdenSader; air and water, x0 = 1/4 and 1/2) is within 1e-6
@@ -329,6 +332,8 @@ class CoupledSpectrum:
     cross_psd : ndarray
         psd - sum(modal_psd): the coupling terms (4 k_B T / omega) sum_{n != m} phi_n phi_m
         Im H_nm (either sign).
+    coupling : {"full", "uncoupled", "diagonal"}
+        The modal hydrodynamic matrix used (:func:`coupled_spectrum`).
     """
 
     beam: Beam = field(repr=False)
@@ -341,19 +346,28 @@ class CoupledSpectrum:
     x0: float = 0.5
     n_modes: int = 11
     n_harmonics: int = DEFAULT_HARMONICS
-    hydrodynamics: str = "full"
+    coupling: str = "full"
     own_wavenumber: str = "beta"
     temperature: float = 298.0
 
+    @property
+    def hydrodynamics(self) -> str:
+        """Deprecated name of :attr:`coupling` (DeprecationWarning; removed in the next
+        release): not the case file's ``hydrodynamics``, which takes other values."""
+        warnings.warn("CoupledSpectrum.hydrodynamics is deprecated and will be removed in the "
+                      "next release; use CoupledSpectrum.coupling", DeprecationWarning,
+                      stacklevel=2)
+        return self.coupling
+
     def gamma_matrix(self, frequencies) -> np.ndarray:
         """Gamma_nm at f (Hz) as used by this spectrum, shape (len(f), N, N)."""
-        if self.hydrodynamics == "diagonal":
+        if self.coupling == "diagonal":
             d = diagonal_gamma(self.beam, self.fluid, self.model, frequencies, self.n_modes,
                                self.own_wavenumber)
             return d[:, :, None] * np.eye(self.n_modes)
         g = modal_gamma(self.beam, self.fluid, self.model, frequencies, self.n_modes,
                         self.n_harmonics)
-        if self.hydrodynamics == "uncoupled":
+        if self.coupling == "uncoupled":
             g = g * np.eye(self.n_modes)
         return g
 
@@ -362,7 +376,7 @@ class CoupledSpectrum:
         f = require_positive_array("frequencies", frequencies, "Hz")
         phi = _phi_at(self.beam, self.x0, self.n_modes)
         scale = 4.0 * BOLTZMANN * self.temperature / (2.0 * np.pi * f)
-        if self.hydrodynamics == "diagonal":  # H is diagonal: no matrix inverse
+        if self.coupling == "diagonal":  # H is diagonal: no matrix inverse
             d = diagonal_gamma(self.beam, self.fluid, self.model, f, self.n_modes,
                                self.own_wavenumber)
             omega2 = (2.0 * np.pi * f[:, None]) ** 2
@@ -381,12 +395,12 @@ class CoupledSpectrum:
         return total, diag
 
     def _response(self, f: np.ndarray, grid: bool = False) -> np.ndarray:
-        """H(omega) at f (Hz) for "full" and "uncoupled", shape (len(f), N, N), m/N (read
-        only: it may be shared, ``_modal_linalg.shared_response``); ``grid``: its parity
-        blocks on the peak search's grid instead (:func:`_coupled_response_on_grid`)."""
-        args = (self.beam, self.fluid, self.model, np.atleast_1d(f), self.n_modes,
-                self.n_harmonics, self.hydrodynamics == "uncoupled")
-        return shared_response(_coupled_response_on_grid if grid else _coupled_response, *args)
+        """H(omega) at f (Hz) for "full" and "uncoupled", shape (len(f), N, N), m/N;
+        ``grid``: its parity blocks on the peak search's grid instead
+        (:func:`_coupled_response_on_grid`)."""
+        compute = _coupled_response_on_grid if grid else _coupled_response
+        return compute(self.beam, self.fluid, self.model, np.atleast_1d(f), self.n_modes,
+                       self.n_harmonics, self.coupling == "uncoupled")
 
     def peaks(self, grid_points: int | None = None) -> list[Peak]:
         """One :class:`hydrofem.physics.spectrum.Peak` per mode, on the continuous total spectrum.
@@ -408,13 +422,13 @@ class CoupledSpectrum:
                              f"{int(np.argmin(in_window)) + 1}'s window f_n/50 ... 1.5 f_n has "
                              f"{int(in_window.min())} samples, it needs >= 3")
         node = _phi_at(self.beam, self.x0, self.n_modes) == 0.0
-        if self.hydrodynamics == "diagonal":
+        if self.coupling == "diagonal":
             total, diag = self.evaluate(grid)
             h_grid = None
         else:  # H once on the grid: the total, the modal terms and the nodes' unit terms
             total, diag, h_grid = self._grid_terms(grid)
         modes = np.arange(self.n_modes)
-        brackets = []
+        starts = []
         for n in modes:
             sel = np.flatnonzero((grid >= fn[n] / 50.0) & (grid <= fn[n] * 1.5))
             if node[n]:  # where the mode would peak: its unit-stiffness term
@@ -422,36 +436,16 @@ class CoupledSpectrum:
                         np.abs(h_grid[sel, n].imag) / grid[sel])
             else:
                 term = diag[n, sel]
-            brackets.append(_bracket(grid, int(sel[np.argmax(term)])))
-        f_own = _refine_maxima(lambda f, active: self._own_terms(f, modes[active], node),
-                               brackets)
-        g_own = np.where(node, 0.0, self._own_terms(f_own, modes, node))
-        finite = [n for n in range(self.n_modes) if not node[n]]
-        windows = []
-        for i, n in enumerate(finite):
-            lo = np.sqrt(f_own[finite[i - 1]] * f_own[n]) if i > 0 else f_own[n] / 4.0
-            hi = (np.sqrt(f_own[finite[i + 1]] * f_own[n]) if i + 1 < len(finite)
-                  else f_own[n] * 4.0)
-            sel = np.flatnonzero((grid > lo) & (grid < hi))
-            v = total[sel]
-            interior = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
-            if interior.size:
-                windows.append((n, _bracket(grid, int(sel[interior[np.argmax(v[interior])]]))))
-        f_p = _refine_maxima(lambda f, _: self.evaluate(f)[0], [b for _, b in windows])
-        g_p = self.evaluate(f_p)[0] if windows else np.empty(0)
-        found = {n: (f, g) for (n, _), f, g in zip(windows, f_p, g_p, strict=True)}
-        f_all = np.array([found[n][0] if n in found else f_own[n] for n in modes])
-        quality = self._qualities(f_all)
-        out = []
-        for n in modes:
-            q = float(quality[n])
-            if node[n]:
-                out.append(Peak(n + 1, float(f_own[n]), 0.0, False, q, is_node=True))
-            elif n in found:
-                out.append(Peak(n + 1, float(found[n][0]), float(found[n][1]), True, q))
-            else:
-                out.append(Peak(n + 1, float(f_own[n]), float(g_own[n]), False, q))
-        return out
+            starts.append((grid, int(sel[np.argmax(term)])))
+        f_own, g_own = own_peaks(lambda f, active: self._own_terms(f, active, node), starts,
+                                 node)
+
+        def window_samples(windows):  # the global grid's samples inside each window
+            sel = [np.flatnonzero((grid > lo) & (grid < hi)) for lo, hi in windows]
+            return [(grid[s], total[s]) for s in sel]
+
+        return mode_peaks(f_own, g_own, node, lambda f: self.evaluate(f)[0], window_samples,
+                          self._qualities)
 
     def peak_grid_points(self) -> int:
         """Samples of the bracketing grid of :meth:`peaks`: :data:`PEAK_GRID_PER_HALF_WIDTH`
@@ -484,7 +478,7 @@ class CoupledSpectrum:
         """Mode modes[i]'s own-peak objective at f[i] (Hz), one evaluation of H for all: its
         diagonal contribution, or for a node its unit term (:meth:`_unit_term`)."""
         rows = np.arange(f.size)
-        if self.hydrodynamics == "diagonal":
+        if self.coupling == "diagonal":
             out = self.evaluate(f)[1][modes, rows]
             if node[modes].any():
                 unit = np.abs(response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))[
@@ -504,7 +498,7 @@ class CoupledSpectrum:
 
     def _unit_term(self, n: int, f: np.ndarray) -> np.ndarray:
         """|Im H_nn| / f at f: where a mode with a node at x0 would peak."""
-        if self.hydrodynamics == "diagonal":
+        if self.coupling == "diagonal":
             h = response_matrix(self.beam, self.fluid, f, self.gamma_matrix(f))
         else:
             h = self._response(f)
@@ -519,8 +513,9 @@ def _phi_at(beam: Beam, x0: float, n_modes: int) -> np.ndarray:
 
 
 def coupled_spectrum(beam: Beam, fluid: Fluid, model, x0: float, frequencies, n_modes: int = 11,
-                     n_harmonics: int = DEFAULT_HARMONICS, hydrodynamics: str = "full",
-                     own_wavenumber: str = "beta", temperature: float = 298.0) -> CoupledSpectrum:
+                     n_harmonics: int = DEFAULT_HARMONICS, coupling: str | None = None,
+                     own_wavenumber: str = "beta", temperature: float = 298.0,
+                     **deprecated) -> CoupledSpectrum:
     """Thermal noise spectrum with axial flow and mode coupling, eq. (M5).
 
     Parameters
@@ -536,28 +531,37 @@ def coupled_spectrum(beam: Beam, fluid: Fluid, model, x0: float, frequencies, n_
         N (default 11, as in the paper).
     n_harmonics : int
         J >= N axial harmonics (default :data:`DEFAULT_HARMONICS`; unused for "diagonal").
-    hydrodynamics : {"full", "uncoupled", "diagonal"}
-        ``"full"``: Gamma_nm of eq. (M3); ``"uncoupled"``: its diagonal; ``"diagonal"``:
-        Gamma(omega, kappa_n) delta_nm (eq. M6).
+    coupling : {"full", "uncoupled", "diagonal"}, optional
+        How the modes couple through the fluid, i.e. which modal hydrodynamic matrix:
+        ``"full"`` (default): Gamma_nm of eq. (M3), every pair of modes coupled;
+        ``"uncoupled"``: its diagonal; ``"diagonal"``: Gamma(omega, kappa_n) delta_nm, each
+        mode at its own wavenumber (eq. M6). A case's ``hydrodynamics = "full"`` or
+        ``"diagonal"`` is passed here as is.
     own_wavenumber : {"beta", "harmonic"}
         kappa_n for ``"diagonal"`` (:func:`mode_wavenumbers`).
     temperature : float
         T in K (default 298).
+    **deprecated
+        ``hydrodynamics=``: the old name of ``coupling`` (DeprecationWarning; removed in the
+        next release).
 
     Returns
     -------
     CoupledSpectrum
         ``psd`` in m^2/Hz (one-sided per Hz, like ``noise_spectrum``).
     """
-    if hydrodynamics not in HYDRODYNAMICS:
-        raise ValueError(f"hydrodynamics must be one of {HYDRODYNAMICS}, got {hydrodynamics!r}")
+    old = deprecated_keywords("coupled_spectrum", deprecated, ("hydrodynamics",), "coupling=",
+                              coupling is not None)
+    coupling = old.get("hydrodynamics", "full" if coupling is None else coupling)
+    if coupling not in COUPLINGS:
+        raise ValueError(f"coupling must be one of {COUPLINGS}, got {coupling!r}")
     n_modes = require_count("n_modes", n_modes)
     n_harmonics = require_count("n_harmonics", n_harmonics)
     if n_harmonics < n_modes:
         raise ValueError(f"n_harmonics (J) must be >= n_modes = {n_modes}, got {n_harmonics}")
     mode_wavenumbers(beam, 1, own_wavenumber)  # validates the name
     settings = dict(x0=require_position("x0", x0), n_modes=n_modes, n_harmonics=n_harmonics,
-                    hydrodynamics=hydrodynamics, own_wavenumber=own_wavenumber,
+                    coupling=coupling, own_wavenumber=own_wavenumber,
                     temperature=require_positive("temperature", temperature, "K"))
     empty = np.empty(0)
     spec = CoupledSpectrum(beam, fluid, model, empty, empty, np.empty((n_modes, 0)), empty,

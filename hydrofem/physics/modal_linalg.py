@@ -1,35 +1,26 @@
 """Linear algebra of :mod:`hydrofem.physics.modal`: the sine coefficients of eq. (M1), the modal
-sums of eq. (M3) as matrix products, the two parity blocks, and H on large grids reused.
+sums of eq. (M3) as matrix products, and the two parity blocks.
 
 Private (no public API): :mod:`hydrofem.physics.modal` documents the equations.
 """
 
 from __future__ import annotations
 
-import weakref
-from collections import OrderedDict
 from functools import lru_cache
 
 import numpy as np
 
-from .beam import Beam
-from .fluid import Fluid
+from .beam import Beam, mode_quadrature
 
 
 def quadrature(beam: Beam, n_modes: int, n_harmonics: int):
-    """Composite 16-point Gauss-Legendre nodes and weights on [0, 1] for eq. (M1).
-
-    Uniform panels of at most half a period of the fastest oscillation (sin(J pi x) times
-    phi_N), plus geometrically graded panels of size ~1/alpha_n at both clamps for the boundary
-    layers e^{-alpha x}, e^{-alpha (1 - x)} of the tensioned beam.
+    """Nodes and weights on [0, 1] for eq. (M1): :func:`hydrofem.physics.beam.mode_quadrature`
+    with uniform panels of at most half a period of the fastest oscillation (sin(J pi x) times
+    phi_N) and the clamps' panels graded for the widest boundary layer (the smallest alpha_n).
     """
     alpha, beta = beam.wavenumbers(n_modes)
-    nodes, weights = np.polynomial.legendre.leggauss(16)
     n_uniform = int(np.ceil((n_harmonics * np.pi + beta[-1]) / np.pi)) + 4
-    layer = np.minimum(np.geomspace(1e-3, 40.0, 24) / alpha.min(), 0.5)
-    edges = np.unique(np.concatenate([np.linspace(0.0, 1.0, n_uniform + 1), layer, 1.0 - layer]))
-    a, b = edges[:-1, None], edges[1:, None]
-    return (0.5 * (b - a) * nodes + 0.5 * (a + b)).ravel(), (0.5 * (b - a) * weights).ravel()
+    return mode_quadrature(n_uniform, alpha.min())
 
 
 @lru_cache(maxsize=64)
@@ -115,42 +106,3 @@ def inverse(a: np.ndarray) -> np.ndarray:
     h[:, odd, odd] = np.linalg.inv(a[:, odd, odd])
     h[:, even, even] = np.linalg.inv(a[:, even, even])
     return h
-
-
-#: H on the last few large frequency grids (see shared_response): entries, smallest grid.
-_SHARED_ENTRIES = 4
-_SHARED_MIN_SIZE = 1000
-_shared: OrderedDict = OrderedDict()
-
-
-def shared_response(compute, beam: Beam, fluid: Fluid, model, f: np.ndarray, n_modes: int,
-                    n_harmonics: int, uncoupled: bool) -> np.ndarray:
-    """``compute(beam, fluid, model, f, ...)`` (``hydrofem.physics.modal._coupled_response``),
-    reused
-    for the same immutable model on the same large grid.
-
-    H does not depend on x0, so the spectra of one floor gap at several positions (the
-    sampled spectrum, the peak grid) share it instead of recomputing it. Only for
-    a frozen dataclass model (the tables, whose Gamma cannot change), grids of at least
-    1000 points, the last :data:`_SHARED_ENTRIES` grids (the model is compared by identity,
-    the frequencies bit for bit)."""
-    if f.size < _SHARED_MIN_SIZE or not _immutable(model):
-        return compute(beam, fluid, model, f, n_modes, n_harmonics, uncoupled)
-    key = (compute, id(model), beam, fluid, n_modes, n_harmonics, uncoupled, f.size,
-           f.tobytes())
-    hit = _shared.get(key)
-    if hit is not None and hit[0]() is model:
-        _shared.move_to_end(key)
-        return hit[1]
-    h = compute(beam, fluid, model, f, n_modes, n_harmonics, uncoupled)
-    for array in (h,) if isinstance(h, np.ndarray) else (block for _, block in h):
-        array.flags.writeable = False  # H, or the blocks of H (modal._coupled_response_on_grid)
-    _shared[key] = (weakref.ref(model), h)
-    while len(_shared) > _SHARED_ENTRIES:
-        _shared.popitem(last=False)
-    return h
-
-
-def _immutable(model) -> bool:
-    params = getattr(type(model), "__dataclass_params__", None)
-    return bool(params is not None and params.frozen)

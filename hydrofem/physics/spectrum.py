@@ -219,37 +219,41 @@ class Spectrum:
 
         The peak of mode n is the highest local maximum of the *total* spectrum between the
         geometric midpoints to the neighbouring modes' own peaks (this is what the paper's
-        tables report), refined to machine-level precision with a bounded scalar search.
+        tables report), refined to machine-level precision with a bounded scalar search
+        (:func:`mode_peaks`).
         """
-        own = self._own_peaks()
-        finite = [n for n in range(self.n_modes) if np.isfinite(self.spring_constants[n])]
-        windows = {}
-        for i, n in enumerate(finite):
-            f_own = own[n][0]
-            lo = np.sqrt(own[finite[i - 1]][0] * f_own) if i > 0 else f_own / 4.0
-            hi = np.sqrt(own[finite[i + 1]][0] * f_own) if i + 1 < len(finite) else f_own * 4.0
-            windows[n] = (lo, hi)
-        found = self._total_maxima(windows)
-        f_all = np.array([found[n][0] if n in found else own[n][0] for n in range(self.n_modes)])
-        quality = self.quality_factors(f_all)
-        out = []
-        for n in range(self.n_modes):
-            f_own, g_own = own[n]
-            if n not in windows:
-                out.append(Peak(n + 1, f_own, 0.0, False, float(quality[n]), is_node=True))
-            elif n not in found:
-                out.append(Peak(n + 1, f_own, g_own, False, float(quality[n])))
-            else:
-                out.append(Peak(n + 1, found[n][0], found[n][1], True, float(quality[n])))
-        return out
+        own = np.array(self._own_peaks())
+        node = ~np.isfinite(self.spring_constants)
+
+        def window_samples(windows):  # a 4001-point log grid per window, in one evaluation
+            grids = np.array([np.geomspace(lo, hi, 4001) for lo, hi in windows])
+            values = self._total(grids.ravel()).reshape(grids.shape)
+            return list(zip(grids, values, strict=True))
+
+        return mode_peaks(own[:, 0], own[:, 1], node, self._total, window_samples,
+                          self.quality_factors)
+
+    def own_peak(self, n: int) -> tuple[float, float]:
+        """The maximum of one mode's own term of eq. ``eq:gx``: (frequency in Hz, G_W in m^2/Hz).
+
+        ``n`` is the 0-based index (mode n + 1, as ``modal_psd[n]``). The search range is
+        :data:`OWN_PEAK_SEARCH` times f_n (an overdamped mode: its lower end). For a node of
+        x0 (k_n = inf) the frequency is where the mode would peak (with a unit stiffness) and
+        G_W is 0.
+
+        Raises
+        ------
+        ValueError
+            ``n`` not an integer in [0, n_modes).
+        """
+        index = require_count("n", n, minimum=0)
+        if index >= self.n_modes:
+            raise ValueError(f"n must be a mode index in [0, {self.n_modes}), got {n!r}")
+        return self._own_peaks()[index]
 
     # ------------------------------------------------------------------ internals
-    def _own_peak(self, n: int) -> tuple[float, float]:
-        """Frequency (Hz) and value of the maximum of mode n's own term (node: value 0)."""
-        return self._own_peaks()[n]
-
     def _own_peaks(self) -> list[tuple[float, float]]:
-        """:meth:`_own_peak` of every mode, the searches batched (computed once, kept)."""
+        """:meth:`own_peak` of every mode, the searches batched (computed once, kept)."""
         memo = self.__dict__.get("_own_memo")
         if memo is not None:
             return memo
@@ -274,37 +278,13 @@ class Spectrum:
         values = np.array([modal_psd(omega[n], gamma[n], wn[n : n + 1], k[n : n + 1],
                                      self.mass_loading, self.temperature)[0] for n in modes])
         best = np.argmax(values, axis=1)
-        f_best = _refine_maxima(lambda f, active: terms(f, modes[active]),
-                                [_bracket(grids[n], int(best[n])) for n in modes])
-        g_best = np.where(node, 0.0, terms(f_best, modes))
+        f_best, g_best = own_peaks(terms, [(grids[n], int(best[n])) for n in modes], node)
         memo = [(float(f), float(g)) for f, g in zip(f_best, g_best, strict=True)]
         object.__setattr__(self, "_own_memo", memo)
         return memo
 
     def _total(self, f) -> np.ndarray:
         return self.evaluate(np.atleast_1d(f)).sum(axis=0)
-
-    def _total_maxima(self, windows: dict) -> dict:
-        """{mode: (f, G_W)} of the highest interior maximum of the total in each mode's
-        window (lo, hi) in Hz (a 4001-point log grid, refined); modes without one are left
-        out."""
-        if not windows:
-            return {}
-        modes = list(windows)
-        grids = np.array([np.geomspace(lo, hi, 4001) for lo, hi in windows.values()])
-        values = self._total(grids.ravel()).reshape(grids.shape)
-        brackets, found = [], []
-        for i, n in enumerate(modes):
-            v = values[i]
-            interior = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
-            if interior.size:
-                brackets.append(_bracket(grids[i], int(interior[np.argmax(v[interior])])))
-                found.append(n)
-        if not found:
-            return {}
-        f_best = _refine_maxima(lambda f, _: self._total(f), brackets)
-        g_best = self._total(f_best)
-        return {n: (float(f), float(g)) for n, f, g in zip(found, f_best, g_best, strict=True)}
 
 
 # ------------------------------------------------------------------ the peak search
@@ -322,7 +302,7 @@ def _bounded_brent(lo: float, hi: float, xatol: float = PEAK_XATOL):
     Step for step the algorithm of ``scipy.optimize.minimize_scalar(method="bounded")``
     (Brent 1973, ch. 5; golden-section and parabolic steps, tolerance sqrt(eps) |x| +
     xatol / 3, at most 500 evaluations): the same values give the same iterates, so
-    :func:`_refine_maxima` can advance many searches in lockstep, one batched evaluation per
+    :func:`refine_maxima` can advance many searches in lockstep, one batched evaluation per
     step.
     """
     a, b = lo, hi
@@ -387,14 +367,24 @@ def _bounded_brent(lo: float, hi: float, xatol: float = PEAK_XATOL):
     return xf
 
 
-def _refine_maxima(func, brackets) -> np.ndarray:
+def refine_maxima(func, brackets) -> np.ndarray:
     """Maxima in f of several functions at once, each in its bracket, in log f.
 
-    ``func(f, active)`` takes frequencies f (Hz, one per active search) and the indices
-    ``active`` of those searches into ``brackets`` and returns the values, one per
-    search; ``brackets`` is a sequence of (f_lo, f_hi) in Hz. Every search is
-    :func:`_bounded_brent` of -func in ln f; all advance together, so func is called once per
-    step (~40 times) instead of once per step and search. Returns the maximisers in Hz.
+    Parameters
+    ----------
+    func : callable
+        ``func(f, active)`` takes frequencies f (Hz, one per active search) and the indices
+        ``active`` of those searches into ``brackets`` and returns the values, one per
+        search.
+    brackets : sequence of (float, float)
+        (f_lo, f_hi) in Hz of every search.
+
+    Returns
+    -------
+    ndarray
+        The maximisers in Hz. Every search is a bounded Brent search of -func in ln f
+        (:data:`PEAK_XATOL`; step for step scipy's ``minimize_scalar(method="bounded")``); all
+        advance together, so func is called once per step instead of once per step and search.
     """
     searches = [_bounded_brent(float(np.log(a)), float(np.log(b))) for a, b in brackets]
     out = np.empty(len(searches))
@@ -419,8 +409,90 @@ def _bracket(grid: np.ndarray, j: int) -> tuple[float, float]:
     return grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
 
 
+def own_peaks(own_terms, starts, node) -> tuple[np.ndarray, np.ndarray]:
+    """The maximum of every mode's own term, refined from a sampled maximum.
+
+    Parameters
+    ----------
+    own_terms : callable
+        ``own_terms(f, modes)``: mode ``modes[i]``'s own term at ``f[i]`` (Hz), one value
+        each (for a node of x0: where the mode would peak, e.g. with a unit stiffness).
+    starts : sequence of (ndarray, int)
+        Per mode: an ascending grid in Hz and the index of its largest sample of the own term;
+        the maximum is refined between the neighbouring samples (:func:`refine_maxima`).
+    node : array_like of bool
+        Per mode: x0 is a node (its value is 0).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Frequencies in Hz and values (m^2/Hz; 0 at a node), one per mode.
+    """
+    node = np.asarray(node, dtype=bool)
+    modes = np.arange(node.size)
+    f_own = refine_maxima(lambda f, active: own_terms(f, modes[active]),
+                          [_bracket(grid, j) for grid, j in starts])
+    return f_own, np.where(node, 0.0, own_terms(f_own, modes))
+
+
+def mode_peaks(f_own, g_own, node, total, window_samples, qualities) -> list[Peak]:
+    """One :class:`Peak` per mode from the modes' own peaks and the total spectrum.
+
+    The peak of mode n is the highest interior local maximum of the total spectrum between the
+    geometric midpoints to the neighbouring (non-node) modes' own peaks (the first mode's
+    window starts at f_own / 4, the last one's ends at 4 f_own), refined with
+    :func:`refine_maxima`; a mode without one reports its own peak (``is_maximum`` False),
+    a node of x0 its own-peak frequency and psd 0.
+
+    Parameters
+    ----------
+    f_own, g_own : array_like
+        The own peaks (Hz, m^2/Hz; :func:`own_peaks`).
+    node : array_like of bool
+        Per mode: x0 is a node.
+    total : callable
+        ``total(f)``: the total spectrum (m^2/Hz) at frequencies f (Hz).
+    window_samples : callable
+        ``window_samples(windows)``: for a list of (lo, hi) in Hz, one (grid, total on the
+        grid) per window, the grid ascending inside it.
+    qualities : callable
+        ``qualities(f)``: the quality factor of mode n at ``f[n]`` (Hz), one per mode.
+    """
+    f_own, g_own = np.asarray(f_own, dtype=float), np.asarray(g_own, dtype=float)
+    node = np.asarray(node, dtype=bool)
+    finite = [n for n in range(node.size) if not node[n]]
+    windows = []
+    for i, n in enumerate(finite):
+        lo = np.sqrt(f_own[finite[i - 1]] * f_own[n]) if i > 0 else f_own[n] / 4.0
+        hi = (np.sqrt(f_own[finite[i + 1]] * f_own[n]) if i + 1 < len(finite)
+              else f_own[n] * 4.0)
+        windows.append((lo, hi))
+    brackets, found = [], []
+    for n, (grid, v) in zip(finite, window_samples(windows) if windows else [], strict=True):
+        interior = np.flatnonzero((v[1:-1] > v[:-2]) & (v[1:-1] >= v[2:])) + 1
+        if interior.size:
+            brackets.append(_bracket(grid, int(interior[np.argmax(v[interior])])))
+            found.append(n)
+    f_p = refine_maxima(lambda f, _: total(f), brackets)
+    g_p = total(f_p) if found else np.empty(0)
+    peak = {n: (float(f), float(g)) for n, f, g in zip(found, f_p, g_p, strict=True)}
+    quality = qualities(np.array([peak[n][0] if n in peak else f_own[n]
+                                  for n in range(node.size)]))
+    out = []
+    for n in range(node.size):
+        q = float(quality[n])
+        if node[n]:
+            out.append(Peak(n + 1, float(f_own[n]), 0.0, False, q, is_node=True))
+        elif n in peak:
+            out.append(Peak(n + 1, peak[n][0], peak[n][1], True, q))
+        else:
+            out.append(Peak(n + 1, float(f_own[n]), float(g_own[n]), False, q))
+    return out
+
+
 def noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float, frequencies,
-                   n_modes: int = 11, temperature: float = 298.0) -> Spectrum:
+                   n_modes: int = 11, temperature: float = 298.0, *,
+                   warn_width: bool = True) -> Spectrum:
     """Multimode thermal noise spectrum G_W(x0, f) of paper eq. ``eq:gx``.
 
     Parameters
@@ -441,6 +513,9 @@ def noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float
         Number of modes in the sum (default 11, as in the paper).
     temperature : float
         Temperature T in K (default 298 K, as in the paper).
+    warn_width : bool
+        Check ``model.width`` against ``beam.width`` (default); False for a caller that made
+        the check itself, once for several spectra.
 
     Returns
     -------
@@ -449,18 +524,14 @@ def noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float
 
     Warns
     -----
-    UserWarning
-        If ``model.width`` is not None and differs from ``beam.width`` by more than 1e-9
-        relative (:func:`hydrofem.hydrodynamics.base.check_width`): the model describes
-        another section.
+    hydrofem.errors.WidthMismatchWarning
+        (A UserWarning) if ``warn_width`` and ``model.width`` is not None and differs from
+        ``beam.width`` by more than 1e-9 relative
+        (:func:`hydrofem.hydrodynamics.base.check_width`): the model describes another
+        section.
     """
-    check_width(model, beam.width)
-    return _noise_spectrum(beam, fluid, model, x0, frequencies, n_modes, temperature)
-
-
-def _noise_spectrum(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: float, frequencies,
-                    n_modes: int = 11, temperature: float = 298.0) -> Spectrum:
-    """:func:`noise_spectrum` without the width check (for callers that made it once)."""
+    if warn_width:
+        check_width(model, beam.width)
     x0 = require_position("x0", x0, allow_tip=beam.is_cantilever)
     n_modes = require_count("n_modes", n_modes)
     temperature = require_positive("temperature", temperature, "K")

@@ -33,7 +33,7 @@ from ..utils.validation import require_positive
 from .beam import Beam
 from .constants import BOLTZMANN
 from .fluid import Fluid
-from .spectrum import _noise_spectrum
+from .spectrum import noise_spectrum
 
 #: Frequency band integrated, relative to the first and the last natural frequency.
 LOW_CUTOFF = 1e-6
@@ -83,7 +83,7 @@ def quadrature_frequencies(spectrum, resolution: float = 1.0) -> np.ndarray:
     centres, widths = [], []
     for n in range(spectrum.n_modes):
         if np.isfinite(spectrum.spring_constants[n]):  # a node contributes nothing
-            f_p, _ = spectrum._own_peak(n)
+            f_p, _ = spectrum.own_peak(n)
             centres.append(f_p)
             widths.append(f_p / (2.0 * max(float(spectrum.quality_factors(f_p)[0]), 0.5)))
     return peak_quadrature_frequencies(fn, centres, widths, resolution)
@@ -179,7 +179,7 @@ def _filon(f: np.ndarray, g: np.ndarray, t: np.ndarray, rules) -> np.ndarray:
     :data:`_FILON_ROUNDOFF` of int G df. Each time takes the smallest split m of a geometric
     ladder that meets this (m = 0 for most times; the steep low-frequency flank of a
     spectrum, where the slopes are largest, is what moves m up at small t) and the panel form
-    below m. Both forms are the same exact integral (tests/test_fast_paths.py).
+    below m. Both forms are the same exact integral (tests/test_timedomain.py).
     """
     n = f.size
     omega = 2.0 * np.pi * t
@@ -351,10 +351,10 @@ def autocorrelation(beam: Beam, fluid: Fluid, model: HydrodynamicModel, x0: floa
 def _autocorrelation(beam, fluid, model, x0, times, n_modes, temperature, resolution):
     """:func:`autocorrelation` without the width check."""
     t = _validated_times(times)
-    probe = _noise_spectrum(beam, fluid, model, x0, [beam.natural_frequencies(1)[0]], n_modes,
-                            temperature)
+    probe = noise_spectrum(beam, fluid, model, x0, [beam.natural_frequencies(1)[0]], n_modes,
+                           temperature, warn_width=False)
     f = quadrature_frequencies(probe, resolution)
-    g = _noise_spectrum(beam, fluid, model, x0, f, n_modes, temperature).psd
+    g = noise_spectrum(beam, fluid, model, x0, f, n_modes, temperature, warn_width=False).psd
     c = cosine_transform(f, g, t)
     return c.reshape(np.shape(times)) if np.ndim(times) else float(c[0])
 

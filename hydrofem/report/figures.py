@@ -13,27 +13,18 @@ import numpy as np
 
 from ..hydrodynamics import SaderBlade
 from ..physics.timedomain import static_compliance
-from ..study.pipeline import INITIAL_DEFLECTION
+from ..study.pipeline import INITIAL_DEFLECTION, gap_label
 from ..utils.io import save_dataset, write_json
 from .summary import summary_dict, summary_markdown
 
-__all__ = ["FIGURE_KINDS", "OVERLAY_LABEL", "data_file_names", "write_axial_relief_figure",
-           "write_data_files", "write_figures", "write_gamma_figure", "write_results"]
-
-
-#: The figures of every x0 (:func:`write_figures`), in the order they are written.
-FIGURE_KINDS = ("ringdown", "spectrum", "closeup")
-
-
-def data_file_names(prefix: str = "") -> list[str]:
-    """The data files of :func:`write_results` (after the figures), in the order written."""
-    return [f"{prefix}results.nc", f"{prefix}summary.json", f"{prefix}summary.md"]
+__all__ = ["OVERLAY_LABEL", "write_axial_relief_figure", "write_data_files", "write_figures",
+           "write_gamma_figure", "write_results"]
 
 
 def write_data_files(results, directory: Path, prefix: str = "") -> list[str]:
     """``results.nc``, ``summary.json`` and ``summary.md`` of ``results``; their names."""
     ds = results.dataset
-    names = data_file_names(prefix)
+    names = [f"{prefix}results.nc", f"{prefix}summary.json", f"{prefix}summary.md"]
     save_dataset(ds, directory / names[0])
     write_json(directory / names[1], summary_dict(ds))
     (directory / names[2]).write_text(summary_markdown(ds), encoding="utf-8")
@@ -55,8 +46,7 @@ def write_results(results, directory: Path, prefix: str = "", gamma_figure: bool
     gamma_figure : bool
         Also draw ``gamma.png`` (the table itself is in ``results.nc``).
     figures : bool
-        Draw the figures (False: the data files only; the caller draws them with
-        :func:`write_figures`, e.g. in other processes).
+        Draw the figures (False: the data files only).
 
     Returns
     -------
@@ -72,55 +62,43 @@ OVERLAY_LABEL = "FEM + axial flow"
 
 
 def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool = True,
-                  kinds=FIGURE_KINDS, overlay=None, positions=None) -> list[str]:
+                  overlay=None) -> list[str]:
     """Ring-down, spectrum and close-up figures for every x0, and the Gamma table; file names.
 
     One naming scheme for every command: ``[<prefix>]<what>[_x0-<x0>].<ext>``, e.g.
     ``spectrum_x0-0.25.png`` (``hydrofem spectrum`` uses it as well). Colours:
     :func:`hydrofem.report.plotting.floor_gap_colours` (red l_f = l_w, blue the near floor, black
     the
-    theory). ``kinds``: the figures of every x0 to draw, a subset of :data:`FIGURE_KINDS`
-    (the names keep their order). ``overlay``: the :class:`~hydrofem.Results` of the same case
-    with axial flow (the same floor gaps and x0), drawn dashed in the same colours into the
-    same figures, labelled :data:`OVERLAY_LABEL` (``hydrofem reproduce``: one set of figures
-    compares the 2D FEM, the FEM with axial flow and the theory). ``positions``: the x0 to
-    draw, some of the results' (default all)."""
-    unknown = set(kinds) - set(FIGURE_KINDS)
-    if unknown:
-        raise ValueError(f"kinds must be a subset of {FIGURE_KINDS}, got {sorted(unknown)}")
+    theory). ``overlay``: the :class:`~hydrofem.Results` of the same case with axial flow
+    (the same floor gaps and x0), drawn dashed in the same colours into the same figures,
+    labelled :data:`OVERLAY_LABEL` (``hydrofem reproduce``: one set of figures compares the 2D
+    FEM, the FEM with axial flow and the theory)."""
     from .plotting import floor_gap_colours, plot_spectrum
 
     case = results.case
     _check_overlay(results, overlay)
     colours = floor_gap_colours(results.floor_gaps)
-    positions = results.x0 if positions is None else tuple(positions)
-    if not set(positions) <= set(results.x0):
-        raise ValueError(f"positions must be some of the results' x0 {list(results.x0)}, got "
-                         f"{list(positions)}")
     names = []
-    for x0 in positions:
+    for x0 in results.x0:
         tag = f"x0-{x0:g}"
-        blade = results.blade[x0]
+        unbounded = results.unbounded[x0]
         models = _fem_curves(results, overlay, x0)
-        if "ringdown" in kinds:
-            names.append(_ringdown(results, x0, blade, models,
-                                   directory / f"{prefix}ringdown_{tag}.png"))
-        if "spectrum" in kinds:
-            name = f"{prefix}spectrum_{tag}.png"
-            plot_spectrum(_sampled(results, None, x0), directory / name,
-                          title=_title(case, x0) + " (noise spectrum)",
-                          comparison={label: _sampled(run, g, x0) for label, (run, g, _) in
-                                      models.items()},
-                          label="Sader blade (theory)",
-                          colours={label: colours[g] for label, (_, g, _) in models.items()},
-                          linestyles={label: "--" if dashed else "-"
-                                      for label, (_, _, dashed) in models.items()})
-            names.append(name)
-        if "closeup" in kinds:
-            name = f"{prefix}closeup_{tag}.png"
-            _closeup(results, x0, models, directory / name,
-                     _title(case, x0) + " (close-up, floor effect)")
-            names.append(name)
+        names.append(_ringdown(results, x0, unbounded, models,
+                               directory / f"{prefix}ringdown_{tag}.png"))
+        name = f"{prefix}spectrum_{tag}.png"
+        plot_spectrum(_sampled(results, None, x0), directory / name,
+                      title=_title(case, x0) + " (noise spectrum)",
+                      comparison={label: _sampled(run, g, x0) for label, (run, g, _) in
+                                  models.items()},
+                      label="Sader blade (theory)",
+                      colours={label: colours[g] for label, (_, g, _) in models.items()},
+                      linestyles={label: "--" if dashed else "-"
+                                  for label, (_, _, dashed) in models.items()})
+        names.append(name)
+        name = f"{prefix}closeup_{tag}.png"
+        _closeup(results, x0, models, directory / name,
+                 _title(case, x0) + " (close-up, floor effect)")
+        names.append(name)
     if gamma_figure:
         name = f"{prefix}gamma.png"
         write_gamma_figure(results.table, directory / name,
@@ -149,7 +127,7 @@ def write_axial_relief_figure(results, path: Path):
     shows too (:func:`hydrofem.fem.exact.concentric_cylinder_axial_gamma`, R/a = 20,
     Re = 0.01, kappa = 0.1: Gamma' x 1.18; kappa = 0.8: Gamma'' x 1.23)."""
     from ..physics.modal import mode_wavenumbers
-    from .plotting import floor_gap_colours, floor_gap_label, plot_axial_relief
+    from .plotting import floor_gap_colours, plot_axial_relief
 
     case, table = results.case, results.axial_table
     if table is None:
@@ -168,7 +146,7 @@ def write_axial_relief_figure(results, path: Path):
         for n, k, ls in zip(modes, kappa, ("-", "--", ":"), strict=False):
             gamma = model.gamma(re, axial_wavenumber=float(k))
             ratio = gamma.real / two_d.real + 1j * (gamma.imag / two_d.imag)  # part by part
-            curves[f"{floor_gap_label(g)}, mode {n} ($\\kappa_n$ = {k:.2g})"] = (
+            curves[f"{gap_label(g, mathtext=True)}, mode {n} ($\\kappa_n$ = {k:.2g})"] = (
                 ratio, colours[g], ls)
     title = (f"{case.name}: axial flow, "
              r"$\Gamma(\mathrm{Re}, \kappa_n) / \Gamma(\mathrm{Re}, 0)$ part by part")
@@ -188,13 +166,11 @@ def _check_overlay(results, overlay) -> None:
 def _fem_curves(results, overlay, x0: float) -> dict:
     """label -> (Results, floor gap, dashed) of the FEM curves at ``x0``: per floor gap
     (largest first) the results', then the overlay's (dashed)."""
-    from .plotting import floor_gap_label
-
     curves = {}
     for g in sorted(results.floor_gaps, reverse=True):
-        curves[floor_gap_label(g)] = (results, g, False)
+        curves[gap_label(g, mathtext=True)] = (results, g, False)
         if overlay is not None:
-            curves[floor_gap_label(g, OVERLAY_LABEL)] = (overlay, g, True)
+            curves[gap_label(g, OVERLAY_LABEL, mathtext=True)] = (overlay, g, True)
     return curves
 
 
@@ -203,7 +179,8 @@ def _sampled(results, floor_gap, x0: float):
     stored = results.stored_spectrum(floor_gap, x0)
     if stored is not None:
         return stored
-    return (results.blade[x0] if floor_gap is None else results.fem[(floor_gap, x0)]).spectrum
+    view = results.unbounded[x0] if floor_gap is None else results.fem[(floor_gap, x0)]
+    return view.spectrum
 
 
 def _title(case, x0: float) -> str:
@@ -212,18 +189,18 @@ def _title(case, x0: float) -> str:
     return f"{case.name}: {case.fluid.name}, {x0_text(x0)}"
 
 
-def _ringdown(results, x0: float, blade, models: dict, path: Path) -> str:
+def _ringdown(results, x0: float, unbounded, models: dict, path: Path) -> str:
     """The ring-downs at ``x0`` (paper Figs. 2a-5a) of ``models`` (:func:`_fem_curves`) and
-    the blade; the file name."""
+    the unbounded reference ``unbounded`` (Sader's blade); the file name."""
     from .plotting import THEORY_COLOUR, floor_gap_colours, plot_ringdowns
 
     case = results.case
     colours = floor_gap_colours(results.floor_gaps)
     curves = {label: (run.fem[(g, x0)].ringdown, colours[g], "--" if dashed else "-")
               for label, (run, g, dashed) in models.items()}
-    curves["Sader blade (theory)"] = (blade.ringdown, THEORY_COLOUR)
+    curves["Sader blade (theory)"] = (unbounded.ringdown, THEORY_COLOUR)
     force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
-    inset = (0.0, 3.0) if blade.peaks[0].quality_factor > 5 else None
+    inset = (0.0, 3.0) if unbounded.peaks[0].quality_factor > 5 else None
     plot_ringdowns(results.times, curves, force, case.temperature, results.tau1, path,
                    title=_title(case, x0) + " (ring-down, autocorrelation)", inset=inset)
     return path.name
@@ -242,13 +219,14 @@ def write_gamma_figure(table, path: Path, title: str):
 
 
 def _closeup(results, x0: float, models: dict, path: Path, title: str):
-    """Evaluate the spectra of the blade and of ``models`` (:func:`_fem_curves`: markers,
-    dashed lines for the overlay) round the first peak and draw the close-up (paper Fig. 3)."""
+    """Evaluate the spectra of the unbounded reference and of ``models`` (:func:`_fem_curves`:
+    markers, dashed lines for the overlay) round the first peak and draw the close-up (paper
+    Fig. 3)."""
     from .plotting import THEORY_COLOUR, floor_gap_colours, plot_closeup
 
-    blade = results.blade[x0]
-    f_p = blade.peaks[0].frequency
-    q = max(blade.peaks[0].quality_factor, 0.5)
+    unbounded = results.unbounded[x0]
+    f_p = unbounded.peaks[0].frequency
+    q = max(unbounded.peaks[0].quality_factor, 0.5)
     half = min(0.9, 6.0 / q) * f_p
     # not below the table's smallest Re (Re is proportional to f): no extrapolated Gamma drawn
     case, f_lo, note = results.case, max(f_p - half, 0.05 * f_p), None

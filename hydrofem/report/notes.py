@@ -63,15 +63,16 @@ class Notes:
 def _thickness(air) -> str:
     """Gamma of the real section in the box against the h = 0 blade at the air peaks."""
     case, far = air.case, max(air.floor_gaps)
-    blade_peaks = air.blade[0.25].peaks
-    f = np.array([p.frequency for p in blade_peaks])
+    unbounded_peaks = air.unbounded[0.25].peaks
+    f = np.array([p.frequency for p in unbounded_peaks])
     re = case.fluid.reynolds(2 * np.pi * f, case.beam.width)
     fem, blade = air.table.gamma(re, far), SaderBlade().gamma(re)
     d_real = 100 * (fem.real / blade.real - 1)
     d_imag = 100 * (fem.imag / blade.imag - 1)
     fem_peaks = air.fem[(far, 0.25)].peaks
-    d_psd = [rel_percent(p.psd, q.psd) for p, q in zip(fem_peaks, blade_peaks, strict=True)]
-    d_f = [rel_percent(p.frequency, q.frequency) for p, q in zip(fem_peaks, blade_peaks,
+    d_psd = [rel_percent(p.psd, q.psd)
+             for p, q in zip(fem_peaks, unbounded_peaks, strict=True)]
+    d_f = [rel_percent(p.frequency, q.frequency) for p, q in zip(fem_peaks, unbounded_peaks,
                                                                  strict=True)]
     return (f"FEM vs blade: the real section (h/b = {case.beam.thickness / case.beam.width:.3f}) "
             f"in the box changes Gamma' by {_span(d_real)} % and Gamma'' by {_span(d_imag)} % "
@@ -102,11 +103,11 @@ def _window() -> str:
 
 
 def _fluid_peak(water) -> str:
-    blade = water.blade[0.25]
-    own = blade.spectrum._own_peak(0)[0]
+    unbounded = water.unbounded[0.25]
+    own = unbounded.spectrum.own_peak(0)[0]
     return (f"f_p,1 is the first maximum of the total spectrum at x0 = 1/4 (in water the "
             f"overlapping mode 2 pulls it up from {own * HZ_TO_MHZ:.3f} MHz, the maximum of mode "
-            f"1's own term, to {blade.peaks[0].frequency * HZ_TO_MHZ:.3f} MHz); delta_s,1 = "
+            f"1's own term, to {unbounded.peaks[0].frequency * HZ_TO_MHZ:.3f} MHz); delta_s,1 = "
             f"sqrt(nu / omega_p,1) at the blade's f_p,1.")
 
 
@@ -132,16 +133,16 @@ def _fn_kn() -> str:
 
 def _minimum(water) -> str:
     far = max(water.floor_gaps)
-    _, w_blade = first_minimum(water.times, water.blade[0.5].ringdown)
+    _, w_unbounded = first_minimum(water.times, water.unbounded[0.5].ringdown)
     _, w_fem = first_minimum(water.times, water.fem[(far, 0.5)].ringdown)
     ref = paper.WATER_FIRST_MINIMUM_NM[f"{far * M_TO_UM:g}um"]
-    if w_blade is None or w_fem is None:
+    if w_unbounded is None or w_fem is None:
         return "No negative first minimum in one of the ring-downs. " + TAIL
-    return (f"The unbounded blade's first minimum is {w_blade * M_TO_NM:.3f} nm "
-            f"({rel_percent(w_blade * M_TO_NM, ref):+.0f} % off the paper's {ref} nm); the real "
-            f"section in the closed box (l_f = {far * M_TO_UM:g} um) has more added mass and "
-            f"damping, so its first minimum, {w_fem * M_TO_NM:.3f} nm, is "
-            f"{100 * (1 - w_fem / w_blade):.0f} % shallower. " + TAIL)
+    return (f"The unbounded blade's first minimum is {w_unbounded * M_TO_NM:.3f} nm "
+            f"({rel_percent(w_unbounded * M_TO_NM, ref):+.0f} % off the paper's {ref} nm); "
+            f"the real section in the closed box (l_f = {far * M_TO_UM:g} um) has more "
+            f"added mass and damping, so its first minimum, {w_fem * M_TO_NM:.3f} nm, is "
+            f"{100 * (1 - w_fem / w_unbounded):.0f} % shallower. " + TAIL)
 
 
 # --------------------------------------------------------------------------------------------

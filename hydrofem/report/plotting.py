@@ -3,11 +3,8 @@
 Every function takes already computed data, returns a :class:`matplotlib.figure.Figure` and,
 if ``path`` is given, saves it as PNG at :data:`DPI`. Figures are created without
 ``matplotlib.pyplot``, so no global state or GUI backend is involved and nothing leaks between
-calls. Every figure puts its legend outside the axes (never over the data) and clips no label:
-the single-panel figures (spectrum, time series, ring-downs, close-up) by a measured fixed
-layout (:func:`_fixed_layout`: one measurement of the axis labels and the legend, then one
-draw; constrained layout would draw twice and measure everything twice, ~60 % of a figure's
-time), the others by constrained layout.
+calls. Every figure puts its legend outside the axes (never over the data) and clips no label
+(matplotlib's constrained layout).
 
 The paper's colour conventions, defined here once and used by every command:
 :data:`FAR_FLOOR_COLOUR` (red) for the floor at l_f = l_w (the largest floor gap),
@@ -27,27 +24,19 @@ that accounts for the floor, gray / red dashed for the odd / even modal terms
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-from matplotlib import artist as martist
-from matplotlib import lines as mlines
-from matplotlib import rcParams
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.mathtext import MathTextParser
-from matplotlib.ticker import NullLocator
 
 from ..physics.constants import BOLTZMANN
-from ..utils.units import HZ_TO_MHZ, M2_TO_NM2, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ, S_TO_US
+from ..study.pipeline import gap_label
+from ..utils.units import HZ_TO_MHZ, M2_TO_NM2, M_TO_NM, PSD_TO_NM2_PER_GHZ, S_TO_US
 
 #: Resolution of saved PNGs.
 DPI = 150
-#: zlib level of the PNGs (lossless at every level): 3 writes them ~30 % faster than the
-#: default 6, for files ~2 % larger.
-PNG_COMPRESSION = 3
 
 #: Red: the floor at l_f = l_w, i.e. the largest floor gap (the paper's Figs. 2-5).
 FAR_FLOOR_COLOUR = "#d62728"
@@ -98,11 +87,6 @@ def floor_gap_colours(floor_gaps) -> dict[float, str]:
     return colours
 
 
-def floor_gap_label(floor_gap: float, prefix: str = "FEM") -> str:
-    r"""Legend label of a floor gap in mathtext: ``"FEM, $l_f$ = 2 $\mu$m"``."""
-    return rf"{prefix}, $l_f$ = {floor_gap * M_TO_UM:g} $\mu$m"
-
-
 def x0_text(x0: float) -> str:
     """``"$x_0$ = 0.25"`` (mathtext), for titles."""
     return rf"$x_0$ = {x0:g}"
@@ -114,134 +98,18 @@ def tau_label(tau: float) -> str:
     return rf"$t/\tau_1$  ($\tau_1 = 1/f_1$ = {tau * S_TO_US:.3g} $\mu$s)"
 
 
-def _new_figure(width: float, height: float, **kwargs) -> Figure:
-    """A figure on an Agg canvas; ``layout="fixed"``: at :data:`DPI` and without a layout
-    engine (the caller places the axes with :func:`_fixed_layout`), else constrained layout."""
-    kwargs.setdefault("layout", "constrained")
-    if kwargs["layout"] == "fixed":  # text measured at the resolution it is drawn at (cached)
-        kwargs.update(layout=None, dpi=DPI)
-    fig = Figure(figsize=(width, height), **kwargs)
+def new_figure(width: float, height: float) -> Figure:
+    """A figure of ``width`` x ``height`` inches on an Agg canvas, with constrained layout
+    (labels and outside legends fit the figure)."""
+    fig = Figure(figsize=(width, height), layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
 
-#: One mathtext parser for the renderers of every fixed-layout figure: matplotlib's Agg
-#: renderer makes its own, and its parse cache is per parser, so each figure would parse every
-#: label with math (the log-axis tick labels, ~10 ms each) again.
-_MATHTEXT_PARSER = MathTextParser("path")
-if hasattr(os, "register_at_fork"):
-    # A parsed expression holds its FreeType fonts, whose file handles (and read offsets) a
-    # forked process shares with its parent: two processes drawing with the parent's parses
-    # corrupt each other's glyph loads ("FT_Load_Glyph ... too many hints"). matplotlib
-    # clears its own font cache in the child likewise (font_manager._get_font).
-    os.register_at_fork(after_in_child=MathTextParser._parse_cached.cache_clear)
-
-#: Space (inches) between the decorations of the axes (tick and axis labels, title) or the
-#: legend and the figure's edge, in :func:`_fixed_layout`.
-LAYOUT_PAD = 0.06
-
-
-def _fixed_layout(fig: Figure, ax, legend_axes=()) -> None:
-    """Place the single axes ``ax`` (and the axes twinned with it) so that its decorations fit
-    the figure, with one figure legend of the labelled artists of ``legend_axes`` in the upper
-    right corner, right of the axes (as :data:`LEGEND` under constrained layout).
-
-    The axis labels, tick labels, title and legend are measured once (at the axes' provisional
-    place; a tick label that moves with the final axes size is covered by the padding); nothing
-    else is (the data, insets inside the axes). The figure then needs a single draw. First,
-    with the limits final, the unlabelled minor ticks of log axes become tick markers
-    (:func:`_minor_ticks_as_markers`), so that neither the measurement nor the draw makes
-    their Tick objects."""
-    for axes in fig.axes:
-        _minor_ticks_as_markers(axes)
-    renderer = fig.canvas.get_renderer()  # also the one savefig draws with (same dpi)
-    if isinstance(getattr(renderer, "mathtext_parser", None), MathTextParser):
-        renderer.mathtext_parser = _MATHTEXT_PARSER
-    width, height = fig.get_size_inches()
-    pad = LAYOUT_PAD * fig.dpi  # px
-    legend_width = 0.0
-    handles, labels = _legend_entries(legend_axes)
-    if handles:
-        legend = fig.legend(handles, labels, loc="upper right", fontsize=LEGEND["fontsize"],
-                            bbox_to_anchor=(1.0, 1.0), borderaxespad=LAYOUT_PAD * 72 / 10)
-        legend_width = legend.get_window_extent(renderer).width + pad
-    box = ax.get_window_extent(renderer)  # the provisional place (matplotlib's default)
-    twins = [a for a in ax.get_shared_x_axes().get_siblings(ax) if a is not ax]  # twinx
-    yaxis = ax.yaxis.get_tightbbox(renderer)
-    left, bottom = box.x0 - yaxis.x0, box.y0 - ax.xaxis.get_tightbbox(renderer).y0
-    top = max(yaxis.y1 - box.y1, 0.0)
-    if ax.get_title():
-        top = max(top, ax.title.get_window_extent(renderer).y1 - box.y1)
-    right = max((t.yaxis.get_tightbbox(renderer).x1 - box.x1 for t in twins
-                 if t.yaxis.get_visible()), default=0.0)
-    w_px, h_px = width * fig.dpi, height * fig.dpi
-    x0, x1 = (left + pad) / w_px, 1.0 - (max(right, 0.0) + pad + legend_width) / w_px
-    y0, y1 = (bottom + pad) / h_px, 1.0 - (top + pad) / h_px
-    if not (0.0 < x0 < x1 < 1.0 and 0.0 < y0 < y1 < 1.0):
-        raise ValueError(f"the figure ({width:g} x {height:g} in) is too small for its labels "
-                         f"and legend")
-    ax.set_position([x0, y0, x1 - x0, y1 - y0])  # and its twins
-
-
-#: The tick markers of an axis with outward ticks, by axis (bottom, left).
-_OUT_TICK_MARKERS = {"x": mlines.TICKDOWN, "y": mlines.TICKLEFT}
-
-
-class _TickMarks(martist.Artist):
-    """Tick marks drawn from one line of markers: not a line of the axes (``ax.lines``), not
-    in the layout."""
-
-    def __init__(self, line: mlines.Line2D):
-        super().__init__()
-        self._line = line
-        self.set_zorder(line.get_zorder())
-        self.set_in_layout(False)
-
-    def draw(self, renderer) -> None:
-        self._line.draw(renderer)
-
-
-def _minor_ticks_as_markers(ax) -> None:
-    """Draw the unlabelled minor ticks of ``ax``'s log axes as one line of tick markers per
-    axis instead of matplotlib's Tick objects.
-
-    matplotlib makes five artists for every tick (two marks, a grid line, two labels); a
-    log-log spectrum has ~80 minor ticks, ~45 % of its figure's time. The marks are the same
-    markers at the same places (the axis's own minor tick locations within its limits), drawn
-    with the axis (zorder just above it): the PNG is byte-identical (tests/test_plotting.py).
-    Only the default outward ticks, and only where no minor tick has a label (an axis over
-    less than about a decade labels some); otherwise matplotlib draws them, as always."""
-    for name, axis, limits in (("x", ax.xaxis, ax.get_xlim()), ("y", ax.yaxis, ax.get_ylim())):
-        if (axis.get_scale() != "log" or not axis.get_visible()
-                or rcParams[f"{name}tick.direction"] != "out"
-                or not rcParams[f"{name}tick.minor.{'bottom' if name == 'x' else 'left'}"]):
-            continue
-        lo, hi = np.log10(sorted(limits))
-        locs = np.asarray(axis.get_minorticklocs(), dtype=float)
-        logs = np.log10(locs)
-        tol = 1e-10 * (hi - lo)  # as matplotlib's test of a tick inside the view interval
-        locs = locs[(logs >= lo - tol) & (logs <= hi + tol)]
-        if any(axis.get_minor_formatter().format_ticks(locs)):
-            continue  # labelled minor ticks: matplotlib's own
-        axis.set_minor_locator(NullLocator())
-        zeros = np.zeros(locs.size)
-        xy = (locs, zeros) if name == "x" else (zeros, locs)
-        transform = (ax.get_xaxis_transform if name == "x" else ax.get_yaxis_transform)("tick1")
-        line = mlines.Line2D(
-            *xy, transform=transform, linestyle="none", marker=_OUT_TICK_MARKERS[name],
-            markersize=rcParams[f"{name}tick.minor.size"],
-            markeredgewidth=rcParams[f"{name}tick.minor.width"],
-            color=rcParams[f"{name}tick.color"], clip_on=False,
-            zorder=axis.get_zorder() + 0.1)
-        line.set_figure(ax.figure)
-        line.axes = ax
-        ax.add_artist(_TickMarks(line))
-
-
-def _save(fig: Figure, path) -> None:
+def save_png(fig: Figure, path) -> None:
+    """Save ``fig`` as a PNG at :data:`DPI` to ``path`` (nothing if ``path`` is None)."""
     if path is not None:
-        fig.savefig(Path(path), dpi=DPI, format="png",
-                    pil_kwargs={"compress_level": PNG_COMPRESSION})
+        fig.savefig(Path(path), dpi=DPI, format="png")
 
 
 def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None,
@@ -280,7 +148,7 @@ def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None
     """
     f_mhz = np.asarray(spectrum.frequencies) * HZ_TO_MHZ
     total = np.asarray(spectrum.psd) * PSD_TO_NM2_PER_GHZ
-    fig = _new_figure(7.5, 4.2, layout="fixed")
+    fig = new_figure(7.5, 4.2)
     ax = fig.add_subplot()
     if show_modes:
         drawn = set()
@@ -309,25 +177,20 @@ def plot_spectrum(spectrum, path=None, title: str | None = None, comparison=None
     ax.set_ylabel(r"$G_W(x_0, f)$ (nm$^2$/GHz)")
     ax.set_title(title if title is not None else x0_text(spectrum.x0))
     ax.grid(True, which="major", alpha=0.3)
-    _fixed_layout(fig, ax, (ax,))
-    _save(fig, path)
+    _legend(fig, ax)
+    save_png(fig, path)
     return fig
 
 
 def _legend(fig: Figure, *axes, **kwargs) -> None:
     """One figure legend outside the axes with the labelled artists of ``axes``."""
-    handles, labels = _legend_entries(axes)
-    if handles:
-        fig.legend(handles, labels, **{**LEGEND, **kwargs})
-
-
-def _legend_entries(axes) -> tuple[list, list]:
     handles, labels = [], []
     for ax in axes:
         h, lab = ax.get_legend_handles_labels()
         handles += h
         labels += lab
-    return handles, labels
+    if handles:
+        fig.legend(handles, labels, **{**LEGEND, **kwargs})
 
 
 def _as_curve(curve) -> tuple[np.ndarray, np.ndarray]:
@@ -377,7 +240,7 @@ def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | No
         raise ValueError(f"times {t.shape}, ringdown {w.shape} and autocorrelation {c.shape} "
                          f"must have the same shape")
     x, xlabel = _time_axis(t, tau)
-    fig = _new_figure(7.5, 4.0, layout="fixed")
+    fig = new_figure(7.5, 4.0)
     ax = fig.add_subplot()
     ax.plot(x, w * M_TO_NM, color=THEORY_COLOUR, lw=1.0, label="ring-down $W$ (left)")
     ax.set_xlabel(xlabel)
@@ -392,8 +255,8 @@ def plot_timeseries(times, ringdown, autocorrelation, path=None, tau: float | No
     ax.set_xlim(x[0], x[-1])
     if title:
         ax.set_title(_two_lines(title))
-    _fixed_layout(fig, ax, (ax, right))
-    _save(fig, path)
+    _legend(fig, ax, right)
+    save_png(fig, path)
     return fig
 
 
@@ -409,8 +272,8 @@ def plot_gamma(reynolds, floor_gaps: Mapping, path=None, title: str | None = Non
     floor_gaps : Mapping[float, complex array or (reynolds, complex array)]
         floor gap l_f in m -> Gamma on ``reynolds``, or a pair (its own Re, Gamma) (e.g. the
         table nodes, drawn as markers). Coloured by :func:`floor_gap_colours`, labelled by
-        :func:`floor_gap_label`. Non-positive parts cannot be shown on log axes and are left
-        out.
+        :func:`hydrofem.study.pipeline.gap_label`. Non-positive parts cannot be shown on log
+        axes and are left out.
     path : str or Path, optional
         Where to save the PNG.
     title : str, optional
@@ -421,14 +284,14 @@ def plot_gamma(reynolds, floor_gaps: Mapping, path=None, title: str | None = Non
         label -> theory accounting for the floor (green).
     """
     re_shared = np.asarray(reynolds, dtype=float)
-    fig = _new_figure(9.5, 3.8)
+    fig = new_figure(9.5, 3.8)
     ax_re, ax_im = fig.subplots(1, 2)
     styles = [(name, curve, THEORY_COLOUR, ("-", "--", ":")[j % 3])
               for j, (name, curve) in enumerate((theory or {}).items())]
     styles += [(name, curve, NEAR_WALL_THEORY_COLOUR, "-")
                for name, curve in (near_wall_theory or {}).items()]
     gap_colour = floor_gap_colours(floor_gaps)
-    styles += [(floor_gap_label(g), curve, gap_colour[float(g)], None)
+    styles += [(gap_label(g, mathtext=True), curve, gap_colour[float(g)], None)
                for g, curve in sorted(floor_gaps.items(), reverse=True)]
     for name, curve, colour, ls in styles:
         if isinstance(curve, tuple):
@@ -459,7 +322,7 @@ def _finish_re_panels(fig: Figure, ylabels, entries: int, title, path) -> Figure
     _legend(fig, fig.axes[0], loc="outside lower center", ncols=min(entries, 3))
     if title:
         fig.suptitle(title)
-    _save(fig, path)
+    save_png(fig, path)
     return fig
 
 
@@ -480,7 +343,7 @@ def plot_axial_relief(reynolds, curves: Mapping, path=None, title: str | None = 
         Figure title.
     """
     re = np.asarray(reynolds, dtype=float)
-    fig = _new_figure(9.5, 4.2)
+    fig = new_figure(9.5, 4.2)
     ax_re, ax_im = fig.subplots(1, 2, sharex=True)
     for name, (ratio, colour, ls) in curves.items():
         ratio = np.asarray(ratio)
@@ -542,7 +405,7 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
         stay below it).
     """
     x, xlabel = _time_axis(times, tau)
-    fig = _new_figure(7.5, 4.4, layout="fixed")
+    fig = new_figure(7.5, 4.4)
     ax = fig.add_subplot()
     curves = {label: (*curve, "-")[:3] for label, curve in curves.items()}
     for label, (w, colour, ls) in curves.items():
@@ -560,8 +423,8 @@ def plot_ringdowns(times, curves: Mapping, force: float, temperature: float, tau
     right.set_ylabel(r"$\langle w(x_0,0)\, w(x_0,t)\rangle$ (nm$^2$)")
     if title:
         ax.set_title(_two_lines(title))
-    _fixed_layout(fig, ax, (ax,))
-    _save(fig, path)
+    _legend(fig, ax)
+    save_png(fig, path)
     return fig
 
 
@@ -604,7 +467,7 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
         peak: then the spectrum falls from the left, and that corner is empty).
     """
     f = np.asarray(frequencies) * HZ_TO_MHZ
-    fig = _new_figure(7.0, 4.0, layout="fixed")
+    fig = new_figure(7.0, 4.0)
     ax = fig.add_subplot()
     for label, (psd, colour, style) in curves.items():
         g = np.asarray(psd) * PSD_TO_NM2_PER_GHZ
@@ -625,8 +488,8 @@ def plot_closeup(frequencies, curves: Mapping, path=None, title: str | None = No
         ax.text(0.02, 0.03, note, transform=ax.transAxes, ha="left", va="bottom",
                 fontsize="x-small", bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
     ax.grid(True, alpha=0.3)
-    _fixed_layout(fig, ax, (ax,))
-    _save(fig, path)
+    _legend(fig, ax)
+    save_png(fig, path)
     return fig
 
 
@@ -640,7 +503,7 @@ def plot_fit(result, path=None, title: str | None = None) -> Figure:
     data, model = np.asarray(result.psd), np.asarray(result.model_psd())
     terms = np.asarray(result.modal_psd())
     background = model - terms.sum(axis=0)
-    fig = _new_figure(7.0, 6.0)
+    fig = new_figure(7.0, 6.0)
     ax, rax = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     mask = np.asarray(result.mask)
     ax.loglog(f[mask], data[mask], ".", ms=1.5, color="0.55", label="data")
@@ -662,5 +525,5 @@ def plot_fit(result, path=None, title: str | None = None) -> Figure:
     rax.axhline(0.0, color=THEORY_COLOUR, lw=0.8)
     rax.set_ylabel("sqrt(K)(P/S-1)")
     rax.set_xlabel("f (Hz)")
-    _save(fig, path)
+    save_png(fig, path)
     return fig

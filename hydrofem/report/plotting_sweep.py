@@ -7,7 +7,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..utils.units import M_TO_UM, PSD_TO_NM2_PER_GHZ
-from .plotting import CYCLE_COLOURS, LEGEND, _new_figure, _save, x0_text
+from .plotting import CYCLE_COLOURS, LEGEND, new_figure, save_png, x0_text
 
 __all__ = ["MODE_MARKERS", "plot_sweep", "sweep_figure"]
 
@@ -37,7 +37,7 @@ def sweep_figure(ds):
     matplotlib.figure.Figure
     """
     n_x0, modes = ds.sizes["x0"], ds["mode"].values
-    fig = _new_figure(4.2 * n_x0 + 1.4, 8.5)
+    fig = new_figure(4.2 * n_x0 + 1.4, 8.5)
     axes = fig.subplots(3, n_x0, sharex=True, squeeze=False)
     gap_um = ds["floor_gap"].values * M_TO_UM
     rows = (("frequency_shift", 100.0,
@@ -88,5 +88,5 @@ def _plot_mode(ax, x, y, is_maximum, k, label):
 def plot_sweep(ds, path=None) -> Figure:
     """:func:`sweep_figure`, saved as PNG to ``path`` if given."""
     fig = sweep_figure(ds)
-    _save(fig, path)
+    save_png(fig, path)
     return fig

@@ -34,16 +34,15 @@ import numpy as np
 
 from ..physics.diagnostics import diagnostics_from_spectrum
 from ..physics.timedomain import static_compliance
-from ..study.case import Case, load_case
-from ..study.pipeline import shared_reference, table_requests
+from ..study.case import as_case
+from ..study.pipeline import gap_label, table_requests
 from ..tables.prefetch import prefetch
 from ..utils.io import atomic_output_dir, check_output_path, to_jsonable
-from ..utils.parallel import serial_blas
+from ..utils.parallel import Execution, serial_blas
 from ..utils.units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from ..version import __version__
 from . import paper
-from .casefiles import CaseFiles
-from .figures import FIGURE_KINDS
+from .figures import write_data_files, write_figures
 from .notes import Notes, axial_notes, axial_share
 from .results import Results, run_case
 from .summary import first_minimum, rel_percent
@@ -175,26 +174,27 @@ class Report:
         return json.dumps(data, indent=2, allow_nan=False) + "\n"
 
     def write(self, out_dir) -> list[Path]:
-        """Write ``report.md``, ``report.json`` and every case's outputs (prefixed) atomically."""
+        """Write every case's files (prefixed ``"<case name>_"``), ``report.md`` and
+        ``report.json`` atomically; the paths written.
+
+        A case's axial-flow run (``"<case name>-axial"``) is drawn dashed into the figures of
+        its 2D case (:func:`~hydrofem.report.figures.write_figures` with ``overlay``) and has
+        only its data files of its own (results.nc, summaries)."""
         out = Path(out_dir)
-        with atomic_output_dir(out) as tmp, CaseFiles(tmp) as files:
+        names = []
+        with atomic_output_dir(out) as tmp:
             for name, results in self.results.items():
                 if name.endswith(AXIAL_SUFFIX) and name[:-len(AXIAL_SUFFIX)] in self.results:
-                    continue  # drawn into the figures of its 2D case (below)
+                    continue  # written with its 2D case
                 axial = self.results.get(name + AXIAL_SUFFIX)
-                if axial is None:
-                    files.submit(name, results)
-                    continue
-                files.submit(name, results, part=("data",))
-                _submit_with_axial(files, name, results, axial)
-            names = self._write_report(tmp)
-            names = [n for case in files.finish().values() for n in case] + names
-        return [out / n for n in names]
-
-    def _write_report(self, directory: Path) -> list[str]:
-        (directory / "report.md").write_text(self.to_markdown(), encoding="utf-8")
-        (directory / "report.json").write_text(self.to_json(), encoding="utf-8")
-        return ["report.md", "report.json"]
+                names += write_figures(results, tmp, f"{name}_", gamma_figure=False,
+                                       overlay=axial)
+                names += write_data_files(results, tmp, f"{name}_")
+                if axial is not None:
+                    names += write_data_files(axial, tmp, f"{name}{AXIAL_SUFFIX}_")
+            (tmp / "report.md").write_text(self.to_markdown(), encoding="utf-8")
+            (tmp / "report.json").write_text(self.to_json(), encoding="utf-8")
+        return [out / n for n in [*names, "report.md", "report.json"]]
 
 
 # --------------------------------------------------------------------------------------------
@@ -329,7 +329,7 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
     far_w, near_w = max(water.floor_gaps), min(water.floor_gaps)
     add("Q_1 air", "blade", air.peak(None, 0.25, 1).quality_factor, paper.AIR_Q1,
         f"Q at the peak, Sader eq. 24; the paper's {paper.AIR_Q1} is from its ring-down")
-    add("Q_1 air", f"FEM l_f = {far_air * M_TO_UM:g} um", air.peak(far_air, 0.25, 1).quality_factor,
+    add("Q_1 air", gap_label(far_air), air.peak(far_air, 0.25, 1).quality_factor,
         paper.AIR_Q1, "")
     add("Q_1 water (~1)", "blade", water.peak(None, 0.5, 1).quality_factor, paper.WATER_Q1,
         "order of magnitude quoted", ratio=True)
@@ -337,9 +337,9 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
         ref = paper.WATER_FIRST_MINIMUM_NM[key]
         _, w = first_minimum(water.times, water.fem[(gap, 0.5)].ringdown)
         add(f"first ring-down minimum, water x0 = 1/2, l_f = {key} (nm)",
-            f"FEM l_f = {gap * M_TO_UM:g} um", None if w is None else w * M_TO_NM, ref,
+            gap_label(gap), None if w is None else w * M_TO_NM, ref,
             notes.minimum if key == "5um" else "squeeze film: more damping, shallower minimum")
-    _, w = first_minimum(water.times, water.blade[0.5].ringdown)
+    _, w = first_minimum(water.times, water.unbounded[0.5].ringdown)
     add("first ring-down minimum, water x0 = 1/2 (nm)", "blade",
         None if w is None else w * M_TO_NM, paper.WATER_FIRST_MINIMUM_NM["5um"],
         f"unbounded fluid, compare with l_f = {far_w * M_TO_UM:g} um")
@@ -353,7 +353,7 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
         1.0 - theory["theory_2um"][0] / theory["theory_10um"][0], paper.AIR_FIRST_PEAK_DROP,
         "cross-check of the paper's own columns")
     for res, fluid, x0 in ((air, "air", 0.25), (water, "water", 0.5)):
-        diag = diagnostics_from_spectrum(res.blade[x0].spectrum)
+        diag = diagnostics_from_spectrum(res.unbounded[x0].spectrum)
         add(f"Kn {fluid}", "lambda_f / b", diag[0].knudsen_width, q[f"{fluid}_knudsen"])
         add(f"Wi_1 {fluid}", "tau_f f_p,1 (blade)", diag[0].weissenberg,
             q[f"{fluid}_weissenberg_1"])
@@ -376,7 +376,7 @@ def _quoted_table(air: Results, water: Results, notes: Notes) -> Table:
         f"{100 * share_paper:.2f} %")
     w = water.fem[(far_w, 0.5)].ringdown
     last = (water.times >= 9.0 * water.tau1) & (water.times <= 10.0 * water.tau1)
-    add("max abs(W) over 9-10 tau_1 / W(0), water x0 = 1/2", f"FEM l_f = {far_w * M_TO_UM:g} um",
+    add("max abs(W) over 9-10 tau_1 / W(0), water x0 = 1/2", gap_label(far_w),
         float(np.max(np.abs(w[last]))) / w[0], q["water_ringdown_10tau"],
         "order of magnitude quoted (~1e-4)", ratio=True)
     return Table("text", "Values quoted in the text",
@@ -445,21 +445,10 @@ def _notes_once(tables) -> tuple[Table, ...]:
 AXIAL_SUFFIX = "-axial"
 
 
-def _submit_with_axial(files, name: str, results, axial) -> None:
-    """Submit the figures of the 2D case ``name`` with its axial-flow run drawn dashed into
-    them, and the axial run's own files: its data files (results.nc, summaries)."""
-    files.submit(name, results, part=FIGURE_KINDS, overlay=axial)
-    files.submit(name + AXIAL_SUFFIX, axial, part=("data",))
-
-
-def _as_case(case) -> Case:
-    return case if isinstance(case, Case) else load_case(case)
-
-
 def paper_cases(air="paper-air", water="paper-water"):
     """The paper's two cases: water at x0 = 1/2, 1/4; air at x0 = 1/4 (floor gaps of the cases)."""
-    air_case = dataclasses.replace(_as_case(air), x0=(0.25,))
-    water_case = dataclasses.replace(_as_case(water), x0=(0.5, 0.25))
+    air_case = dataclasses.replace(as_case(air), x0=(0.25,))
+    water_case = dataclasses.replace(as_case(water), x0=(0.5, 0.25))
     return air_case, water_case
 
 
@@ -500,55 +489,33 @@ def reproduce(out=None, *, progress=True, workers=None, model_factory=None, cach
         raise ValueError(f"axial must be one of {AXIAL_CHOICES} or None, got {axial!r}")
     check_output_path(out)
     with serial_blas():  # the report's small dense products (hydrofem.utils.parallel)
-        return _reproduce(out, progress, workers, model_factory, cache, air_case, water_case,
-                          axial)
-
-
-def _reproduce(out, progress, workers, model_factory, cache, air_case, water_case, axial):
-    if out is None:
-        return _compute(None, progress, workers, model_factory, cache, air_case, water_case,
-                        axial)
-    with atomic_output_dir(Path(out)) as tmp, CaseFiles(tmp) as files:
-        report = _compute(files, progress, workers, model_factory, cache, air_case, water_case,
-                          axial)
-        report._write_report(tmp)
-        files.finish()
+        report = _compute(progress, workers, model_factory, cache, air_case, water_case, axial)
+        if out is not None:
+            report.write(out)
     return report
 
 
-def _compute(files, progress, workers, model_factory, cache, air_case, water_case, axial):
-    """The four runs; each case's files submitted to ``files`` (a CaseFiles, or None) as soon
-    as it is computed, to be written while the next one runs: a 2D case's data files at once,
-    its figures with its axial-flow run once that is computed (drawn dashed into them)."""
+def _compute(progress, workers, model_factory, cache, air_case, water_case, axial):
+    """The runs of both cases (and with ``axial`` their axial-flow runs); the Report."""
     t0 = time.perf_counter()
     timings, results, axial_results = {}, {}, {}
     runs = []
-    # water first: its figures (the most) are drawn while air computes
-    for key, case in (("water", water_case), ("air", air_case)):
-        runs.append((key, key, case, results, case.name))
+    for key, case in (("air", air_case), ("water", water_case)):
+        runs.append((key, case, results))
         if axial is not None:
-            runs.append((key, f"{key}{AXIAL_SUFFIX}",
-                         dataclasses.replace(case, hydrodynamics=axial), axial_results,
-                         f"{case.name}{AXIAL_SUFFIX}"))
-    if cache:  # every missing table of the four runs in one pool, the longest first
-        prefetch([r for *_, run, _, _ in runs for r in table_requests(run)], workers=workers,
+            runs.append((f"{key}{AXIAL_SUFFIX}", dataclasses.replace(case, hydrodynamics=axial),
+                         axial_results))
+    if cache:  # every missing table of the runs in one pool, the longest first
+        prefetch([r for _, run, _ in runs for r in table_requests(run)], workers=workers,
                  progress=progress, model_factory=model_factory)
         timings["prefetch.table"] = time.perf_counter() - t0
-    with shared_reference():  # the Sader-blade reference once per fluid (2D and axial runs)
-        for key, label, run, store, name in runs:
-            t = time.perf_counter()
-            store[key] = run_case(run, progress=progress, workers=workers,
-                                  model_factory=model_factory, cache=cache)
-            timings.update({f"{label}.{k}": v for k, v in store[key].timings.items()})
-            timings[f"{label}.total"] = time.perf_counter() - t
-            if files is None:
-                continue
-            if axial is None:
-                files.submit(name, store[key])
-            elif store is results:  # its figures wait for the axial run
-                files.submit(name, store[key], part=("data",))
-            else:
-                _submit_with_axial(files, name[:-len(AXIAL_SUFFIX)], results[key], store[key])
+    for label, run, store in runs:
+        t = time.perf_counter()
+        key = label.removesuffix(AXIAL_SUFFIX)
+        store[key] = run_case(run, execution=Execution(workers=workers, progress=progress),
+                              model_factory=model_factory, cache=cache)
+        timings.update({f"{label}.{k}": v for k, v in store[key].timings.items()})
+        timings[f"{label}.total"] = time.perf_counter() - t
     timings["compute"] = time.perf_counter() - t0
     return build_report(results["air"], results["water"], timings,
                         axial_results if axial is not None else None)

@@ -7,6 +7,7 @@ peaks and time series), returned as :class:`Results`: the study Dataset (schema
 from __future__ import annotations
 
 import json
+import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -18,9 +19,10 @@ import numpy as np
 from ..hydrodynamics import SaderBlade
 from ..physics.spectrum import Peak, noise_spectrum
 from ..study.case import Case
-from ..study.pipeline import REFERENCE_LABEL, ModelResult, gap_label, solve
+from ..study.pipeline import UNBOUNDED_LABEL, ModelResult, gap_label, solve
 from ..study.schema import peaks_of
 from ..utils.io import atomic_output_dir, check_output_path
+from ..utils.parallel import Execution, execution_from
 
 __all__ = ["Results", "StoredSpectrum", "run_case"]
 
@@ -111,13 +113,22 @@ class Results:
                       lambda key: self._view(*key))
 
     @cached_property
-    def blade(self) -> Mapping[float, ModelResult]:
-        """Sader-blade (unbounded, zero thickness) results per x0."""
+    def unbounded(self) -> Mapping[float, ModelResult]:
+        """Results of the unbounded reference (Sader's zero-thickness blade in unbounded
+        fluid) per x0."""
         return _Views(list(self.x0), lambda x: self._view(None, x))
 
+    @property
+    def blade(self) -> Mapping[float, ModelResult]:
+        """Deprecated name of :attr:`unbounded` (DeprecationWarning; removed in the next
+        release)."""
+        warnings.warn("Results.blade is deprecated and will be removed in the next release; "
+                      "use Results.unbounded", DeprecationWarning, stacklevel=2)
+        return self.unbounded
+
     def peak(self, floor_gap: float | None, x0: float, mode: int) -> Peak:
-        """Peak of ``mode`` (1-based); ``floor_gap=None``: the Sader blade."""
-        result = self.blade[x0] if floor_gap is None else self.fem[(floor_gap, x0)]
+        """Peak of ``mode`` (1-based); ``floor_gap=None``: the unbounded reference."""
+        result = self.unbounded[x0] if floor_gap is None else self.fem[(floor_gap, x0)]
         return result.peaks[mode - 1]
 
     def _view(self, floor_gap, x0) -> ModelResult:
@@ -125,7 +136,7 @@ class Results:
         prefix = "unbounded_" if floor_gap is None else ""
         if floor_gap is not None:
             ds = ds.sel(floor_gap=floor_gap)
-        label = REFERENCE_LABEL if floor_gap is None else gap_label(floor_gap)
+        label = UNBOUNDED_LABEL if floor_gap is None else gap_label(floor_gap)
         return _StoredResult(lambda: self._spectrum(floor_gap, x0), label=label, x0=x0,
                              floor_gap=floor_gap, spectrum=None,
                              peaks=peaks_of(self.dataset, x0, floor_gap), times=self.times,
@@ -135,7 +146,7 @@ class Results:
     def stored_spectrum(self, floor_gap: float | None, x0: float):
         """The sampled spectrum of a view as the Dataset holds it, without evaluating anything:
         a :class:`StoredSpectrum` (``frequencies`` in Hz, ``psd`` and ``modal_psd`` in m^2/Hz;
-        ``floor_gap=None``: the Sader blade); None if the run did not keep its spectra."""
+        ``floor_gap=None``: the unbounded reference); None if the run did not keep its spectra."""
         self._check_view(floor_gap, x0)
         prefix = "unbounded_" if floor_gap is None else ""
         ds = self.dataset
@@ -146,7 +157,7 @@ class Results:
                               modal_psd=ds[f"{prefix}modal_psd"].values, x0=float(x0))
 
     def psd_at(self, floor_gap: float | None, x0: float, frequencies) -> np.ndarray:
-        """G_W(x0, f) in m^2/Hz of a view (``floor_gap=None``: the Sader blade) at
+        """G_W(x0, f) in m^2/Hz of a view (``floor_gap=None``: the unbounded reference) at
         ``frequencies`` in Hz, evaluated from the case and the stored table at those
         frequencies alone (e.g. a close-up): what ``view.spectrum.evaluate(f)[0]`` gives,
         without the spectrum on the case's grid."""
@@ -154,7 +165,8 @@ class Results:
         return np.asarray(self._spectrum(floor_gap, x0, frequencies).psd)
 
     def _check_view(self, floor_gap, x0) -> None:
-        """ValueError unless (floor_gap, x0) is a view of the run (floor_gap None: the blade)."""
+        """ValueError unless (floor_gap, x0) is a view of the run (floor_gap None: the
+        unbounded reference)."""
         if floor_gap is not None and floor_gap not in self.floor_gaps:
             raise ValueError(f"floor_gap must be one of the run's floor gaps "
                              f"{list(self.floor_gaps)} m (or None for the Sader blade), got "
@@ -189,7 +201,8 @@ class Results:
 
     # ---- text ----------------------------------------------------------------------------
     def summary_table(self) -> str:
-        """One-screen summary: per floor gap, x0 and mode, f_p,n, G_W,p,n and Q_n vs the blade."""
+        """One-screen summary: per floor gap, x0 and mode, f_p,n, G_W,p,n and Q_n vs the
+        unbounded reference."""
         from .summary import summary_text
 
         return summary_text(self.dataset)
@@ -302,8 +315,8 @@ class _Views(Mapping):
         return len(self._keys)
 
 
-def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=None,
-             cache=True) -> Results:
+def run_case(case=None, *, out=None, execution: Execution | None = None, model_factory=None,
+             cache=True, **deprecated) -> Results:
     """Run a case: FEM Gamma table, spectra, peaks and time series per floor gap and x0.
 
     Parameters
@@ -313,15 +326,17 @@ def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=
         the built-in ``paper-air``).
     out : path-like, optional
         If given, :meth:`Results.write` the outputs there (atomically).
-    progress : bool
-        Progress bars on the long steps.
-    workers : int, optional
-        Processes for the table build (default: all cores).
+    execution : hydrofem.Execution, optional
+        Where the table build runs (default: local processes, one per core) and whether the
+        long steps show progress bars (see :func:`hydrofem.solve`).
     model_factory : callable, optional
         ``model_factory(section, box, **fem)`` -> hydrodynamic model; default
         :class:`hydrofem.fem.FEMModel`.
     cache : bool
         Use the on-disk Gamma cache (default True).
+    **deprecated
+        ``progress``, ``workers`` (and the other fields of ``execution``), one release longer
+        as keywords (DeprecationWarning).
 
     Returns
     -------
@@ -333,12 +348,13 @@ def run_case(case=None, *, out=None, progress=True, workers=None, model_factory=
         Unknown case or key, missing section, floor gap <= 0, x0 outside (0, 1) (all raised
         before any work or any file is written); a failed FEM solve re-raises its error.
     """
-    from ..study.pipeline import _as_case
+    from ..study.case import as_case
 
-    case = _as_case(case)
+    execution = execution_from(execution, deprecated, "run_case")
+    case = as_case(case)
     check_output_path(out)
-    ds = solve(case, workers=workers, progress=progress, cache=cache,
-               model_factory=model_factory, errors="raise")
+    ds = solve(case, execution=execution, cache=cache, model_factory=model_factory,
+               errors="raise")
     results = Results(case=case, dataset=ds)
     if out is not None:
         results.write(out)

@@ -16,8 +16,8 @@ from ..study.schema import INITIAL_DEFLECTION, STAGES, peaks_of
 from ..utils.io import to_jsonable
 from ..utils.units import HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 
-__all__ = ["first_minimum", "hydrodynamics_line", "rel_percent", "summary_dict",
-           "summary_markdown", "summary_text", "sweep_summary"]
+__all__ = ["discretisation_text", "first_minimum", "hydrodynamics_line", "rel_percent",
+           "summary_dict", "summary_markdown", "summary_text", "sweep_summary"]
 
 
 def rel_percent(ours, reference) -> float | None:
@@ -78,9 +78,10 @@ NOTES = {
 
 
 def _comparison(ds, p: Peak, q: Peak, gap) -> dict:
-    """How a FEM peak ``p`` compares with the blade's ``q``: the cells and the markers used."""
+    """How a FEM peak ``p`` compares with the unbounded reference's ``q``: the cells and the
+    markers used."""
     f_n = float(ds["natural_frequency"].sel(mode=p.mode))
-    c = {"overdamped": is_overdamped(p, f_n), "blade_overdamped": is_overdamped(q, f_n),
+    c = {"overdamped": is_overdamped(p, f_n), "unbounded_overdamped": is_overdamped(q, f_n),
          "node": p.is_node,
          "like": p.is_maximum == q.is_maximum, "extrapolated": _extrapolated(ds, p.frequency),
          "marks": set()}
@@ -111,7 +112,7 @@ def _cells(p: Peak, q: Peak, c: dict) -> list[str]:
     An overdamped peak has no Q (its "peak" is the end of the search range): "-"."""
     blade = [f"{q.frequency * HZ_TO_MHZ:.4f}" + ("" if q.is_maximum else "*"),
              f"{q.psd * PSD_TO_NM2_PER_GHZ:.4g}",
-             "-" if c["blade_overdamped"] else f"{q.quality_factor:.3g}"]
+             "-" if c["unbounded_overdamped"] else f"{q.quality_factor:.3g}"]
     if c["overdamped"]:
         return [str(p.mode), "overdamped", blade[0], "", "no maximum", blade[1], "", "-",
                 blade[2]]
@@ -192,8 +193,10 @@ def summary_text(ds) -> str:
     return "\n".join(lines)
 
 
-def _discretisation(attrs) -> str:
-    """The FEM discretisation of a run: the case's overrides, or "defaults" (the README's)."""
+def discretisation_text(attrs) -> str:
+    """The FEM discretisation of a run, from its results' attributes (``attrs`` with
+    ``discretisation_json``): the case's overrides ``"order = 3, section_h = 0.2"``, or
+    ``"defaults"`` (the README's)."""
     fem = json.loads(attrs["discretisation_json"])
     if not fem:
         return "defaults"
@@ -210,7 +213,7 @@ def summary_markdown(ds) -> str:
              f"Fluid {a['fluid']}, wall gap {a['wall_gap_m'] * M_TO_UM:g} um, floor gaps {gaps} "
              f"um, section {_section(ds)}, T = {a['temperature_K']:g} K.", "",
              f"FEM Gamma table: Re {re[0]:.3g} .. {re[-1]:.3g}, {re.size} points, "
-             f"discretisation {_discretisation(a)}.", "",
+             f"discretisation {discretisation_text(a)}.", "",
              hydrodynamics_line(ds)[0].upper() + hydrodynamics_line(ds)[1:] + ".", ""]
     for gap in _gaps(ds):
         for x0 in ds["x0"].values:

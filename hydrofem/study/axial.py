@@ -97,9 +97,9 @@ def check_axial_factory(case, gap: float, model_factory) -> None:
     (a 2D-only model cannot give Gamma(Re, kappa); never a silent 2D fallback)."""
     from ..fem.geometry import Box
     from ..hydrodynamics.base import supports_axial_flow
-    from ..tables.build import _fem_model_factory
+    from ..tables.build import fem_model_factory
 
-    factory = model_factory or _fem_model_factory
+    factory = model_factory or fem_model_factory
     model = factory(case.fem_section(), Box(case.wall_gap, float(gap)), **dict(case.fem))
     if not supports_axial_flow(model):
         raise ValueError(f"hydrodynamics={case.hydrodynamics!r} needs a model with axial flow "

@@ -26,8 +26,10 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..errors import CaseError
 from ..physics.beam import Beam
 from ..physics.fluid import Fluid
+from ..utils.deprecation import deprecated_keywords
 from ..utils.validation import (
     require_plausible_beam,
     require_plausible_gap,
@@ -52,13 +54,13 @@ from .case_file import (
     TABLE_KINDS,
     Check,
     Key,
-    _table_grid,
-    _validated_reynolds,
-    _validated_section,
-    _validated_table,
     default_frequency_range,
     distinct_positives,
     read_section,
+    table_grid,
+    validated_reynolds,
+    validated_section,
+    validated_table,
 )
 
 try:  # Python >= 3.11
@@ -67,15 +69,11 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 __all__ = [
-    "BOX_PARAMETERS", "BUILTIN_CASES", "Case", "CaseError", "Check", "DEFAULT_CASE",
+    "BOX_PARAMETERS", "BUILTIN_CASES", "Case", "Check", "DEFAULT_CASE",
     "DEFAULT_HYDRODYNAMICS", "FLUID_PRESETS", "HYDRODYNAMICS_CHOICES", "Key", "PAPER_AIR_TOML",
     "PAPER_WATER_TOML", "REQUIRED", "SCHEMA", "SECTION_SHAPES", "SWEEPABLE", "TABLE_KINDS",
-    "load_case", "parse_case",
+    "as_case", "load_case", "parse_case", "FrequencyGrid", "Numerics",
 ]
-
-
-class CaseError(ValueError):
-    """A case file (or case name) that cannot be used; the message says where and why."""
 
 
 _BEAM_PARAMETERS = tuple(ROWS["beam"])
@@ -88,6 +86,85 @@ SWEEPABLE = ("wall_gap", "floor_gap", "x0", *_BEAM_PARAMETERS, "temperature", "n
 BOX_PARAMETERS = ("wall_gap", "floor_gap")
 #: Name of the case used when none is given (``load_case(None)``, ``hydrofem spectrum``).
 DEFAULT_CASE = "paper-air"
+
+
+# --------------------------------------------------------------------------------------------
+# option groups of Case.from_parameters
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FrequencyGrid:
+    """A log-spaced frequency grid: ``n`` points from ``f_min`` to ``f_max``, Hz.
+
+    Either end ``None`` (the default) comes from the beam and the fluid, a decade below the
+    fluid-loaded f_1 to 1.5 f_N (:func:`default_frequency_range`). The ``[spectrum]`` keys
+    ``f_min``, ``f_max``, ``n_frequencies`` of a case file.
+
+    Raises
+    ------
+    ValueError
+        f_min or f_max <= 0, f_min >= f_max, or n < 2.
+    """
+
+    f_min: float | None = None
+    f_max: float | None = None
+    n: int = DEFAULT_N_FREQUENCIES
+
+    def __post_init__(self):
+        for name in ("f_min", "f_max"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name,
+                                   ROWS["spectrum"][name].validate(getattr(self, name)))
+        object.__setattr__(self, "n", ROWS["spectrum"]["n_frequencies"].validate(self.n, "n"))
+        if None not in (self.f_min, self.f_max) and not self.f_min < self.f_max:
+            raise ValueError(f"f_min must be < f_max, got f_min={self.f_min!r} Hz, "
+                             f"f_max={self.f_max!r} Hz")
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """How the hydrodynamics of a case is resolved: what changes the numbers, not the problem.
+
+    The ``[section]``, ``[fem]`` and ``[table]`` tables and ``[spectrum] n_harmonics`` of a
+    case file, as :meth:`Case.from_parameters` takes them.
+
+    Parameters
+    ----------
+    section : str or section object
+        FEM cross-section, as :attr:`Case.section` (default ``"rectangle"``).
+    fem : mapping
+        Discretisation options for ``hydrofem.fem.FEMModel`` (verbatim; default none).
+    reynolds : array_like or mapping, optional
+        Re grid of the Gamma tables, as :attr:`Case.reynolds` (default: from the beam and
+        the fluid, :meth:`Case.reynolds_grid`).
+    n_harmonics : int, optional
+        J, the axial harmonics of ``hydrodynamics="full"`` (>= 1, and >= n_modes in a Case).
+
+    Raises
+    ------
+    ValueError
+        Naming the option and what it accepts.
+    """
+
+    section: object = "rectangle"
+    fem: Mapping = field(default_factory=dict, hash=False)
+    reynolds: tuple[float, ...] | None = None
+    n_harmonics: int | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "section", validated_section(self.section))
+        if not isinstance(self.fem, Mapping):
+            raise ValueError(f"fem must be a mapping, got {type(self.fem).__name__}")
+        object.__setattr__(self, "fem", MappingProxyType(dict(self.fem)))
+        object.__setattr__(self, "reynolds", validated_reynolds(self.reynolds))
+        if self.n_harmonics is not None:
+            object.__setattr__(self, "n_harmonics",
+                               ROWS["spectrum"]["n_harmonics"].validate(self.n_harmonics))
+
+
+#: The keywords of :meth:`Case.from_parameters` that :class:`FrequencyGrid` and
+#: :class:`Numerics` group (and ``source``, set by :func:`load_case`), one release longer.
+_GRID_KEYWORDS = ("f_min", "f_max", "n_frequencies")
+_NUMERICS_KEYWORDS = ("section", "fem", "reynolds", "n_harmonics")
 
 
 # --------------------------------------------------------------------------------------------
@@ -136,8 +213,8 @@ class Case:
         One of :data:`HYDRODYNAMICS_CHOICES`: ``"2d"`` (one Gamma(Re) per floor gap, paper eq.
         ``eq:gx``), ``"diagonal"`` (axial flow, Gamma_nn = Gamma(omega, kappa_n)) or
         ``"full"`` (the modal matrix Gamma_nm and the coupled spectrum,
-        :mod:`hydrofem.physics.modal`).
-        Default :data:`DEFAULT_HYDRODYNAMICS`.
+        :mod:`hydrofem.physics.modal`); the axial choices are the ``coupling`` of
+        :func:`hydrofem.physics.modal.coupled_spectrum`. Default :data:`DEFAULT_HYDRODYNAMICS`.
     n_harmonics : int or None
         J, the axial harmonics of ``"full"`` (>= n_modes); ``None``: the package default
         (:data:`hydrofem.physics.modal.DEFAULT_HARMONICS`); ignored by ``"2d"`` and ``"diagonal"``
@@ -205,12 +282,12 @@ class Case:
         if not self.f_min < self.f_max:
             raise ValueError(f"f_min must be < f_max, got f_min={self.f_min!r} Hz, "
                              f"f_max={self.f_max!r} Hz")
-        put("section", _validated_section(self.section))
+        put("section", validated_section(self.section))
         if not isinstance(self.fem, Mapping):
             raise ValueError(f"fem must be a mapping, got {type(self.fem).__name__}")
         put("fem", MappingProxyType(dict(self.fem)))
-        put("table", MappingProxyType(_validated_table(self.table)))
-        put("reynolds", _validated_reynolds(self.reynolds))
+        put("table", MappingProxyType(validated_table(self.table)))
+        put("reynolds", validated_reynolds(self.reynolds))
 
     def __reduce__(self):
         """Pickle as the constructor's arguments (the read-only ``fem`` and ``table`` mappings
@@ -221,13 +298,11 @@ class Case:
 
     @classmethod
     def from_parameters(cls, beam: Beam, fluid: Fluid, *, wall_gap: float, x0,
-                        floor_gaps=(), frequencies=None, f_min: float | None = None,
-                        f_max: float | None = None, n_frequencies: int = DEFAULT_N_FREQUENCIES,
-                        n_modes: int = DEFAULT_N_MODES, temperature: float = DEFAULT_TEMPERATURE,
-                        section=None, reynolds=None, fem: Mapping | None = None,
-                        name: str = "custom", source: str = "", description: str = "",
+                        floor_gaps=(), frequencies=None, n_modes: int = DEFAULT_N_MODES,
+                        temperature: float = DEFAULT_TEMPERATURE,
                         hydrodynamics: str = DEFAULT_HYDRODYNAMICS,
-                        n_harmonics: int | None = None) -> Case:
+                        numerics: Numerics | None = None, name: str = "custom",
+                        description: str = "", **deprecated) -> Case:
         """A case from plain SI parameters, without a file; floor gaps are optional.
 
         Parameters
@@ -239,36 +314,62 @@ class Case:
             Normalised measurement positions in (0, 1), distinct.
         floor_gaps : float or sequence of float, optional
             Floor gaps l_f, m (> 0, distinct). Default: none.
-        frequencies : array_like, optional
-            Explicit frequency grid, Hz (> 0). Without it, ``f_min`` < ``f_max`` (Hz; each
-            defaults from the beam, :func:`default_frequency_range`) and ``n_frequencies``
-            give a log-spaced grid.
-        reynolds : array_like or mapping, optional
-            Re grid of the Gamma tables: an array, or ``{"re_min", "re_max", "n", "kind"}``.
-            Default: :func:`hydrofem.tables.reynolds_grid_for` the beam and fluid.
-        section : str or section object, optional
-            As :attr:`section`; default ``"rectangle"``.
-        n_modes, temperature, fem, name, source, description : optional
-            As the attributes (defaults 11, 298 K, no options, ``"custom"``, ``""``, ``""``).
-        hydrodynamics, n_harmonics : optional
-            As the attributes (defaults :data:`DEFAULT_HYDRODYNAMICS`, None).
+        frequencies : array_like or FrequencyGrid, optional
+            An explicit frequency grid, Hz (> 0), or a log-spaced :class:`FrequencyGrid`
+            (default ``FrequencyGrid()``: its ends from the beam and the fluid).
+        n_modes, temperature : optional
+            As the attributes (defaults 11, 298 K).
+        hydrodynamics : str, optional
+            As the attribute (default :data:`DEFAULT_HYDRODYNAMICS`).
+        numerics : Numerics, optional
+            FEM cross-section and options, the Gamma tables' Re grid and J (default
+            ``Numerics()``: the beam's rectangle, no FEM options, the Re grid from the beam
+            and the fluid, the package's J).
+        name, description : str, optional
+            As the attributes (defaults ``"custom"``, ``""``).
+        **deprecated
+            ``f_min``, ``f_max``, ``n_frequencies`` (now ``frequencies=FrequencyGrid(f_min,
+            f_max, n)``), ``section``, ``fem``, ``reynolds``, ``n_harmonics`` (now
+            ``numerics=Numerics(...)``) and ``source``, one release longer
+            (DeprecationWarning).
 
         Raises
         ------
         ValueError
-            Naming the parameter and its accepted range.
+            Naming the parameter and its accepted range; an old keyword together with its
+            new spelling.
         """
-        if frequencies is not None and (f_min, f_max) != (None, None):
-            raise ValueError(f"give either frequencies (Hz) or f_min and f_max (Hz), got "
-                             f"frequencies={'None' if frequencies is None else '[...]'}, "
-                             f"f_min={f_min!r}, f_max={f_max!r}")
+        where = "Case.from_parameters"
+        grid = {k: deprecated.pop(k) for k in _GRID_KEYWORDS if k in deprecated}
+        old = {k: deprecated.pop(k) for k in _NUMERICS_KEYWORDS if k in deprecated}
+        source = deprecated_keywords(where, deprecated, ("source",),
+                                     "dataclasses.replace(case, source=...)",
+                                     False).get("source", "")
+        if deprecated_keywords(where, grid, _GRID_KEYWORDS,
+                               "frequencies=FrequencyGrid(f_min=..., f_max=..., n=...)",
+                               frequencies is not None):
+            frequencies = FrequencyGrid(grid.get("f_min"), grid.get("f_max"),
+                                        grid.get("n_frequencies", DEFAULT_N_FREQUENCIES))
+        if deprecated_keywords(where, old, _NUMERICS_KEYWORDS,
+                               f"numerics=Numerics({', '.join(f'{k}=...' for k in old)})",
+                               numerics is not None):
+            numerics = Numerics(**{k: v for k, v in old.items() if v is not None})
+        numerics = Numerics() if numerics is None else numerics
+        if not isinstance(numerics, Numerics):
+            raise ValueError(f"numerics must be a hydrofem.study.case.Numerics, "
+                             f"got {numerics!r}")
+        if frequencies is None:
+            frequencies = FrequencyGrid()
+        if isinstance(frequencies, FrequencyGrid):
+            spectrum = dict(f_min=frequencies.f_min, f_max=frequencies.f_max,
+                            n_frequencies=frequencies.n)
+        else:
+            spectrum = dict(frequency_grid=frequencies)
         return cls(name=name, beam=beam, fluid=fluid, wall_gap=wall_gap, floor_gaps=floor_gaps,
-                   x0=x0, f_min=f_min, f_max=f_max, n_frequencies=n_frequencies,
-                   n_modes=n_modes, temperature=temperature,
-                   section="rectangle" if section is None else section,
-                   fem={} if fem is None else fem, description=description, source=source,
-                   frequency_grid=frequencies, reynolds=reynolds, hydrodynamics=hydrodynamics,
-                   n_harmonics=n_harmonics)
+                   x0=x0, n_modes=n_modes, temperature=temperature, section=numerics.section,
+                   fem=numerics.fem, description=description, source=source,
+                   reynolds=numerics.reynolds, hydrodynamics=hydrodynamics,
+                   n_harmonics=numerics.n_harmonics, **spectrum)
 
     def with_parameters(self, **values) -> Case:
         """A new, validated case with some parameters replaced (SI units).
@@ -335,7 +436,7 @@ class Case:
         if self.reynolds is not None:
             return np.array(self.reynolds)
         if self.table:
-            return _table_grid(self.table)
+            return table_grid(self.table)
         from ..tables import reynolds_grid, reynolds_grid_for
 
         grid = reynolds_grid_for(self.beam, self.fluid, self.n_modes)
@@ -524,6 +625,25 @@ def load_case(path_or_name=None) -> Case:
         return _load_text(BUILTIN_CASES[key], name=key, source=f"built-in:{key}")
     raise CaseError(f"case file {str(path)!r} not found, and it is not a built-in case "
                     f"({', '.join(BUILTIN_CASES)})")
+
+
+def as_case(case=None) -> Case:
+    """A :class:`Case` as given, or :func:`load_case` of a case file, a built-in case name or
+    None (the default case).
+
+    Raises
+    ------
+    ValueError
+        ``case`` is none of these (e.g. a number).
+    CaseError
+        As :func:`load_case`.
+    """
+    if isinstance(case, Case):
+        return case
+    if case is None or isinstance(case, str) or hasattr(case, "__fspath__"):
+        return load_case(case)
+    raise ValueError(f"case must be a hydrofem Case, a case file or a built-in case name, "
+                     f"got {type(case).__name__}")
 
 
 def _case_from_arguments(kwargs: dict) -> Case:

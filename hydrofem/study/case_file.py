@@ -275,7 +275,9 @@ def read_section(section: str | None, data: Mapping, *, toml: bool = True,
 # --------------------------------------------------------------------------------------------
 # checks of Case fields (hydrofem.study.case.Case)
 # --------------------------------------------------------------------------------------------
-def _validated_section(section):
+def validated_section(section):
+    """``Case.section``: a built-in shape name or a hashable cross-section with a width > 0
+    (m); ValueError otherwise."""
     if isinstance(section, str):
         return ROWS["section"]["shape"].validate(section, name="section shape")
     try:
@@ -288,7 +290,9 @@ def _validated_section(section):
     return section
 
 
-def _validated_table(table: Mapping) -> dict:
+def validated_table(table: Mapping) -> dict:
+    """``Case.table``: the [table] keys (Re range, number and kind of nodes) checked and
+    completed with their defaults, re_min < re_max; {} for an empty mapping."""
     if not isinstance(table, Mapping):
         raise ValueError(f"table must be a mapping, got {type(table).__name__}")
     if not table:
@@ -300,13 +304,16 @@ def _validated_table(table: Mapping) -> dict:
     return table
 
 
-def _table_grid(table: Mapping) -> np.ndarray:
+def table_grid(table: Mapping) -> np.ndarray:
+    """The Re grid of a validated [table] mapping (:func:`hydrofem.tables.reynolds_grid`)."""
     from ..tables import reynolds_grid
 
     return reynolds_grid(table["re_min"], table["re_max"], table["n"], table["kind"])
 
 
-def _validated_reynolds(spec) -> tuple[float, ...] | None:
+def validated_reynolds(spec) -> tuple[float, ...] | None:
+    """``Case.reynolds``: None, explicit Re (> 0, distinct; sorted) or a [table]-like mapping
+    of the grid."""
     if spec is None:
         return None
     if isinstance(spec, Mapping):
@@ -315,7 +322,7 @@ def _validated_reynolds(spec) -> tuple[float, ...] | None:
             optional = [k for k in ROWS["table"] if k not in needed]
             raise ValueError(f"reynolds mapping needs {', '.join(needed)} (and optional "
                              f"{', '.join(optional)}), got keys {sorted(spec)}")
-        spec = _table_grid(_validated_table(spec))
+        spec = table_grid(validated_table(spec))
     grid = np.sort(require_positive_array("reynolds", spec).ravel())
     if np.unique(grid).size != grid.size:
         raise ValueError("reynolds must be distinct")

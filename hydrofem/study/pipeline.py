@@ -25,7 +25,6 @@ The result follows one schema, described (and assembled) in :mod:`hydrofem.study
 
 from __future__ import annotations
 
-import contextlib
 import itertools
 import json
 import math
@@ -36,8 +35,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import ContinuumWarning, SweepWarning
 from ..hydrodynamics import SaderBlade
-from ..physics.diagnostics import ContinuumWarning, gap_knudsen_warning
+from ..physics.diagnostics import gap_knudsen_warning
 from ..physics.spectrum import noise_spectrum
 from ..physics.timedomain import (
     RINGDOWN_TAIL,
@@ -48,32 +48,27 @@ from ..physics.timedomain import (
     ringdown_times,
 )
 from ..utils.io import canonical_json
-from ..utils.parallel import Backend, choose_backend, reissue_warnings
+from ..utils.parallel import Backend, Execution, execution_from, reissue_warnings
 from ..utils.units import M_TO_UM
 from ..utils.validation import require_positive_array
 from .axial import axial_model_result, axial_wavenumbers_of, check_axial_factory, record_timings
-from .case import BOX_PARAMETERS, SWEEPABLE, Case, check_plausible_geometry, load_case
+from .case import BOX_PARAMETERS, SWEEPABLE, Case, as_case, check_plausible_geometry
 from .schema import INITIAL_DEFLECTION, STAGES, ModelResult, assemble
 
 __all__ = [
     "INITIAL_DEFLECTION",
     "OUTPUTS",
     "ModelResult",
-    "SweepWarning",
     "model_result",
     "ringdown_window",
-    "shared_reference",
     "table_requests",
     "solve",
 ]
 
 #: What :func:`solve` can compute (all of it by default).
 OUTPUTS = ("peaks", "spectra", "timeseries", "gamma")
-#: Label of the unbounded-fluid reference model in reports.
-REFERENCE_LABEL = "Sader blade (unbounded, h = 0)"
-
-class SweepWarning(UserWarning):
-    """Some points of a study failed (NaN in the result) or its tasks issued warnings."""
+#: Label of the unbounded-fluid reference model (Sader's blade) in reports.
+UNBOUNDED_LABEL = "Sader blade (unbounded, h = 0)"
 
 
 # ============================================================================================
@@ -132,22 +127,24 @@ def ringdown_window(case: Case) -> np.ndarray:
     """
     probe = noise_spectrum(case.beam, case.fluid, SaderBlade(), case.x0[0],
                            case.beam.natural_frequencies(1), case.n_modes, case.temperature)
-    q1 = float(probe.quality_factors([probe._own_peak(0)[0]])[0])
+    q1 = float(probe.quality_factors([probe.own_peak(0)[0]])[0])
     return ringdown_times(float(probe.natural_frequencies[0]), q1)
 
 
-def gap_label(floor_gap: float) -> str:
-    """``"FEM l_f = 2 um"``."""
-    return f"FEM l_f = {floor_gap * M_TO_UM:g} um"
+def gap_label(floor_gap: float, prefix: str = "FEM", *, mathtext: bool = False) -> str:
+    r"""The label of a floor gap (in m): ``"FEM l_f = 2 um"`` (results, tables), or with
+    ``mathtext`` the legend label ``"FEM, $l_f$ = 2 $\mu$m"``; ``prefix`` names the model."""
+    if mathtext:
+        return rf"{prefix}, $l_f$ = {floor_gap * M_TO_UM:g} $\mu$m"
+    return f"{prefix} l_f = {floor_gap * M_TO_UM:g} um"
 
 
 # ============================================================================================
 # the study
 # ============================================================================================
 def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
-          outputs=OUTPUTS, backend: Backend | None = None, workers=None, scheduler=None,
-          dask_local=None, progress: bool = True, cache: bool = True, model_factory=None,
-          errors: str = "record"):
+          outputs=OUTPUTS, execution: Execution | None = None, cache: bool = True,
+          model_factory=None, errors: str = "record", **deprecated):
     """Solve a case: Gamma tables, spectra, peaks and time series over every coordinate.
 
     Parameters
@@ -166,12 +163,12 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
         given, before ``floor_gap``.
     outputs : sequence of str
         Any of :data:`OUTPUTS`: ``"peaks"``, ``"spectra"``, ``"timeseries"``, ``"gamma"``.
-    backend : hydrofem.utils.parallel.Backend, optional
-        Where the FEM solves run; or give one of ``workers`` (local processes, default all
-        cores; 1: in-process), ``scheduler`` (``"tcp://HOST:PORT"`` of a Dask scheduler) or
-        ``dask_local`` (a temporary Dask LocalCluster of that many workers).
-    progress : bool
-        tqdm progress bars (table solves, spectra).
+    execution : hydrofem.Execution, optional
+        Where the FEM solves run and whether progress bars show (table solves, spectra):
+        ``Execution(workers=N)`` (local processes, default all cores; 1: in-process),
+        ``Execution(scheduler="tcp://HOST:PORT")`` (a Dask scheduler),
+        ``Execution(dask_local=N)`` (a temporary Dask LocalCluster of N workers),
+        ``Execution(progress=False)``.
     cache : bool
         Use the Gamma-table disk cache (default True).
     model_factory : callable, optional
@@ -182,6 +179,9 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     errors : {"record", "raise"}
         A failed floor gap is NaN in the result with its error in ``attrs["failures"]`` and one
         :class:`SweepWarning` (``"record"``), or its exception is raised (``"raise"``).
+    **deprecated
+        ``backend``, ``workers``, ``scheduler``, ``dask_local``, ``progress``: the fields of
+        ``execution``, one release longer as keywords (DeprecationWarning).
 
     Returns
     -------
@@ -192,11 +192,13 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     ------
     ValueError
         Bad input (before any work is done).
-    hydrofem.utils.parallel.SchedulerConnectionError
+    hydrofem.errors.SchedulerConnectionError
         The Dask scheduler cannot be reached.
     """
     t_start = time.perf_counter()
-    case = _as_case(case)
+    execution = execution_from(execution, deprecated, "solve")
+    progress = execution.progress
+    case = as_case(case)
     if x0 is not None:
         case = case.with_parameters(x0=x0)
     gaps = _validated_floor_gaps(case.floor_gaps if floor_gaps is None else floor_gaps)
@@ -207,7 +209,7 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
         raise ValueError(f"errors must be 'record' or 'raise', got {errors!r}")
     if model_factory is not None and not callable(model_factory):
         raise ValueError(f"model_factory must be callable, got {model_factory!r}")
-    backend = _backend(backend, workers, scheduler, dask_local)
+    backend = execution.backend_for()
     grid = list(itertools.product(*values))
     cases = [case.with_parameters(**dict(zip(dims, p, strict=True))) if dims else case
              for p in grid]  # every point validated before any work
@@ -223,33 +225,34 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
     if errors == "raise":
         _raise_first_failure(builds)
 
-    ref_dims = tuple(d for d in dims if d not in BOX_PARAMETERS)
-    ref_values = [values[dims.index(d)] for d in ref_dims]
+    # the unbounded fluid has no box: its results vary only along the other dimensions
+    unbounded_dims = tuple(d for d in dims if d not in BOX_PARAMETERS)
+    unbounded_values = [values[dims.index(d)] for d in unbounded_dims]
 
     def stage_two(times):
         box = _box_results(cases, gaps, builds, times, outputs, progress, timings)
-        reference = {p: _reference_results(case.with_parameters(**dict(zip(ref_dims, p,
-                                                                             strict=True)))
-                                           if ref_dims else case, times, outputs, timings)
-                     for p in itertools.product(*ref_values)}
-        return box, reference
+        unbounded = {p: _unbounded_results(
+                         case.with_parameters(**dict(zip(unbounded_dims, p, strict=True)))
+                         if unbounded_dims else case, times, outputs, timings)
+                     for p in itertools.product(*unbounded_values)}
+        return box, unbounded
 
-    box, reference = stage_two(times)
+    box, unbounded = stage_two(times)
     f1 = float(case.beam.natural_frequencies(1)[0])
-    while times is not None and _ringdown_tail(box, reference) > RINGDOWN_TAIL:
+    while times is not None and _ringdown_tail(box, unbounded) > RINGDOWN_TAIL:
         longer = longer_ringdown_times(times, f1)
         if longer is None:  # at RINGDOWN_MAX_PERIODS: say so once
             warnings.warn(
                 f"the ring-down window ends at {times[-1] * f1:.0f} tau_1 with |W| still "
-                f"{_ringdown_tail(box, reference):.2g} of W(0) in its last "
+                f"{_ringdown_tail(box, unbounded):.2g} of W(0) in its last "
                 "tenth: the time series are cut (an overdamped mode decays slowly)",
                 SweepWarning, stacklevel=2)
             break
         times = longer  # a slow (e.g. overdamped squeeze-film) decay: the window doubled
-        box, reference = stage_two(times)
-    study = _Study(case, gaps, dims, values, ref_dims, ref_values, outputs, reynolds, times,
-                   backend, model_factory, _common_kappas(cases))
-    ds = assemble(study, box, builds, reference, timings, time.perf_counter() - t_start)
+        box, unbounded = stage_two(times)
+    study = _Study(case, gaps, dims, values, unbounded_dims, unbounded_values, outputs, reynolds,
+                   times, backend, model_factory, _common_kappas(cases))
+    ds = assemble(study, box, builds, unbounded, timings, time.perf_counter() - t_start)
     continuum = gap_knudsen_warning(case.fluid, min(c.wall_gap for c in cases), gaps)
     ds.attrs["continuum_warning"] = continuum or ""
     if continuum:
@@ -261,15 +264,6 @@ def solve(case=None, *, floor_gaps=None, x0=None, sweep: Mapping | None = None,
 # ============================================================================================
 # input handling
 # ============================================================================================
-def _as_case(case) -> Case:
-    if isinstance(case, Case):
-        return case
-    if case is None or isinstance(case, str) or hasattr(case, "__fspath__"):
-        return load_case(case)
-    raise ValueError(f"case must be a hydrofem Case, a case file or a built-in case name, "
-                     f"got {type(case).__name__}")
-
-
 def _validated_floor_gaps(floor_gaps) -> np.ndarray:
     if floor_gaps is None or np.size(floor_gaps) == 0:
         raise ValueError("floor_gaps is required (in m) unless the problem is a case with "
@@ -312,16 +306,6 @@ def _validated_sweep(sweep) -> tuple[tuple[str, ...], list[tuple[float, ...]]]:
     return tuple(dims), values
 
 
-def _backend(backend, workers, scheduler, dask_local) -> Backend:
-    if backend is None:
-        return choose_backend(workers=workers, scheduler=scheduler, dask_local=dask_local)
-    if not isinstance(backend, Backend):
-        raise ValueError(f"backend must be a hydrofem.utils.parallel.Backend, got {backend!r}")
-    if any(v is not None for v in (workers, scheduler, dask_local)):
-        raise ValueError("give either backend or one of workers, scheduler, dask_local")
-    return backend
-
-
 # ============================================================================================
 # stage 1: the Gamma tables
 # ============================================================================================
@@ -339,7 +323,7 @@ def table_requests(case) -> list:
     several studies' tables solved in one pool)."""
     from ..tables.prefetch import TableRequest
 
-    case = _as_case(case)
+    case = as_case(case)
     section, wall_gap, gaps, reynolds, kappas, discretisation = _table_arguments(
         case, case.floor_gaps, case.reynolds_grid())
     return [TableRequest(section, wall_gap, tuple(gaps), reynolds, discretisation, kappas)]
@@ -423,48 +407,18 @@ def _box_results(cases, gaps, builds, times, outputs, progress, timings) -> _Box
     return out
 
 
-def _ringdown_tail(box: _BoxResults, reference: dict) -> float:
+def _ringdown_tail(box: _BoxResults, unbounded: dict) -> float:
     """The largest :func:`~hydrofem.physics.timedomain.ringdown_tail` of a study's ring-downs."""
-    results = [r for rs in [*box.results.values(), *reference.values()] for r in rs]
+    results = [r for rs in [*box.results.values(), *unbounded.values()] for r in rs]
     tails = [ringdown_tail(r.ringdown) for r in results if r.ringdown is not None]
     return max((t for t in tails if math.isfinite(t)), default=0.0)  # NaN: a failed point
 
 
-#: The unbounded references of the studies solved inside :func:`shared_reference` (None
-#: outside), by everything they depend on.
-_REFERENCE_MEMO: dict | None = None
-
-
-@contextlib.contextmanager
-def shared_reference():
-    """Within this context :func:`solve` computes the unbounded reference (Sader's blade) of
-    a beam, fluid, frequency grid, modes, temperature, positions and ring-down times once and
-    reuses it in every later study with the same: it depends on neither the box nor the
-    hydrodynamics, so ``hydrofem reproduce``, which solves each case in 2D and again with axial
-    flow, computes it once per fluid. The reused results are the same (frozen) objects; the
-    second study's ``spectra`` and ``transforms`` timings then leave the reference out.
-    """
-    global _REFERENCE_MEMO
-    outer = _REFERENCE_MEMO
-    _REFERENCE_MEMO = {} if outer is None else outer
-    try:
-        yield
-    finally:
-        _REFERENCE_MEMO = outer
-
-
-def _reference_results(case: Case, times, outputs, timings) -> list[ModelResult]:
+def _unbounded_results(case: Case, times, outputs, timings) -> list[ModelResult]:
     """The unbounded reference (Sader's blade) at every position of ``case``."""
-    timeseries = "timeseries" in outputs
-    key = (case.beam, case.fluid, case.n_modes, case.temperature, tuple(case.x0), timeseries,
-           case.frequencies().tobytes(),
-           None if times is None or not timeseries else np.asarray(times).tobytes())
-    memo = {} if _REFERENCE_MEMO is None else _REFERENCE_MEMO
-    if key not in memo:
-        model = SaderBlade()
-        memo[key] = [model_result(case, model, x, times=times, timeseries=timeseries,
-                                  label=REFERENCE_LABEL, timings=timings) for x in case.x0]
-    return list(memo[key])
+    model = SaderBlade()
+    return [model_result(case, model, x, times=times, timeseries="timeseries" in outputs,
+                         label=UNBOUNDED_LABEL, timings=timings) for x in case.x0]
 
 
 @dataclass(frozen=True)
@@ -475,8 +429,8 @@ class _Study:
     gaps: np.ndarray
     dims: tuple
     values: list
-    ref_dims: tuple
-    ref_values: list
+    unbounded_dims: tuple
+    unbounded_values: list
     outputs: tuple
     reynolds: np.ndarray
     times: np.ndarray | None

@@ -52,7 +52,7 @@ from ..physics.spectrum import Peak, Spectrum
 from ..physics.timedomain import DEFAULT_INITIAL_DEFLECTION
 from ..utils.io import canonical_json
 
-__all__ = ["INITIAL_DEFLECTION", "REFERENCE_MODEL", "STAGES", "VARIABLES", "ModelResult",
+__all__ = ["INITIAL_DEFLECTION", "UNBOUNDED_MODEL", "STAGES", "VARIABLES", "ModelResult",
            "assemble", "peaks_of"]
 
 #: W(x0, 0) of the ring-downs in m (the paper's 1 nm).
@@ -91,8 +91,8 @@ class ModelResult:
     times: np.ndarray | None = field(repr=False, default=None)
     ringdown: np.ndarray | None = field(repr=False, default=None)
     autocorrelation: np.ndarray | None = field(repr=False, default=None)
-#: The unbounded-fluid reference model.
-REFERENCE_MODEL = "hydrofem.hydrodynamics.SaderBlade (unbounded fluid)"
+#: The unbounded-fluid reference model (``attrs["reference_model"]``).
+UNBOUNDED_MODEL = "hydrofem.hydrodynamics.SaderBlade (unbounded fluid)"
 #: Stages reported in ``attrs["timings_json"]`` (seconds).
 STAGES = ("table", "spectra", "transforms")
 
@@ -146,21 +146,21 @@ def _empty(shape, name):
     return np.zeros(shape, dtype=bool) if name == "is_maximum" else np.full(shape, np.nan)
 
 
-def _attrs(name: str, reference: bool = False) -> dict:
+def _attrs(name: str, unbounded: bool = False) -> dict:
     units, long_name = VARIABLES[name]
-    if reference:
+    if unbounded:
         long_name = f"{long_name}; unbounded fluid (Sader blade)"
     return {"long_name": long_name} if units is None else {"units": units,
                                                            "long_name": long_name}
 
 
-def assemble(study, box, builds, reference, timings, elapsed):
+def assemble(study, box, builds, unbounded, timings, elapsed):
     """The study as an :class:`xarray.Dataset` (see the module docstring for the schema)."""
     import xarray as xr
 
     case, gaps = study.case, study.gaps
     point_shape = tuple(len(v) for v in study.values)
-    ref_shape = tuple(len(v) for v in study.ref_values)
+    unb_shape = tuple(len(v) for v in study.unbounded_values)
     n_x0 = len(case.x0)
     tails = _tails(study)
     variables = {}
@@ -187,25 +187,25 @@ def assemble(study, box, builds, reference, timings, elapsed):
                      "attrs['failures'])"})
 
     # the unbounded reference: (non-box sweep..., x0, tail...)
-    ref_lead = (*study.ref_dims, "x0")
-    ref_points = list(itertools.product(*study.ref_values))
-    ref_index = list(itertools.product(*(range(s) for s in ref_shape)))
-    ref_arrays = {n: _empty((*ref_shape, n_x0, *shape), n) for n, (_, shape) in tails.items()}
-    is_node = np.zeros((*ref_shape, n_x0, case.n_modes), dtype=bool)
-    natural = np.empty((*ref_shape, case.n_modes))
-    for key, index in zip(ref_points, ref_index, strict=True):
-        for i, result in enumerate(reference[key]):
+    unb_lead = (*study.unbounded_dims, "x0")
+    unb_points = list(itertools.product(*study.unbounded_values))
+    unb_index = list(itertools.product(*(range(s) for s in unb_shape)))
+    unb_arrays = {n: _empty((*unb_shape, n_x0, *shape), n) for n, (_, shape) in tails.items()}
+    is_node = np.zeros((*unb_shape, n_x0, case.n_modes), dtype=bool)
+    natural = np.empty((*unb_shape, case.n_modes))
+    for key, index in zip(unb_points, unb_index, strict=True):
+        for i, result in enumerate(unbounded[key]):
             values = _per_model(result)
             for name in tails:
-                ref_arrays[name][(*index, i)] = values[name]
+                unb_arrays[name][(*index, i)] = values[name]
             is_node[(*index, i)] = ~np.isfinite(result.spectrum.spring_constants)
-        natural[index] = reference[key][0].spectrum.natural_frequencies
+        natural[index] = unbounded[key][0].spectrum.natural_frequencies
     for name, (tail, _) in tails.items():
-        variables[f"unbounded_{name}"] = ((*ref_lead, *tail), ref_arrays[name],
-                                          _attrs(name, reference=True))
-    variables["is_node"] = ((*ref_lead, "mode"), is_node, {
+        variables[f"unbounded_{name}"] = ((*unb_lead, *tail), unb_arrays[name],
+                                          _attrs(name, unbounded=True))
+    variables["is_node"] = ((*unb_lead, "mode"), is_node, {
         "long_name": "x0 is a node of the mode: not excited, PSD 0"})
-    variables["natural_frequency"] = ((*study.ref_dims, "mode"), natural, {
+    variables["natural_frequency"] = ((*study.unbounded_dims, "mode"), natural, {
         "units": "Hz", "long_name": "natural frequency f_n in vacuum"})
 
     if "gamma" in study.outputs:
@@ -345,7 +345,7 @@ def _provenance(study, box, builds, points, timings, elapsed) -> dict:
         "section_json": canonical_json(SectionInfo.from_section(case.fem_section()).as_dict()),
         "discretisation_json": canonical_json(dict(case.fem)),
         "hydrodynamic_model": _factory_description(study.model_factory),
-        "reference_model": REFERENCE_MODEL,
+        "reference_model": UNBOUNDED_MODEL,
         "hydrodynamics": case.hydrodynamics,
         "n_harmonics": case.harmonics(),
         "reynolds_grid": np.asarray(study.reynolds, dtype=float),

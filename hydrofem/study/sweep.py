@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 
+from ..utils.parallel import Execution, execution_from
 from .case import Case
 from .pipeline import solve
 
@@ -14,8 +15,8 @@ __all__ = ["sweep_floor_gaps"]
 
 
 def sweep_floor_gaps(problem, floor_gaps=None, *, x0=None, reynolds=None, discretisation=None,
-                     workers=None, scheduler=None, dask_local=None, progress=True,
-                     model_factory=None, cache=True):
+                     execution: Execution | None = None, model_factory=None, cache=True,
+                     **deprecated):
     """Peak frequencies, peak PSDs and quality factors of every mode against the floor gap.
 
     Parameters
@@ -31,21 +32,23 @@ def sweep_floor_gaps(problem, floor_gaps=None, *, x0=None, reynolds=None, discre
         Re grid of the Gamma tables (an array, or ``{"re_min", "re_max", "n", "kind"}``).
     discretisation : mapping, optional
         FEM options overriding the case's ``[fem]`` (e.g. ``{"order": 3}``).
-    workers, scheduler, dask_local
-        The execution backend (see :func:`hydrofem.study.pipeline.solve`).
-    progress, model_factory, cache
+    execution, model_factory, cache
         As for :func:`hydrofem.study.pipeline.solve`.
+    **deprecated
+        ``workers``, ``scheduler``, ``dask_local``, ``progress``, ``backend``: the fields of
+        ``execution``, one release longer as keywords (DeprecationWarning).
 
     Returns
     -------
     xarray.Dataset
         The study schema with the ``peaks`` outputs: dims ``(floor_gap, x0, mode)``. A floor
         gap whose task failed is NaN (and ``failed`` True), its error in
-        ``attrs["failures"]``, and one :class:`hydrofem.study.pipeline.SweepWarning` lists them all.
+        ``attrs["failures"]``, and one :class:`hydrofem.errors.SweepWarning` lists them all.
     """
-    from .pipeline import _as_case
+    from .case import as_case
 
-    case = _as_case(problem)
+    execution = execution_from(execution, deprecated, "sweep_floor_gaps")
+    case = as_case(problem)
     changes = {}
     if reynolds is not None:
         changes["reynolds"] = reynolds
@@ -53,9 +56,8 @@ def sweep_floor_gaps(problem, floor_gaps=None, *, x0=None, reynolds=None, discre
         changes["fem"] = discretisation
     if changes:
         case = _with_grid_and_fem(case, **changes)
-    return solve(case, floor_gaps=floor_gaps, x0=x0, outputs=("peaks",), workers=workers,
-                 scheduler=scheduler, dask_local=dask_local, progress=progress, cache=cache,
-                 model_factory=model_factory)
+    return solve(case, floor_gaps=floor_gaps, x0=x0, outputs=("peaks",), execution=execution,
+                 cache=cache, model_factory=model_factory)
 
 
 def _with_grid_and_fem(case: Case, reynolds=None, fem=None) -> Case:

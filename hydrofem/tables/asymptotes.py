@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ExtrapolationWarning
 from ..utils.validation import require_positive
 
 __all__ = ["ExtrapolationRange", "HighReAsymptote", "LowReAsymptote", "fit_high_re",
@@ -124,8 +125,8 @@ def fit_low_re(re0: float, g0: complex, slope_real: float, slope_imag: float) ->
 
     Warns
     -----
-    UserWarning
-        When falling back to the leading order.
+    hydrofem.errors.ExtrapolationWarning
+        (A UserWarning) when falling back to the leading order.
     """
     gr, gi = g0.real * 1.0, g0.imag * re0
     c2 = 0.5 * gr * slope_real
@@ -137,7 +138,7 @@ def fit_low_re(re0: float, g0: complex, slope_real: float, slope_imag: float) ->
         f"the low-Re end of the grid (Re={re0:.3g}, slopes {slope_real:.3g}, {slope_imag:.3g} "
         f"of ln Gamma', ln Gamma'' vs ln Re; expected ~0 and ~-1) is not in the Stokes regime; "
         f"extrapolating to lower Re at leading order only - extend the grid to lower Re",
-        stacklevel=3,
+        ExtrapolationWarning, stacklevel=3,
     )
     return LowReAsymptote(float(re0), float(gr), 0.0, float(gi), 0.0)
 
@@ -154,8 +155,8 @@ def fit_high_re(re_e: float, g_e: complex, slope_real: float,
     extrapolation possible) if even then a <= 0, i.e. Gamma' <= Gamma'' at the edge.
 
     The parameters are those of :func:`fit_low_re`, at the largest Re of the grid ``re_e``
-    (Gamma ``g_e``). Returns a :class:`HighReAsymptote`, or None; warns (UserWarning) when
-    falling back to the leading order.
+    (Gamma ``g_e``). Returns a :class:`HighReAsymptote`, or None; warns
+    (:class:`~hydrofem.errors.ExtrapolationWarning`) when falling back to the leading order.
     """
     gr, gi = float(g_e.real), float(g_e.imag)
     dr, di = gr * slope_real, gi * slope_imag
@@ -171,7 +172,7 @@ def fit_high_re(re_e: float, g_e: complex, slope_real: float,
         f"{slope_imag:.3g} of ln Gamma', ln Gamma'' vs ln Re; expected ~0 and ~-1/2) is not in "
         f"the boundary-layer regime; extrapolating at leading order only - extend the grid to "
         f"higher Re",
-        stacklevel=3,
+        ExtrapolationWarning, stacklevel=3,
     )
     if a <= 0:  # Gamma' <= Gamma'' at the edge: no sensible extrapolation; refused on use
         return None

@@ -280,7 +280,7 @@ class AxialGammaTable:
         """Hydrodynamic model with ``axial_flow`` for one floor gap in m inside the table."""
         g = require_positive("floor_gap", floor_gap, "m")
         return AxialGammaTableModel(g, self.reynolds, self.axial_wavenumbers,
-                                    np.array([s._nodal_values(g) for s in self.slices]),
+                                    np.array([s.nodal_values(g) for s in self.slices]),
                                     self.wall_gap, self.section, self.extrapolation)
 
     def at_wavenumber(self, kappa: float) -> GammaTable:
@@ -401,31 +401,139 @@ def _load(path):
 AXIAL_TABLE_TOL = 1e-6
 
 
-def _payload(plan, i: int, kappas: np.ndarray) -> dict:
-    return {**plan.cache_payload(i), "schema": "hydrofem.GammaTable/gap-axial",
-            "axial_wavenumbers": kappas, "tabulation": _tabulation(plan.factory)}
-
-
-def _tabulation(factory) -> str:
-    """How a factory's values are computed (part of the cache key): the FEM's joint reduced
-    model (:mod:`hydrofem.fem.reduced_joint`, with its tolerance) or one solve per point."""
+def axial_tabulation(factory) -> str:
+    """How a factory's axial values are computed (part of the cache key): the FEM's joint
+    reduced model (:mod:`hydrofem.fem.reduced_joint`, with its tolerance) or one solve per
+    point; and how the kappa = 0 row is (:func:`hydrofem.tables.build.tabulation`)."""
     from ..fem.reduced import MOMENTS
     from ..fem.reduced_joint import JointReducedModel
-    from .build import _fem_model_factory, tabulation
 
-    two_d = f"kappa = 0: the 2D table ({tabulation(factory)})"
-    if factory is _fem_model_factory or callable(getattr(factory, "gamma_table", None)):
+    two_d = f"kappa = 0: the 2D table ({build.tabulation(factory)})"
+    if factory is build.fem_model_factory or callable(getattr(factory, "gamma_table", None)):
         return (f"joint (Re, kappa) field-split reduced model with supremizers, "
                 f"{JointReducedModel.moments or MOMENTS[True]} Taylor terms per factorisation, tol "
                 f"{AXIAL_TABLE_TOL:g}; {two_d}")
     return f"one solve per point; {two_d}"
 
 
+@dataclass(frozen=True, eq=False)
+class AxialPlan:
+    """An axial table to build: a 2D plan (:class:`hydrofem.tables.build.GapPlan`) and the
+    kappa = k b nodes, with the methods :func:`hydrofem.tables.build.build_plan` uses.
+
+    Parameters
+    ----------
+    plan : hydrofem.tables.build.GapPlan
+        Section, gaps (m), Re grid, model factory (its ``table_type`` the 2D table).
+    kappas : array_like
+        The kappa nodes (>= 0, increasing; validated).
+    """
+
+    plan: build.GapPlan
+    kappas: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "kappas", check_axial_wavenumbers(self.kappas))
+
+    @property
+    def floor_gaps(self) -> np.ndarray:
+        """The sorted floor gaps in m."""
+        return self.plan.floor_gaps
+
+    @property
+    def label(self) -> str:
+        """The section's label (cache file names)."""
+        return self.plan.label
+
+    @property
+    def description(self) -> str:
+        """The progress bar's label."""
+        return f"Gamma(kappa) {self.label}"
+
+    @property
+    def values_shape(self) -> tuple[int, int]:
+        """Shape of one floor gap's values: (len(kappas), len(reynolds))."""
+        return (self.kappas.size, self.plan.reynolds.size)
+
+    @property
+    def solves_per_gap(self) -> int:
+        """Solves of one floor gap (one per (kappa, Re))."""
+        return self.kappas.size * self.plan.reynolds.size
+
+    @property
+    def has_two_d_row(self) -> bool:
+        """True if kappa = 0 is a node: that row is the 2D table itself (its cache, its
+        solves)."""
+        return bool(self.kappas[0] == 0.0)
+
+    def payload(self, i: int) -> dict:
+        """The 2D cache key of floor gap ``i`` plus the kappa nodes and the axial schema."""
+        return {**self.plan.payload(i), "schema": "hydrofem.GammaTable/gap-axial",
+                "axial_wavenumbers": self.kappas, "tabulation": axial_tabulation(
+                    self.plan.factory)}
+
+    def cache_path(self, i: int):
+        """Cache file of floor gap ``i`` (a :class:`pathlib.Path`)."""
+        return store.gap_path(self.payload(i), self.label)
+
+    def load(self, path) -> AxialGammaTable:
+        """Read a cached one-gap table."""
+        return AxialGammaTable.load(path)
+
+    def table(self, floor_gaps, values) -> AxialGammaTable:
+        """An axial table of the plan's section, wall gap and grids."""
+        plan = self.plan
+        return AxialGammaTable(reynolds=plan.reynolds, axial_wavenumbers=self.kappas,
+                               floor_gaps=np.asarray(floor_gaps, dtype=float), values=values,
+                               wall_gap=plan.wall_gap, section=plan.info,
+                               discretisation=plan.discretisation, model=plan.model)
+
+    def prefill(self, missing, backend, *, cache, progress):
+        """The kappa = 0 row of the ``missing`` floor gaps (indices), if kappa = 0 is a node:
+        the 2D table, built with :func:`hydrofem.tables.build.build_gaps` (its cache, its
+        solves, its failures). Returns ({gap index: GapSolve}, the 2D build's warnings)."""
+        if not self.has_two_d_row:
+            return {}, ()
+        plan = self.plan
+        two_d = build.build_gaps(plan.table_type, plan.section, plan.wall_gap,
+                                 plan.floor_gaps[missing], plan.reynolds, backend=backend,
+                                 cache=cache, progress=progress, model_factory=plan.factory,
+                                 discretisation=plan.discretisation)
+        solves = {}
+        for i in missing:
+            g = float(plan.floor_gaps[i])
+            values = np.empty(self.values_shape, dtype=complex)
+            failure = None
+            if g in two_d.failures:
+                failure = parallel.Outcome(error=two_d.failures[g],
+                                           exception=two_d.exceptions.get(g))
+            else:
+                values[0] = two_d.table.values[int(np.flatnonzero(two_d.table.floor_gaps
+                                                                  == g)[0])]
+            solves[i] = build.GapSolve(values, failure, (), two_d.seconds.get(g, 0.0),
+                                       two_d.cpu_seconds.get(g, 0.0))
+        return solves, two_d.warnings
+
+    def chunks(self, n_gaps: int, workers: int) -> int:
+        """Tasks per floor gap (chunks of the kappa nodes after the 2D row):
+        :func:`hydrofem.tables.build.chunks_per_gap`."""
+        return build.chunks_per_gap(n_gaps, workers, self.kappas.size - self.has_two_d_row)
+
+    def tasks(self, i: int, chunks: int) -> list[_AxialTask]:
+        """The tasks of floor gap ``i``: its kappa nodes (but kappa = 0) in ``chunks`` parts,
+        every Re of the grid each."""
+        plan, box = self.plan, self.plan.box(i)
+        first = int(self.has_two_d_row)
+        return [_AxialTask(idx, self.kappas[idx], plan.reynolds, plan.factory, plan.section,
+                           box, plan.discretisation)
+                for idx in np.array_split(np.arange(first, self.kappas.size), chunks)
+                if idx.size]
+
+
 @dataclass(frozen=True)
 class _AxialTask:
     """Gamma of one floor gap at every Re of the grid and a chunk of kappa nodes."""
 
-    gap_index: int
     kappa_indices: np.ndarray
     kappas: np.ndarray
     reynolds: np.ndarray
@@ -434,32 +542,44 @@ class _AxialTask:
     box: object
     discretisation: dict
 
+    @property
+    def size(self) -> int:
+        """Solves (progress units) of the task."""
+        return self.kappas.size * self.reynolds.size
 
-def _solve_axial_chunk(task: _AxialTask) -> np.ndarray:
-    """Gamma (len(kappas), len(reynolds)): one ``gamma_table`` call (Contract 1) if the model
-    has it, else one ``gamma(re, kappa)`` solve per point; one progress unit per point."""
-    from ..hydrodynamics.base import supports_axial_flow
+    def place(self, values: np.ndarray, value: np.ndarray) -> None:
+        """Put the task's result into its gap's values (len(kappas), len(reynolds))."""
+        values[self.kappa_indices] = value
 
-    model = task.factory(task.section, task.box, **task.discretisation)
-    if not supports_axial_flow(model):
-        raise ValueError(f"axial_wavenumber: the model {type(model).__name__} of the model "
-                         f"factory has no axial flow (axial_flow = True is needed for "
-                         f"hydrodynamics 'diagonal' or 'full')")
-    shape = (task.kappas.size, task.reynolds.size)
-    if callable(getattr(model, "gamma_table", None)):
-        extra = {"tol": AXIAL_TABLE_TOL} if "tol" in inspect.signature(
-            model.gamma_table).parameters else {}
-        out = np.asarray(model.gamma_table(task.reynolds, task.kappas, **extra), dtype=complex)
-        if out.shape != shape:
-            raise ValueError(f"model.gamma_table returned shape {out.shape}, expected {shape}")
-        parallel.report_progress(out.size)
+    def run(self) -> np.ndarray:
+        """Gamma (len(kappas), len(reynolds)): one ``gamma_table`` call (Contract 1) if the
+        model has it, else one ``gamma(re, kappa)`` solve per point; one progress unit per
+        point."""
+        from ..hydrodynamics.base import supports_axial_flow
+
+        model = self.factory(self.section, self.box, **self.discretisation)
+        if not supports_axial_flow(model):
+            raise ValueError(f"axial_wavenumber: the model {type(model).__name__} of the model "
+                             f"factory has no axial flow (axial_flow = True is needed for "
+                             f"hydrodynamics 'diagonal' or 'full')")
+        shape = (self.kappas.size, self.reynolds.size)
+        if callable(getattr(model, "gamma_table", None)):
+            extra = {"tol": AXIAL_TABLE_TOL} if "tol" in inspect.signature(
+                model.gamma_table).parameters else {}
+            out = np.asarray(model.gamma_table(self.reynolds, self.kappas, **extra),
+                             dtype=complex)
+            if out.shape != shape:
+                raise ValueError(f"model.gamma_table returned shape {out.shape}, expected "
+                                 f"{shape}")
+            parallel.report_progress(out.size)
+            return out
+        out = np.empty(shape, dtype=complex)
+        for a, kappa in enumerate(self.kappas):
+            for j, re in enumerate(self.reynolds):
+                out[a, j] = np.asarray(model.gamma(np.array([re]), axial_wavenumber=kappa)
+                                       ).ravel()[0]
+                parallel.report_progress(1)
         return out
-    out = np.empty(shape, dtype=complex)
-    for a, kappa in enumerate(task.kappas):
-        for j, re in enumerate(task.reynolds):
-            out[a, j] = np.asarray(model.gamma(np.array([re]), axial_wavenumber=kappa)).ravel()[0]
-            parallel.report_progress(1)
-    return out
 
 
 def build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers, *,
@@ -470,85 +590,7 @@ def build_axial_gaps(section, wall_gap, floor_gaps, reynolds, axial_wavenumbers,
     The result's table is an :class:`AxialGammaTable`; failures, warnings and timings are per
     floor gap, as in 2D.
     """
-    plan = build._BuildPlan.create(section, wall_gap, floor_gaps, reynolds, model_factory,
-                                   discretisation or {}, GammaTable)
-    kappas = check_axial_wavenumbers(axial_wavenumbers)
-    if backend is not None and workers is not None:
-        raise ValueError("give at most one of workers, backend; got both")
-    n_gaps, label = plan.floor_gaps.size, plan.info.label()
-    rows, failures, recorded = {}, {}, []
-    seconds, cpu = dict.fromkeys(range(n_gaps), 0.0), dict.fromkeys(range(n_gaps), 0.0)
-    if cache:
-        for i in range(n_gaps):
-            hit = store.read_cached_gap(_payload(plan, i, kappas), label, AxialGammaTable.load)
-            if hit is not None and hit.shape == (kappas.size, plan.reynolds.size):
-                rows[i] = hit
-    missing = [i for i in range(n_gaps) if i not in rows]
-    if missing:
-        n_points = kappas.size * plan.reynolds.size
-        if backend is None:
-            backend = parallel.choose_backend(workers=workers, n_tasks=len(missing) * n_points)
-        solved = {i: np.empty((kappas.size, plan.reynolds.size), dtype=complex) for i in missing}
-        first = 0
-        if kappas[0] == 0.0:  # the kappa = 0 row is the 2D table itself (its cache, its solves)
-            first = 1
-            two_d = build.build_gaps(GammaTable, section, wall_gap, plan.floor_gaps[missing],
-                                     reynolds, backend=backend, cache=cache, progress=progress,
-                                     model_factory=model_factory,
-                                     discretisation=discretisation)
-            recorded.extend(two_d.warnings)
-            for i in missing:
-                g = float(plan.floor_gaps[i])
-                if g in two_d.failures:
-                    failures[i] = parallel.Outcome(error=two_d.failures[g],
-                                                   exception=two_d.exceptions.get(g))
-                else:
-                    row = int(np.flatnonzero(two_d.table.floor_gaps == g)[0])
-                    solved[i][0] = two_d.table.values[row]
-                seconds[i] += two_d.seconds.get(g, 0.0)
-                cpu[i] += two_d.cpu_seconds.get(g, 0.0)
-        chunks = build._chunks_per_gap(len(missing), backend.workers, kappas.size - first)
-        tasks = [_AxialTask(i, idx, kappas[idx], plan.reynolds, plan.factory, plan.section,
-                            plan.box(i), plan.discretisation)
-                 for i in missing if i not in failures
-                 for idx in np.array_split(np.arange(first, kappas.size), chunks) if idx.size]
-        outcomes = parallel.run(_solve_axial_chunk, tasks, backend, progress=progress,
-                                desc=f"Gamma(kappa) {label}", unit="solve",
-                                weights=[t.kappas.size * t.reynolds.size for t in tasks])
-        for task, outcome in zip(tasks, outcomes, strict=True):
-            recorded.extend(outcome.warnings)
-            seconds[task.gap_index] += outcome.seconds
-            cpu[task.gap_index] += outcome.cpu_seconds
-            if outcome.error is not None:
-                failures.setdefault(task.gap_index, outcome)
-            else:
-                solved[task.gap_index][task.kappa_indices] = outcome.value
-        for i in missing:
-            if i in failures:
-                continue
-            try:
-                one = _table(plan, kappas, [plan.floor_gaps[i]], solved[i][None])
-            except Exception as exc:  # noqa: BLE001 - e.g. Gamma'' <= 0: this gap failed
-                failures[i] = parallel.Outcome(error=parallel.format_error(exc), exception=exc)
-                continue
-            rows[i] = one.values[0]
-            if cache:
-                store.write_cached_gap(_payload(plan, i, kappas), label, one)
-    ok = sorted(rows)
-    table = _table(plan, kappas, plan.floor_gaps[ok], np.stack([rows[i] for i in ok])) \
-        if ok else None
-    gap = {i: float(g) for i, g in enumerate(plan.floor_gaps)}
-    return build.BuildResult(
-        table=table, failures={gap[i]: failures[i].error for i in sorted(failures)},
-        exceptions={gap[i]: failures[i].exception for i in sorted(failures)
-                    if failures[i].exception is not None},
-        warnings=tuple(recorded), seconds={gap[i]: s for i, s in seconds.items()},
-        cpu_seconds={gap[i]: s for i, s in cpu.items()})
-
-
-def _table(plan, kappas, floor_gaps, values) -> AxialGammaTable:
-    return AxialGammaTable(reynolds=plan.reynolds, axial_wavenumbers=kappas,
-                           floor_gaps=np.asarray(floor_gaps, dtype=float), values=values,
-                           wall_gap=plan.wall_gap, section=plan.info,
-                           discretisation=plan.discretisation, model=plan.model)
-
+    plan = build.GapPlan.create(section, wall_gap, floor_gaps, reynolds, model_factory,
+                                discretisation or {}, GammaTable)
+    return build.build_plan(AxialPlan(plan, axial_wavenumbers), backend=backend,
+                            workers=workers, cache=cache, progress=progress)

@@ -7,7 +7,9 @@ boxes, each in 2D and with axial flow) then waits at each study for its slowest 
 a core idles, and the axial tasks differ by ~1.5x between the near and the far floor.
 :func:`prefetch` takes the table requests of all the studies at once, solves every floor gap
 that the disk cache lacks in one parallel run, the longest tasks first (the axial ones, then
-the 2D ones), and writes the results to the cache; the studies that follow read them.
+the 2D ones), and writes the results to the cache; the studies that follow read them. The
+tasks, the run and the checks are the builds' own (:func:`hydrofem.tables.build.solve_gaps`,
+:func:`hydrofem.tables.build.checked_gap`).
 
 It is an optimisation only: the studies still build (or read) their own tables. A task that
 fails, or that warns (e.g. a reduced model that fell back to direct solves), is not cached
@@ -20,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..utils import parallel
 from ..utils.validation import require_count
 from . import axial, build, store
 from .table import GammaTable
@@ -43,13 +44,6 @@ class TableRequest:
     reynolds: np.ndarray
     discretisation: dict
     axial_wavenumbers: np.ndarray | None = None
-
-
-def _solve(task):
-    """One task of either kind (module level: picklable)."""
-    if isinstance(task, axial._AxialTask):
-        return axial._solve_axial_chunk(task)
-    return build._solve_chunk(task)
 
 
 def prefetch(requests, *, workers=None, progress: bool = True, model_factory=None) -> int:
@@ -79,67 +73,40 @@ def prefetch(requests, *, workers=None, progress: bool = True, model_factory=Non
     """
     if workers is not None:
         require_count("workers", workers)  # also when every table is cached already
-    twod, ax = {}, {}  # cache path -> (plan, gap index[, kappas])
+    twod, ax = {}, {}  # cache path -> GapJob (one per cache file)
     for req in requests:
-        plan = build._BuildPlan.create(req.section, req.wall_gap, req.floor_gaps, req.reynolds,
-                                       model_factory, req.discretisation, GammaTable)
-        label = plan.info.label()
-        kappas = None if req.axial_wavenumbers is None else \
-            axial.check_axial_wavenumbers(req.axial_wavenumbers)
+        plan = build.GapPlan.create(req.section, req.wall_gap, req.floor_gaps, req.reynolds,
+                                    model_factory, req.discretisation, GammaTable)
+        axial_plan = None if req.axial_wavenumbers is None else \
+            axial.AxialPlan(plan, req.axial_wavenumbers)
         for i in range(plan.floor_gaps.size):
             path = plan.cache_path(i)
-            if (kappas is None or kappas[0] == 0.0) and not path.exists():
-                twod.setdefault(path, (plan, i))
-            if kappas is not None:
-                apath = store.gap_path(axial._payload(plan, i, kappas), label)
+            if (axial_plan is None or axial_plan.has_two_d_row) and not path.exists():
+                twod.setdefault(path, build.GapJob(plan, i, plan.chunks(1, workers or 1)))
+            if axial_plan is not None:
+                apath = axial_plan.cache_path(i)
                 if not apath.exists():
-                    ax.setdefault(apath, (plan, i, kappas))
-    tasks, owners = [], []
-    for key, (plan, i, kappas) in ax.items():
-        idx = np.arange(1 if kappas[0] == 0.0 else 0, kappas.size)
-        tasks.append(axial._AxialTask(i, idx, kappas[idx], plan.reynolds, plan.factory,
-                                      plan.section, plan.box(i), plan.discretisation))
-        owners.append(key)
-    for key, (plan, i) in twod.items():
-        for task in build._make_tasks(plan, [i], workers or 1):
-            tasks.append(task)
-            owners.append(key)
-    if not tasks:
-        return 0
-    backend = parallel.choose_backend(workers=workers, n_tasks=len(tasks))
-    weights = [t.reynolds.size * (t.kappas.size if isinstance(t, axial._AxialTask) else 1)
-               for t in tasks]
-    outcomes = parallel.run(_solve, tasks, backend, progress=progress,
-                            desc="Gamma tables (all studies)", unit="solve", weights=weights)
-    solved: dict = {}  # cache path -> [(task, value)]; None once a task of it failed or warned
-    for key, task, outcome in zip(owners, tasks, outcomes, strict=True):
-        if outcome.error is not None or outcome.warnings or solved.get(key, []) is None:
-            solved[key] = None
-        else:
-            solved.setdefault(key, []).append((task, outcome.value))
+                    ax.setdefault(apath, build.GapJob(axial_plan, i, 1))
+    jobs = [*ax.values(), *twod.values()]  # the longest tasks first
+    solves = dict(zip(jobs, build.solve_gaps(jobs, workers=workers, progress=progress,
+                                             desc="Gamma tables (all studies)"), strict=True))
+
+    def usable(job):  # a failed or warned gap is left to its study, to report it
+        return solves[job].failure is None and not solves[job].warnings
+
     written = 0
-    for key, (plan, i) in twod.items():
-        if solved.get(key):
-            row = np.empty(plan.reynolds.size, dtype=complex)
-            for task, value in solved[key]:
-                row[task.re_indices] = value
-            written += build._checked_row(plan, i, row, True, {}) is not None
-    for key, (plan, i, kappas) in ax.items():
-        if not solved.get(key):
+    for job in twod.values():  # first: the axial tables read their kappa = 0 row from the cache
+        if usable(job):
+            written += build.checked_gap(job.plan, job.index, solves[job].values, True)[1] is None
+    for job in ax.values():
+        if not usable(job):
             continue
-        ((task, value),) = solved[key]
-        values = np.empty((kappas.size, plan.reynolds.size), dtype=complex)
-        values[task.kappa_indices] = value
-        if kappas[0] == 0.0:  # the 2D row: just written, or in the cache before
-            row = store.read_cached_gap(plan.cache_payload(i), plan.info.label(),
-                                        GammaTable.load)
+        values = solves[job].values
+        if job.plan.has_two_d_row:  # the 2D row: just written, or in the cache before
+            two_d = job.plan.plan
+            row = store.read_cached_gap(two_d.payload(job.index), two_d.label, two_d.load)
             if row is None:
                 continue
             values[0] = row
-        try:
-            one = axial._table(plan, kappas, [plan.floor_gaps[i]], values[None])
-        except Exception:  # noqa: BLE001 - e.g. Gamma'' <= 0: left to the study's own build
-            continue
-        store.write_cached_gap(axial._payload(plan, i, kappas), plan.info.label(), one)
-        written += 1
+        written += build.checked_gap(job.plan, job.index, values, True)[1] is None
     return written

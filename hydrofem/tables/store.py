@@ -40,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import CacheWarning
 from ..utils.io import NETCDF_ENGINE, atomic_write, canonical_json, load_dataset
 from ..utils.validation import require_positive
 
@@ -328,7 +329,8 @@ def read_cached_gap(payload: Mapping, label: str, load: Callable):
     try:
         path = gap_path(payload, label)
     except OSError as exc:
-        warnings.warn(f"hydrofem cache directory unusable ({exc}); not caching", stacklevel=4)
+        warnings.warn(f"hydrofem cache directory unusable ({exc}); not caching", CacheWarning,
+                      stacklevel=4)
         return None
     if not path.exists():
         return None
@@ -346,7 +348,8 @@ def read_cached_gap(payload: Mapping, label: str, load: Callable):
         return np.array(table.values[0])
     except Exception as exc:  # noqa: BLE001 - any unreadable cache file is rebuilt
         warnings.warn(f"ignoring unreadable hydrofem cache file {path} "
-                      f"({type(exc).__name__}: {exc}); rebuilding it", stacklevel=4)
+                      f"({type(exc).__name__}: {exc}); rebuilding it", CacheWarning,
+                      stacklevel=4)
         return None
 
 
@@ -359,7 +362,7 @@ def write_cached_gap(payload: Mapping, label: str, table) -> None:
         atomic_write(gap_path(payload, label), table.save)
     except OSError as exc:
         warnings.warn(f"could not write the hydrofem cache ({exc}); continuing without",
-                      stacklevel=4)
+                      CacheWarning, stacklevel=4)
 
 
 # --------------------------------------------------------------------------------------------

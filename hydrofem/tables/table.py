@@ -313,7 +313,7 @@ class GammaTable:
         return GammaTableModel(
             floor_gap=g,
             reynolds=self.reynolds,
-            values=self._nodal_values(g),
+            values=self.nodal_values(g),
             wall_gap=self.wall_gap,
             section=self.section,
             extrapolation=self.extrapolation,
@@ -417,7 +417,7 @@ class GammaTable:
         )
 
     # ---- internals -----------------------------------------------------------------------
-    def _nodal_values(self, g: float) -> np.ndarray:
+    def nodal_values(self, g: float) -> np.ndarray:
         """Gamma at the Re grid nodes for floor gap ``g`` (m), interpolated in ln(gap)."""
         gaps = self.floor_gaps
         lo, hi = gaps[0], gaps[-1]

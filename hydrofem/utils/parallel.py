@@ -39,17 +39,21 @@ from collections.abc import Callable, Generator, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
+from ..errors import SchedulerConnectionError
+from .deprecation import deprecated_keywords
 from .progress import Progress, report_progress, reporting, validated_weights
 from .validation import require_count
 
 __all__ = [
     "BACKEND_KINDS",
+    "EXECUTION_KEYWORDS",
     "SCHEDULER_TIMEOUT",
     "WORKER_ENVIRONMENT",
     "Backend",
+    "Execution",
     "Outcome",
-    "SchedulerConnectionError",
     "choose_backend",
+    "execution_from",
     "format_error",
     "pool_context",
     "reissue_warnings",
@@ -71,10 +75,6 @@ WORKER_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
 BACKEND_KINDS = ("serial", "processes", "dask-local", "dask")
 
 _ADDRESS = re.compile(r"(tcp|tls|ws|wss)://[^\s:/]+:\d{1,5}")
-
-
-class SchedulerConnectionError(ConnectionError, ValueError):
-    """The dask scheduler given with ``scheduler=`` could not be reached."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -155,6 +155,87 @@ def choose_backend(*, workers=None, scheduler=None, dask_local=None,
     if n_tasks is not None:
         n = min(n, n_tasks)
     return Backend("serial") if n <= 1 else Backend("processes", workers=n)
+
+
+@dataclass(frozen=True)
+class Execution:
+    """Where and how a job's independent tasks run, and whether it shows progress bars.
+
+    One object for :func:`hydrofem.solve`, :func:`hydrofem.sweep_floor_gaps` and
+    :func:`hydrofem.run_case` (as capytaine's ``BEMSolver(engine=...)``). Give at most one of
+    ``workers``, ``scheduler``, ``dask_local`` and ``backend``; none: local processes, one per
+    core (:func:`choose_backend`).
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local processes (>= 1); 1 runs in-process.
+    scheduler : str, optional
+        Address ``tcp://HOST:PORT`` (or tls/ws/wss) of a running dask scheduler.
+    dask_local : int, optional
+        Single-threaded worker processes of a temporary dask LocalCluster (>= 1).
+    progress : bool, optional
+        tqdm progress bars (default True).
+    backend : Backend, optional
+        An explicit backend instead of the three options above.
+
+    Raises
+    ------
+    ValueError
+        More than one backend option, a malformed address, a count < 1 or a non-bool
+        ``progress``.
+    """
+
+    workers: int | None = None
+    scheduler: str | None = None
+    dask_local: int | None = None
+    progress: bool = True
+    backend: Backend | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.progress, bool):
+            raise ValueError(f"progress must be True or False, got {self.progress!r}")
+        if self.backend is None:
+            self.backend_for()  # validates the options now, before any work
+            return
+        if not isinstance(self.backend, Backend):
+            raise ValueError(f"backend must be a hydrofem.utils.parallel.Backend, "
+                             f"got {self.backend!r}")
+        if any(v is not None for v in (self.workers, self.scheduler, self.dask_local)):
+            raise ValueError("give either backend or one of workers, scheduler, dask_local")
+
+    def backend_for(self, n_tasks: int | None = None) -> Backend:
+        """The :class:`Backend` to run ``n_tasks`` tasks on (see :func:`choose_backend`)."""
+        if self.backend is not None:
+            return self.backend
+        return choose_backend(workers=self.workers, scheduler=self.scheduler,
+                              dask_local=self.dask_local, n_tasks=n_tasks)
+
+
+#: The keywords that :class:`Execution` groups, as older signatures took them one by one.
+EXECUTION_KEYWORDS = ("workers", "scheduler", "dask_local", "progress", "backend")
+
+
+def execution_from(execution: Execution | None, deprecated: Mapping, where: str) -> Execution:
+    """The :class:`Execution` of a call: ``execution``, or one built from the deprecated
+    keywords of :data:`EXECUTION_KEYWORDS` (with a DeprecationWarning), or the default.
+
+    Raises
+    ------
+    ValueError
+        ``execution`` is not an Execution, or it is given with deprecated keywords.
+    TypeError
+        A keyword outside :data:`EXECUTION_KEYWORDS`.
+    """
+    if execution is not None and not isinstance(execution, Execution):
+        raise ValueError(f"execution must be a hydrofem.Execution, got {execution!r}")
+    old = deprecated_keywords(
+        where, deprecated, EXECUTION_KEYWORDS,
+        f"execution=hydrofem.Execution({', '.join(f'{k}=...' for k in deprecated)})",
+        execution is not None, stacklevel=4)
+    if old:
+        return Execution(**old)
+    return Execution() if execution is None else execution
 
 
 def pool_context():

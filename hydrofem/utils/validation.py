@@ -101,15 +101,6 @@ MAX_LENGTH = 1e-2
 _PREFIXES = ((1e-3, "mm"), (1e-6, "um"), (1e-9, "nm"))
 
 
-class GeometryError(ValueError):
-    """A geometry that could not be meshed or solved; the message names the geometry."""
-
-
-class SolverError(RuntimeError):
-    """The FEM's numerics failed on valid input (e.g. the reduced model of
-    :mod:`hydrofem.fem.reduced` did not reach its tolerance); the message says where."""
-
-
 def _did_you_mean(value: float, scale: float) -> str:
     """``"did you mean 10e-6 (10 um)?"``: ``value`` read in the SI prefix that brings it
     closest (in log scale) to ``scale``."""
