@@ -155,8 +155,8 @@ def _pruned(mat):
 
     K0, M and K1 share one sparsity pattern (:func:`csr_parts`), so M (velocity only) and K1
     (the axial coupling only) store mostly zeros: 78 % and 90 % of the pattern on the paper's
-    2.5D section. Their products with the basis run 3-7x faster without them, and give the
-    same numbers (only zero terms are left out).
+    2.5D section. Their products with the basis are cheaper without them and give the same
+    numbers (only zero terms are left out).
     """
     out = mat.copy()
     out.eliminate_zeros()

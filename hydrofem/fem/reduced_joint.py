@@ -94,20 +94,17 @@ class JointReducedModel(ReducedModel):
     """
 
     #: Direct checks per closing greedy step: over the (Re, kappa) plane one check at the
-    #: worst candidate was seen to pass (1.9e-7) while another table point was off by 1.4e-6
-    #: (tol 1e-6); the greedy stops when checks at three separated candidates all meet tol.
+    #: worst candidate can pass while another table point is off by more than tol, so the
+    #: greedy stops only when checks at three separated candidates all meet tol.
     checks = 3
-    #: One Taylor coefficient in Re per snapshot over (Re, kappa) (:data:`MOMENTS`). Two cut
-    #: the factorisations (paper air box, l_f = 10 um, J = 128: 11 instead of 14), but the
-    #: greedy then closed while a table point was 1.5e-6 off (tol 1e-6; 24 off-snapshot
-    #: checks, validation/benchmark_axial_reduced.py); stricter closing checks (0.1 tol)
-    #: took 17-20 factorisations, slower than one coefficient.
+    #: One Taylor coefficient in Re per snapshot over (Re, kappa) (:data:`MOMENTS`): with two
+    #: the greedy can close while a table point is off by more than tol (checked by
+    #: validation/benchmark_axial_reduced.py), and stricter closing checks cost more
+    #: factorisations than they save.
     moments = None
     #: The 2D space (kappas = [0]): one check closes the greedy along the Re axis, and with
-    #: three Taylor coefficients per snapshot one snapshot per greedy step is best (paper
-    #: section, l_f = 2 and 10 um, Re 1e-3 ... 1e2 x 41, tol 1e-8: 5 factorisations instead
-    #: of the whole-vector model's 9-10, errors 1.5e-11 and 3.5e-11 against uncondensed
-    #: umfpack; the coarse P3 test mesh: 4 instead of 8, 2.1e-9).
+    #: three Taylor coefficients per snapshot one snapshot per greedy step takes the fewest
+    #: factorisations (about half of the whole-vector model's) at the same accuracy.
     moments_2d, batch_2d = 3, 1
 
     def __init__(self, solver, reynolds, kappas, tol: float = DEFAULT_TOL,
@@ -157,7 +154,7 @@ class JointReducedModel(ReducedModel):
         mp = ngs.BilinearForm(trial[-1] * test[-1] * ngs.dx).Assemble()
         (data,), (cols, ptr, size) = csr_parts([mp.mat])
         self._mp = sps.csr_matrix((data, cols, ptr), shape=(size, size))[p][:, p].tocsr()
-        # X is real: a real LDL^T of it (NGSolve's, as the snapshots) is ~3x faster per
+        # X is real: a real LDL^T of it (NGSolve's, as the snapshots) is cheaper per
         # supremizer than that of the complex space's matrix; assembled on the real velocity
         # space (the same dofs as the first n_velocity ones of the space)
         x_mat, x_free = op.velocity_laplacian()

@@ -28,7 +28,7 @@ symbolic factorisation is reused through ``Update``). Without condensation the R
 stiffness/divergence block K and velocity mass M are assembled once and K - i Re M is formed in
 place (identical sparsity); with ``condense=True`` (the default, here and in FEMModel) the
 velocity bubbles are eliminated element by element, which requires a re-assembly per Re
-(~0.05 s for P4) but gives the pressure block non-zero pivots, so the pivot-free LDL^T does not
+but gives the pressure block non-zero pivots, so the pivot-free LDL^T does not
 break down (without it, P2 and P3 were seen to produce NaN; that case falls back to
 ``umfpack`` with a :class:`~hydrofem.errors.SolverFallbackWarning`). The defaults,
 :data:`DEFAULT_ORDER` = 4 and :data:`DEFAULT_CONDENSE` = True, are that safe combination
@@ -78,12 +78,12 @@ DEFAULT_CONDENSE = True
 #: Static condensation of the 2.5D operator (kappa > 0). Its LDL^T is unpinned and needs none
 #: (P3, P4, P5 on the paper's section: residual ~1e-14 without; P2 falls back to umfpack
 #: either way), and uncondensed its three affine parts are combined per (Re, kappa) in place
-#: instead of re-assembled: one 2.5D solve of the paper's section (P4) took 1.6x the 2D solve
-#: instead of 1.9x, with Gamma equal to 3e-14 (validation/benchmark_fem.py).
+#: instead of re-assembled, with Gamma equal to the condensed one to 3e-14 (the cost ratio to
+#: the 2D solve: validation/benchmark_fem.py).
 CONDENSE_AXIAL = False
 #: Default steps of iterative refinement after each 2.5D direct solve (kappa > 0). The 2D solve
-#: (kappa = 0) keeps today's single correction by default: bit-for-bit the earlier Gamma and
-#: speed; refinement=2 moves it by ~1.5e-7 on the paper's graded corner mesh (LDL^T round-off).
+#: (kappa = 0) keeps a single correction by default; refinement=2 moves its Gamma by ~1.5e-7
+#: on the paper's graded corner mesh (LDL^T round-off).
 DEFAULT_REFINEMENT = 2
 #: Relative residual ||A x|| / ||A l|| (free dofs) below which refinement stops early.
 REFINED_RESIDUAL = 1e-12

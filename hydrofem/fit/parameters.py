@@ -1,8 +1,5 @@
-"""The parameters :func:`hydrofem.fit_spectrum` can fit (names, units, descriptions).
-
-Apart from :mod:`hydrofem.fit` (which imports scipy.stats and scipy.signal) so that the command
-line can list them in ``hydrofem fit --help`` without importing the fitting stack.
-"""
+"""The parameters :func:`hydrofem.fit_spectrum` can fit (names, units, descriptions); the
+command line lists them in ``hydrofem fit --help``."""
 
 #: Every parameter name, its unit and its description.
 PARAMETERS = {

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.stats import chi2
 
 from .model import PARAMETERS
 
@@ -67,6 +66,8 @@ class FitResult:
 
     @property
     def p_value(self) -> float:
+        from scipy.stats import chi2  # scipy.stats loads only when a fit is judged
+
         return float(chi2.sf(self.deviance, self.degrees_of_freedom))
 
     @property

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import curve_fit, minimize_scalar
-from scipy.signal import find_peaks
 
 from ..physics.constants import BOLTZMANN
 
 
 def lorentzian_peaks(f, psd, max_peaks: int = 12):
     """[(f_peak Hz, Q, area)] of the most prominent peaks, by frequency (failed fits dropped)."""
+    from scipy.signal import find_peaks  # scipy.signal loads only when a fit is seeded
+
     logp = np.log(np.maximum(psd, np.min(psd[psd > 0])))
     width = max(3, len(f) // 2000)
     smooth = np.convolve(logp, np.ones(width) / width, mode="same")

@@ -15,6 +15,7 @@ from ..hydrodynamics import SaderBlade
 from ..physics.timedomain import static_compliance
 from ..study.pipeline import INITIAL_DEFLECTION, gap_label
 from ..utils.io import save_dataset, write_json
+from . import plotting
 from .summary import summary_dict, summary_markdown
 
 __all__ = ["OVERLAY_LABEL", "write_axial_relief_figure", "write_data_files", "write_figures",
@@ -73,11 +74,10 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
     (the same floor gaps and x0), drawn dashed in the same colours into the same figures,
     labelled :data:`OVERLAY_LABEL` (``hydrofem reproduce``: one set of figures compares the 2D
     FEM, the FEM with axial flow and the theory)."""
-    from .plotting import floor_gap_colours, plot_spectrum
 
     case = results.case
     _check_overlay(results, overlay)
-    colours = floor_gap_colours(results.floor_gaps)
+    colours = plotting.floor_gap_colours(results.floor_gaps)
     names = []
     for x0 in results.x0:
         tag = f"x0-{x0:g}"
@@ -86,14 +86,14 @@ def write_figures(results, directory: Path, prefix: str = "", gamma_figure: bool
         names.append(_ringdown(results, x0, unbounded, models,
                                directory / f"{prefix}ringdown_{tag}.png"))
         name = f"{prefix}spectrum_{tag}.png"
-        plot_spectrum(_sampled(results, None, x0), directory / name,
-                      title=_title(case, x0) + " (noise spectrum)",
-                      comparison={label: _sampled(run, g, x0) for label, (run, g, _) in
-                                  models.items()},
-                      label="Sader blade (theory)",
-                      colours={label: colours[g] for label, (_, g, _) in models.items()},
-                      linestyles={label: "--" if dashed else "-"
-                                  for label, (_, _, dashed) in models.items()})
+        plotting.plot_spectrum(_sampled(results, None, x0), directory / name,
+                               title=_title(case, x0) + " (noise spectrum)",
+                               comparison={label: _sampled(run, g, x0) for label, (run, g, _) in
+                                           models.items()},
+                               label="Sader blade (theory)",
+                               colours={label: colours[g] for label, (_, g, _) in models.items()},
+                               linestyles={label: "--" if dashed else "-"
+                                           for label, (_, _, dashed) in models.items()})
         names.append(name)
         name = f"{prefix}closeup_{tag}.png"
         _closeup(results, x0, models, directory / name,
@@ -127,7 +127,6 @@ def write_axial_relief_figure(results, path: Path):
     shows too (:func:`hydrofem.fem.exact.concentric_cylinder_axial_gamma`, R/a = 20,
     Re = 0.01, kappa = 0.1: Gamma' x 1.18; kappa = 0.8: Gamma'' x 1.23)."""
     from ..physics.modal import mode_wavenumbers
-    from .plotting import floor_gap_colours, plot_axial_relief
 
     case, table = results.case, results.axial_table
     if table is None:
@@ -138,7 +137,7 @@ def write_axial_relief_figure(results, path: Path):
     modes = _relief_modes(case.n_modes)
     kappa = mode_wavenumbers(case.beam, case.n_modes)[np.array(modes) - 1]
     gaps = sorted(results.floor_gaps, reverse=True)
-    colours = floor_gap_colours(gaps)
+    colours = plotting.floor_gap_colours(gaps)
     curves = {}
     for g in gaps:
         model = table.at_floor_gap(g)
@@ -150,7 +149,7 @@ def write_axial_relief_figure(results, path: Path):
                 ratio, colours[g], ls)
     title = (f"{case.name}: axial flow, "
              r"$\Gamma(\mathrm{Re}, \kappa_n) / \Gamma(\mathrm{Re}, 0)$ part by part")
-    return plot_axial_relief(re, curves, path, title=title)
+    return plotting.plot_axial_relief(re, curves, path, title=title)
 
 
 def _check_overlay(results, overlay) -> None:
@@ -184,45 +183,41 @@ def _sampled(results, floor_gap, x0: float):
 
 
 def _title(case, x0: float) -> str:
-    from .plotting import x0_text
 
-    return f"{case.name}: {case.fluid.name}, {x0_text(x0)}"
+    return f"{case.name}: {case.fluid.name}, {plotting.x0_text(x0)}"
 
 
 def _ringdown(results, x0: float, unbounded, models: dict, path: Path) -> str:
     """The ring-downs at ``x0`` (paper Figs. 2a-5a) of ``models`` (:func:`_fem_curves`) and
     the unbounded reference ``unbounded`` (Sader's blade); the file name."""
-    from .plotting import THEORY_COLOUR, floor_gap_colours, plot_ringdowns
 
     case = results.case
-    colours = floor_gap_colours(results.floor_gaps)
+    colours = plotting.floor_gap_colours(results.floor_gaps)
     curves = {label: (run.fem[(g, x0)].ringdown, colours[g], "--" if dashed else "-")
               for label, (run, g, dashed) in models.items()}
-    curves["Sader blade (theory)"] = (unbounded.ringdown, THEORY_COLOUR)
+    curves["Sader blade (theory)"] = (unbounded.ringdown, plotting.THEORY_COLOUR)
     force = INITIAL_DEFLECTION / static_compliance(case.beam, x0, case.n_modes)  # F0, N
     inset = (0.0, 3.0) if unbounded.peaks[0].quality_factor > 5 else None
-    plot_ringdowns(results.times, curves, force, case.temperature, results.tau1, path,
-                   title=_title(case, x0) + " (ring-down, autocorrelation)", inset=inset)
+    plotting.plot_ringdowns(results.times, curves, force, case.temperature, results.tau1, path,
+                            title=_title(case, x0) + " (ring-down, autocorrelation)", inset=inset)
     return path.name
 
 
 def write_gamma_figure(table, path: Path, title: str):
     """Gamma' and Gamma'' of a :class:`~hydrofem.tables.GammaTable` (its nodes, one colour per
     floor gap) beside Sader's blade (black); ``hydrofem run`` and ``hydrofem gamma`` draw it."""
-    from .plotting import plot_gamma
 
     re = np.geomspace(table.reynolds[0], table.reynolds[-1], 200)
     nodes = {float(g): (np.asarray(table.reynolds), np.asarray(table.values[i]))
              for i, g in enumerate(table.floor_gaps)}
-    return plot_gamma(re, nodes, path, title=title,
-                      theory={"Sader blade (unbounded, zero thickness)": SaderBlade().gamma(re)})
+    theory = {"Sader blade (unbounded, zero thickness)": SaderBlade().gamma(re)}
+    return plotting.plot_gamma(re, nodes, path, title=title, theory=theory)
 
 
 def _closeup(results, x0: float, models: dict, path: Path, title: str):
     """Evaluate the spectra of the unbounded reference and of ``models`` (:func:`_fem_curves`:
     markers, dashed lines for the overlay) round the first peak and draw the close-up (paper
     Fig. 3)."""
-    from .plotting import THEORY_COLOUR, floor_gap_colours, plot_closeup
 
     unbounded = results.unbounded[x0]
     f_p = unbounded.peaks[0].frequency
@@ -238,8 +233,8 @@ def _closeup(results, x0: float, models: dict, path: Path, title: str):
             note = (f"first peak (blade) at {f_p * 1e-6:.3g} MHz: below the Gamma table\n"
                     f"(Re >= {re_lo:.3g}, f >= {f_table * 1e-6:.3g} MHz); lower [table] re_min")
     f = np.linspace(f_lo, f_p + 1.5 * half, 600)
-    curves = {"Sader blade (theory)": (results.psd_at(None, x0, f), THEORY_COLOUR, "line")}
-    colours = floor_gap_colours(results.floor_gaps)
+    curves = {"Sader blade (theory)": (results.psd_at(None, x0, f), plotting.THEORY_COLOUR, "line")}
+    colours = plotting.floor_gap_colours(results.floor_gaps)
     for label, (run, g, dashed) in models.items():
         curves[label] = (run.psd_at(g, x0, f), colours[g], "dashed" if dashed else "markers")
-    return plot_closeup(f, curves, path, title, note=note)
+    return plotting.plot_closeup(f, curves, path, title, note=note)

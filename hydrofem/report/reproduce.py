@@ -24,8 +24,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import time
 from collections.abc import Mapping
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -38,7 +40,7 @@ from ..study.case import as_case
 from ..study.pipeline import gap_label, table_requests
 from ..tables.prefetch import prefetch
 from ..utils.io import atomic_output_dir, check_output_path, to_jsonable
-from ..utils.parallel import Execution, serial_blas
+from ..utils.parallel import Execution, pool_context, serial_blas
 from ..utils.units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
 from ..version import __version__
 from . import paper
@@ -179,22 +181,38 @@ class Report:
 
         A case's axial-flow run (``"<case name>-axial"``) is drawn dashed into the figures of
         its 2D case (:func:`~hydrofem.report.figures.write_figures` with ``overlay``) and has
-        only its data files of its own (results.nc, summaries)."""
+        only its data files of its own (results.nc, summaries). The cases are written in a
+        pool of processes, one case each: drawing the figures is most of a warm report's
+        time, and the cases are independent."""
         out = Path(out_dir)
+        cases = [(name, results, self.results.get(name + AXIAL_SUFFIX))
+                 for name, results in self.results.items()
+                 if not (name.endswith(AXIAL_SUFFIX)
+                         and name[:-len(AXIAL_SUFFIX)] in self.results)]
         names = []
         with atomic_output_dir(out) as tmp:
-            for name, results in self.results.items():
-                if name.endswith(AXIAL_SUFFIX) and name[:-len(AXIAL_SUFFIX)] in self.results:
-                    continue  # written with its 2D case
-                axial = self.results.get(name + AXIAL_SUFFIX)
-                names += write_figures(results, tmp, f"{name}_", gamma_figure=False,
-                                       overlay=axial)
-                names += write_data_files(results, tmp, f"{name}_")
-                if axial is not None:
-                    names += write_data_files(axial, tmp, f"{name}{AXIAL_SUFFIX}_")
+            columns = (*zip(*cases, strict=True), [tmp] * len(cases))
+            workers = min(len(cases), os.cpu_count() or 1)
+            if workers <= 1:  # a pool of one only adds a process start
+                for written in map(_write_case, *columns):
+                    names += written
+            else:
+                with ProcessPoolExecutor(workers, mp_context=pool_context()) as pool:
+                    for written in pool.map(_write_case, *columns):
+                        names += written
             (tmp / "report.md").write_text(self.to_markdown(), encoding="utf-8")
             (tmp / "report.json").write_text(self.to_json(), encoding="utf-8")
         return [out / n for n in [*names, "report.md", "report.json"]]
+
+
+def _write_case(name: str, results, axial, directory: Path) -> list[str]:
+    """The files of one case of the report in ``directory``: its figures (with its axial-flow
+    run ``axial`` drawn in, if any) and data files, and the axial run's data files."""
+    names = write_figures(results, directory, f"{name}_", gamma_figure=False, overlay=axial)
+    names += write_data_files(results, directory, f"{name}_")
+    if axial is not None:
+        names += write_data_files(axial, directory, f"{name}{AXIAL_SUFFIX}_")
+    return names
 
 
 # --------------------------------------------------------------------------------------------

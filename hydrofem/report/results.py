@@ -276,9 +276,8 @@ class StoredSpectrum:
 
 class _StoredResult(ModelResult):
     """A :class:`ModelResult` read from the Dataset: the peaks and time series as stored, the
-    spectrum evaluated on first access (``build()``; the coupled spectrum of an axial-flow
-    view costs ~0.1 s, and what reads only the peaks, e.g. the reproduce report's tables,
-    never pays it)."""
+    spectrum evaluated on first access (``build()``: what reads only the peaks, e.g. the
+    reproduce report's tables, never evaluates a coupled spectrum again)."""
 
     def __init__(self, build, **fields):
         self.__dict__["_build"] = build

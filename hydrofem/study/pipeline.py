@@ -90,7 +90,7 @@ def model_result(case: Case, model, x0: float, *, times=None, timeseries: bool =
         Ring-down times in s (default: :func:`hydrofem.physics.timedomain.ringdown_times` of the
         model's own first peak).
     timeseries : bool
-        Compute C(t) and W(x0, t) (the slow part: one cosine transform, ~0.3 s).
+        Compute C(t) and W(x0, t) (the costly part: one cosine transform).
     label, floor_gap
         Recorded in the result.
     timings : dict, optional

@@ -1,8 +1,8 @@
 """Tabulated hydrodynamic functions Gamma(Re, floor gap) of a beam cross-section in a box.
 
-A FEM solve of the 2D unsteady Stokes problem costs ~0.1-0.3 s per Reynolds number, while a
-noise spectrum needs Gamma at thousands of frequencies. :class:`GammaTable` therefore solves
-once on a grid of Re (and of floor gaps), caches the result on disk and interpolates;
+A FEM solve of the 2D unsteady Stokes problem is a sparse factorisation per Reynolds number,
+while a noise spectrum needs Gamma at thousands of frequencies. :class:`GammaTable` therefore
+solves once on a grid of Re (and of floor gaps), caches the result on disk and interpolates;
 ``GammaTable.at_floor_gap`` gives a :class:`GammaTableModel`, a hydrodynamic model for one
 floor gap.
 

@@ -141,8 +141,8 @@ def cache_filename(readable_parts: list[str], key: str, suffix: str = ".nc") -> 
 
 def hydrofem_version() -> str:
     """Installed hydrofem version, or ``"0+unknown"`` when running from a source tree
-    (``hydrofem.__version__``, read once from the package metadata at import: every
-    GammaTable records it, ~1 ms a metadata read)."""
+    (``hydrofem.__version__``, read once from the package metadata at import; every
+    GammaTable records it)."""
     from ..version import __version__
 
     return __version__

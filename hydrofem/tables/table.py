@@ -380,7 +380,8 @@ class GammaTable:
 
     # ---- persistence ---------------------------------------------------------------------
     def save(self, path) -> Path:
-        """Write the table to ``path``: netCDF (``.nc``, h5netcdf engine) or ``.npz``.
+        """Write the table to ``path``: netCDF (``.nc``, engine
+        :data:`~hydrofem.utils.io.NETCDF_ENGINE`) or ``.npz``.
 
         All values are stored exactly (float64 real and imaginary parts); :meth:`load` returns
         a bit-identical table.

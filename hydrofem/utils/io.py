@@ -258,8 +258,10 @@ def write_csv(path, header: list[str], rows: Iterable) -> Path:
 # --------------------------------------------------------------------------------------------
 # netCDF
 # --------------------------------------------------------------------------------------------
-#: The one netCDF engine: h5netcdf writes netCDF-4/HDF5 files that netCDF-C (netCDF4) reads too.
-NETCDF_ENGINE = "h5netcdf"
+#: The one netCDF engine: netCDF4-python, the netCDF-C library's own Python interface. Its
+#: netCDF-4/HDF5 files read the same with h5netcdf (tests/test_io.py), and it writes and reads a
+#: study's Dataset several times faster than h5netcdf.
+NETCDF_ENGINE = "netcdf4"
 
 
 def save_dataset(ds, path) -> Path:

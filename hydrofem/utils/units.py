@@ -34,7 +34,7 @@ _NUMBER_UNIT = re.compile(r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([^\d\
 
 
 def _registry():
-    """The one pint UnitRegistry (built on first use: importing pint costs ~0.3 s)."""
+    """The one pint UnitRegistry (built on first use: only unit strings need pint)."""
     global _REGISTRY
     if _REGISTRY is None:
         import pint
