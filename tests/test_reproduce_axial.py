@@ -176,7 +176,7 @@ def test_report_files_draw_each_axial_run_into_its_2d_figures(coarse_air, tmp_pa
         monkeypatch.setattr(plotting, name, kept(getattr(plotting, name)))
     report = Report(tables=(), results={"a": two_d, "a-axial": axial})
     out = tmp_path / "rep"
-    paths = report.write(out)
+    paths = report.write(out, workers=1)  # in this process: the figures are kept above
     names = [p.name for p in paths]
     assert names == ["a_ringdown_x0-0.25.png", "a_spectrum_x0-0.25.png",
                      "a_closeup_x0-0.25.png", "a_results.nc", "a_summary.json",
@@ -207,3 +207,18 @@ def test_cases_of_one_name_are_refused_before_any_work(tmp_path):
     with pytest.raises(ValueError, match="different names"):  # files of one prefix
         reproduce(tmp_path / "r", progress=False, air="paper-air", water="paper-air")
     assert not (tmp_path / "r").exists()
+
+
+def test_report_files_are_the_same_from_the_pool_and_in_process(coarse_air, tmp_path):
+    """The pool of Report.write writes the files one process writes, in the same order, and
+    refuses a worker count that is no positive integer."""
+    two_d, axial = coarse_air
+    report = Report(tables=(), results={"a": two_d, "a-axial": axial})
+    alone = [p.name for p in report.write(tmp_path / "one", workers=1)]
+    pooled = [p.name for p in report.write(tmp_path / "two", workers=2)]
+    assert pooled == alone
+    for name in alone:
+        if name.endswith(".json") or name.endswith(".md"):
+            assert (tmp_path / "two" / name).read_text() == (tmp_path / "one" / name).read_text()
+    with pytest.raises(ValueError, match="workers"):
+        report.write(tmp_path / "bad", workers=0)

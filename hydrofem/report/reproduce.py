@@ -42,6 +42,7 @@ from ..tables.prefetch import prefetch
 from ..utils.io import atomic_output_dir, check_output_path, to_jsonable
 from ..utils.parallel import Execution, pool_context, serial_blas
 from ..utils.units import HZ_TO_KHZ, HZ_TO_MHZ, M_TO_NM, M_TO_UM, PSD_TO_NM2_PER_GHZ
+from ..utils.validation import require_count
 from ..version import __version__
 from . import paper
 from .figures import write_data_files, write_figures
@@ -175,15 +176,18 @@ class Report:
                 "timings_s": dict(self.timings)}
         return json.dumps(data, indent=2, allow_nan=False) + "\n"
 
-    def write(self, out_dir) -> list[Path]:
+    def write(self, out_dir, workers: int | None = None) -> list[Path]:
         """Write every case's files (prefixed ``"<case name>_"``), ``report.md`` and
         ``report.json`` atomically; the paths written.
 
         A case's axial-flow run (``"<case name>-axial"``) is drawn dashed into the figures of
         its 2D case (:func:`~hydrofem.report.figures.write_figures` with ``overlay``) and has
-        only its data files of its own (results.nc, summaries). The cases are written in a
-        pool of processes, one case each: drawing the figures is most of a warm report's
-        time, and the cases are independent."""
+        only its data files of its own (results.nc, summaries). The cases are written by a pool
+        of processes, one case each: drawing the figures is most of a warm report's time, and
+        the cases are independent.
+        ``workers``: processes of the pool (default: the machine's cores; 1: in this process).
+        """
+        workers = (os.cpu_count() or 1) if workers is None else require_count("workers", workers)
         out = Path(out_dir)
         cases = [(name, results, self.results.get(name + AXIAL_SUFFIX))
                  for name, results in self.results.items()
@@ -192,14 +196,14 @@ class Report:
         names = []
         with atomic_output_dir(out) as tmp:
             columns = (*zip(*cases, strict=True), [tmp] * len(cases))
-            workers = min(len(cases), os.cpu_count() or 1)
+            workers = min(len(cases), workers)
             if workers <= 1:  # a pool of one only adds a process start
-                for written in map(_write_case, *columns):
-                    names += written
+                written = map(_write_case, *columns)
             else:
                 with ProcessPoolExecutor(workers, mp_context=pool_context()) as pool:
-                    for written in pool.map(_write_case, *columns):
-                        names += written
+                    written = list(pool.map(_write_case, *columns))
+            for case_names in written:
+                names += case_names
             (tmp / "report.md").write_text(self.to_markdown(), encoding="utf-8")
             (tmp / "report.json").write_text(self.to_json(), encoding="utf-8")
         return [out / n for n in [*names, "report.md", "report.json"]]
@@ -208,8 +212,9 @@ class Report:
 def _write_case(name: str, results, axial, directory: Path) -> list[str]:
     """The files of one case of the report in ``directory``: its figures (with its axial-flow
     run ``axial`` drawn in, if any) and data files, and the axial run's data files."""
-    names = write_figures(results, directory, f"{name}_", gamma_figure=False, overlay=axial)
-    names += write_data_files(results, directory, f"{name}_")
+    prefix = f"{name}_"
+    names = write_figures(results, directory, prefix, gamma_figure=False, overlay=axial)
+    names += write_data_files(results, directory, prefix)
     if axial is not None:
         names += write_data_files(axial, directory, f"{name}{AXIAL_SUFFIX}_")
     return names
