@@ -330,17 +330,23 @@ def test_every_command_takes_quiet(tmp_path):
         assert proc.returncode == 0 and "--quiet" in proc.stdout, command
 
 
-def test_readme_api_snippet_uses_the_cli_grid_and_solve_counts_match():
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    call = re.search(r"reynolds_grid\(([^)]*)\)\)\s+# cached", readme)
+def test_docs_table_snippet_uses_the_cli_grid_and_solve_counts_match():
+    # The FEM table example moved from the README into the user guide, the solve count into
+    # the performance page; both still describe the built-in paper-air case.
+    guide = (ROOT / "docs" / "user" / "box-and-floor-gap.md").read_text(encoding="utf-8")
+    call = re.search(r"reynolds_grid\(([^)]*)\)\)\s+# cached", guide)
+    assert call, "the user guide builds the paper's Gamma table with reynolds_grid(...)"
     from hydrofem.tables import reynolds_grid
 
     snippet = reynolds_grid(*(float(v) for v in call[1].split(",")))
     case = load_case("paper-air")
     np.testing.assert_array_equal(snippet, case.reynolds_grid())
-    # the solve count the README states for the paper's table must be that of the case
-    stated = re.findall(r"the paper's Gamma table \((\d+) solves\)", readme)
-    assert stated, "the README states the paper's Gamma table's solve count"
+    # the solve count the docs state for the paper's table must be that of the case
+    pages = [ROOT / "README.md", ROOT / "docs" / "performance.md", *(ROOT / "docs").rglob("*.md")]
+    text = "\n".join(p.read_text(encoding="utf-8") for p in dict.fromkeys(pages)
+                      if "_build" not in p.parts)
+    stated = re.findall(r"the paper's Gamma table \((\d+) solves\)", text)
+    assert stated, "the performance page states the paper's Gamma table's solve count"
     for count in stated:
         assert int(count) == len(case.floor_gaps) * case.reynolds_grid().size
 

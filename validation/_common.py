@@ -48,6 +48,11 @@ def _in_ipython() -> bool:
     return ipython is not None and ipython.get_ipython() is not None
 
 
+def _in_kernel() -> bool:
+    """Inside a Jupyter kernel (ipykernel), where outputs are displayed in the notebook."""
+    return _in_ipython() and "ipykernel" in sys.modules
+
+
 if not _in_ipython():
     matplotlib.use("Agg")
 
@@ -59,12 +64,28 @@ def output_dir() -> pathlib.Path:
     return out
 
 
-def save_figure(fig, name: str, dpi: int = 120) -> pathlib.Path:
-    """Lay out ``fig`` and write it to ``OUT / name``; return the path."""
+def save_figure(fig, name: str, dpi: int = 120) -> pathlib.Path | None:
+    """Lay out ``fig`` and write it to ``OUT / name``; return the path.
+
+    In a Jupyter kernel (the docs gallery, a notebook) it displays the written PNG instead and
+    returns ``None``, so that a cell ending in ``save_figure(...)`` shows the figure, not the
+    path: whatever the matplotlib backend (CI exports ``MPLBACKEND=Agg``, which the kernel
+    inherits) and also for a figure that pyplot does not manage (``hydrofem.report.plotting``
+    builds ``Figure`` objects directly). The figure is then closed, so that the inline backend
+    does not show it a second time."""
     path = output_dir() / name
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
-    return path
+    if not _in_kernel():
+        return path
+    import matplotlib.pyplot as plt
+    from IPython.display import Image, display
+
+    # savefig appends ".png" to a name without a suffix (the default format)
+    shown = path if path.suffix else path.with_name(path.name + ".png")
+    display(Image(filename=str(shown)))
+    plt.close(fig)
+    return None
 
 
 def script_parser(doc: str, *, quick: bool = True) -> argparse.ArgumentParser:

@@ -34,7 +34,8 @@ def register(subparsers) -> None:
     p.add_argument("--averages", type=float, default=None, metavar="K",
                    help="number of averaged segments (default: from the file)")
     p.add_argument("--free", default="tension,scale,background", metavar="NAMES",
-                   help=f"comma-separated free parameters from {', '.join(PARAMETERS)}")
+                   help=f"comma-separated free parameters from {', '.join(PARAMETERS)} "
+                        "(default: tension,scale,background)")
     p.add_argument("--range", default=None, metavar="LO:HI", help="frequency range in Hz")
     p.add_argument("--model", default=None, choices=sorted(MODELS) + ["table"],
                    help="hydrodynamic model (default: table if floor_gap is free, "
@@ -42,7 +43,9 @@ def register(subparsers) -> None:
     p.add_argument("--table", default=None, metavar="FILE", help="a saved Gamma table (.nc)")
     p.add_argument("--psd-unit", type=float, default=1.0, metavar="F",
                    help="factor from the file's PSD unit to the fitted unit (default 1)")
-    p.add_argument("--method", default="mle", choices=("mle", "wls"))
+    p.add_argument("--method", default="mle", choices=("mle", "wls"),
+                   help="Gamma(K) maximum likelihood, or weighted least squares on blocks of "
+                        "bins (default: mle)")
     p.add_argument("--bootstrap", type=int, default=0, metavar="N",
                    help="parametric-bootstrap refits (default 0)")
     add_workers_argument(p)

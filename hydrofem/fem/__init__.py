@@ -4,16 +4,16 @@ Importing this package does not import ngsolve/netgen; they are loaded on the fi
 
 Public API
 ----------
-Rectangle, Circle, Polygon : cross-sections (SI lengths)
-Box : the container (wall and floor gaps in m), ``Box.suggest(beam, fluid)``
-FEMModel : ``FEMModel(section, box, **discretisation).gamma(re, axial_wavenumber=0.0)``
-    (kappa = k b > 0: 2.5D, with axial flow),
-    ``FEMModel.from_mesh(mesh, width, length_unit=1.0)`` (mesh coordinates x length_unit = m)
-Discretisation : mesh/solver parameters
-ReducedTableFEMModel : the default table factory: 2D and axial tables from the reduced model
-box_sensitivity : relative change of Gamma when the box is enlarged
-concentric_cylinder_gamma, concentric_cylinder_axial_gamma, unbounded_cylinder_gamma,
-    squeeze_film_damping : exact references
+* Rectangle, Circle, Polygon: cross-sections (SI lengths);
+* Box: the container (wall and floor gaps in m), ``Box.suggest(beam, fluid)``;
+* FEMModel: ``FEMModel(section, box, **discretisation).gamma(re, axial_wavenumber=0.0)``
+  (kappa = k b > 0: 2.5D, with axial flow),
+  ``FEMModel.from_mesh(mesh, width, length_unit=1.0)`` (mesh coordinates x length_unit = m);
+* Discretisation: mesh/solver parameters;
+* ReducedTableFEMModel: the default table factory: 2D and axial tables from the reduced model;
+* box_sensitivity: relative change of Gamma when the box is enlarged;
+* concentric_cylinder_gamma, concentric_cylinder_axial_gamma, unbounded_cylinder_gamma,
+  squeeze_film_damping: exact references.
 """
 
 from .exact import (

@@ -483,7 +483,7 @@ class BoxSensitivity:
     gamma_larger : ndarray of complex
         Gamma in the box with both gaps multiplied by ``factor``.
     relative_change : ndarray
-        |gamma_larger - gamma| / |gamma|.
+        ``|gamma_larger - gamma| / |gamma|``.
     """
 
     reynolds: np.ndarray

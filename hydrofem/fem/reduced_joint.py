@@ -16,7 +16,7 @@ Appl. Mech. Engrg. 196, 1244 (2007)) and Ballarin et al. (Int. J. Numer. Meth. E
   vector p_i adds X^{-1} B0^T p_i and X^{-1} B1^T p_i to V_U. Then the supremizer
   X^{-1} B(ka)^T p of every p in V_p lies in V_U for every ka, so the reduced inf-sup constant
 
-      beta_r(ka) = min_{p in V_p} max_{v in V_U} (B(ka) v, p) / (|v|_X |p|_{M_p})     (eq. J1)
+      ``beta_r(ka) = min_{p in V_p} max_{v in V_U} (B(ka) v, p) / (|v|_X |p|_{M_p})``   (eq. J1)
 
   is at least the discrete one of the full space (it only falls towards it as V_p grows);
 - the reduced system is blockdiag(V_U, V_p)^T A(Re, ka) blockdiag(V_U, V_p) with real bases,

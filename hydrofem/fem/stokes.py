@@ -20,8 +20,8 @@ with the lifting ``lift`` (e_y on the section dofs, zero elsewhere) as test func
 
 which equals the traction integral for the exact solution (integration by parts; on a rigid
 boundary the pseudo-traction grad u . n equals the full viscous traction) and converges at the
-rate of the energy error squared. Equivalently, with v = conj(u): Gamma' = (1/pi) int |u|^2,
-Gamma'' = (1/(pi Re)) int |grad u|^2 (a-units; eq. N4), used as a cross-check in the tests.
+rate of the energy error squared. Equivalently, with v = conj(u): ``Gamma' = (1/pi) int |u|^2``,
+``Gamma'' = (1/(pi Re)) int |grad u|^2`` (a-units; eq. N4), used as a cross-check in the tests.
 
 The matrix is complex symmetric and factorised by NGSolve's LDL^T ``sparsecholesky`` (the
 symbolic factorisation is reused through ``Update``). Without condensation the Re-independent
@@ -40,7 +40,7 @@ pressure dof, which leaves the velocity and the force unchanged.
 Axial flow (2.5D). For a deflection W e^{ikx} along the beam axis x the fluid fields are
 u(y, z) e^{ikx}, u_x(y, z) e^{ikx}, p(y, z) e^{ikx}: three velocity components on the section
 mesh and d/dx -> ik in the gradient and the divergence. With the axial unknown w = i u_x (and
-the test function likewise) the weak form is complex symmetric,
+the test function likewise) the weak form is complex symmetric::
 
     R = int( grad u : grad v + grad w . grad w' - p div v - q div u
              - ka (p w' + q w) + (ka^2 - i Re) (u . v + w w') ),  ka = k a = kappa/2 (eq. N5)
@@ -49,7 +49,7 @@ i.e. K0 + ka K1 + (ka^2 - i Re) M. Here ``ka`` is the axial wavenumber k in unit
 half-width a = b/2, the FEM's length unit: half of the paper's kappa = k b (van Eysden & Sader
 2007), which every public interface takes. The force is
 eq. N3 with the same lifting (w = 0 on the section: the beam does not move axially); the
-energy identity becomes Gamma = (1/pi) int |U|^2 + i (int |grad U|^2 + ka^2 int |U|^2)/(pi Re)
+energy identity becomes ``Gamma = (1/pi) int |U|^2 + i (int |grad U|^2 + ka^2 int |U|^2)/(pi Re)``
 with U = (u, w) (eq. N4). For k > 0 the pressure has no null space and is not pinned (pinning
 would be an O(1e-5) error); at k = 0, w decouples and vanishes identically, so the 2D operator
 (u, p) is eq. N5 restricted to w = 0: one form, two spaces, and the 2D solve is unchanged.

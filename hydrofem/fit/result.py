@@ -76,7 +76,7 @@ class FitResult:
         return self.model.beam_with(self.values["tension"], self.values["youngs_modulus"])
 
     def correlated_pairs(self, threshold: float = CORRELATION_WARNING):
-        """[(name_i, name_j, rho)] with |rho| > threshold."""
+        """``[(name_i, name_j, rho)]`` with ``|rho| > threshold``."""
         out = []
         for i in range(len(self.free)):
             for j in range(i):

@@ -6,7 +6,7 @@ J. Appl. Phys. 101, 044908 (2007), tabulated the hydrodynamic function of a zero
 blade of width b in unbounded fluid deflecting as W e^{ikx} along its axis, for
 kappa = k b = 0 ... 20 and log10 Re_ves = -4 ... 4, with **Re_ves = rho omega b^2 / mu = 4 Re**
 (Re = rho omega b^2 / (4 mu) is Sader's and this package's). Their kappa = 0 column is Sader's
-(1998) blade (agreement ~1e-4 in |Gamma|, tests/test_hydrodynamics.py).
+(1998) blade (agreement ~1e-4 in ``|Gamma|``, tests/test_hydrodynamics.py).
 
 Data: ``data/van_eysden_sader_2007.csv``, copied unchanged from the transcription in the public
 repository MicrosystemsLab/PiezoD (``matlab/PiezoD/cantileverPiezoelectric.m``, arrays

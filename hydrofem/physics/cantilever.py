@@ -10,7 +10,7 @@ free end at x = 1 (W'' = W''' = 0), an untensioned beam has the modes
 
 with l = lambda_n the roots of 1 + cos(l) cosh(l) = 0 (1.87510, 4.69409, 7.85476, ...), and
 omega_n = lambda_n^2 sqrt(E I / (rho_s A L^4)). This textbook shape has int_0^1 phi_n^2 dx = 1
-exactly and |phi_n(1)| = 2, so the modal spring constant at the free tip is
+exactly and ``|phi_n(1)| = 2``, so the modal spring constant at the free tip is
 k_n(1) = m omega_n^2 / 4 = lambda_n^4 E I / (4 L^3); for n = 1, 3.0906 E I / L^3, 3 % above the
 static tip stiffness 3 E I / L^3.
 

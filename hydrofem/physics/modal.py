@@ -27,8 +27,8 @@ confined to within ~ b (or the box size, if smaller) of the clamps, where the de
 vanishes like x^2.
 
 Modal equations. With W(x, t) = sum_n q_n(t) phi_n(x) and, per unit length, the fluid force
-F = (pi/4) rho_f omega^2 b^2 Gamma W for each harmonic (README conventions, e^{-i omega t}),
-Galerkin projection on phi_m gives the modal hydrodynamic matrix
+F = (pi/4) rho_f omega^2 b^2 Gamma W for each harmonic (e^{-i omega t}; the conventions page
+of the docs), Galerkin projection on phi_m gives the modal hydrodynamic matrix
 
     Gamma_nm(omega) = sum_j c_nj c_mj Gamma(omega, kappa_j) / 2,                        (M3)
 

@@ -196,7 +196,7 @@ def summary_text(ds) -> str:
 def discretisation_text(attrs) -> str:
     """The FEM discretisation of a run, from its results' attributes (``attrs`` with
     ``discretisation_json``): the case's overrides ``"order = 3, section_h = 0.2"``, or
-    ``"defaults"`` (the README's)."""
+    ``"defaults"`` (the FEM model's own)."""
     fem = json.loads(attrs["discretisation_json"])
     if not fem:
         return "defaults"

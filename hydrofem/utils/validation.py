@@ -91,7 +91,7 @@ def _u(unit: str) -> str:
 # --------------------------------------------------------------------------------------------
 #: A gap (floor or walls) more than this many beam widths away is taken as a unit slip: the
 #: FEM box would be meshed across ~1e3 widths for an effect that has long decayed (the floor
-#: shifts Gamma by < 1e-3 beyond ~10 widths at the Re of a nanobeam in air, see the README).
+#: shifts Gamma by < 1e-3 beyond ~10 widths at the Re of a nanobeam in air).
 MAX_GAP_WIDTHS = 1e3
 #: Largest plausible cross-section dimension (width, thickness) of a micro/nanobeam, m.
 MAX_SECTION = 1e-3
