@@ -76,6 +76,13 @@ def test_bad_spectra_and_cantilever_tension():
         fit_spectrum(f, -p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, n_averages=K)
     with pytest.raises(ValueError, match="strictly increasing"):
         fit_spectrum(f[::-1], p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, n_averages=K)
+    # a descending column that ends at its DC bin is reported as the order it is in
+    descending = np.append(f[::-1], 0.0)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        fit_spectrum(descending, np.append(p, 1.0), _beam(), hydrofem.AIR, SaderBlade(),
+                     0.25, n_averages=K)
+    with pytest.raises(ValueError, match="must be > 0 Hz"):
+        fit_spectrum(f - f[3], p, _beam(), hydrofem.AIR, SaderBlade(), 0.25, n_averages=K)
     with pytest.raises(ValueError, match="NaN"):
         fit_spectrum(f, np.where(f > 1e6, np.nan, p), _beam(), hydrofem.AIR, SaderBlade(),
                      0.25, n_averages=K)
@@ -184,7 +191,7 @@ def test_cli_fit_writes_json_nc_png(tmp_path, capsys):
     np.savetxt(tmp_path / "s.csv", np.column_stack([f, p]), delimiter=",", header="f,psd")
     out = tmp_path / "out"
     assert main(["fit", str(tmp_path / "s.csv"), "--x0", "0.25", "--averages", "32",
-                 "--free", "tension,scale,background", "--range", "2e5:2.5e7",
+                 "--free", "tension,scale,background", "--range", "200kHz:25 MHz",
                  "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "tension" in text and "correlation" in text
@@ -192,3 +199,15 @@ def test_cli_fit_writes_json_nc_png(tmp_path, capsys):
                                                 ".hydrofem-files"}
     assert main(["fit", str(tmp_path / "s.csv"), "--free", "tension", "--out",
                  str(tmp_path / "o2")]) == 2  # no --averages and none in the file
+
+
+def test_cli_fit_range_takes_quantities():
+    from hydrofem.cli import CommandError
+    from hydrofem.cli.fit import _range
+
+    assert _range("114kHz:266kHz") == (114e3, 266e3)
+    assert _range("2e5:25 MHz") == (2e5, 25e6)  # numbers are Hz, and the two may mix
+    for bad, match in (("114kHz", "LO:HI"), ("1:2:3", "LO:HI"), ("1 um:2 um", "--range"),
+                       ("a:b", "--range")):
+        with pytest.raises(CommandError, match=match):
+            _range(bad)

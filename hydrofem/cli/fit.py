@@ -15,6 +15,7 @@ from ..fit.parameters import PARAMETERS
 from ..report.plotting import plot_fit
 from ..study.case import load_case
 from ..utils.io import atomic_output_dir, save_dataset, write_json
+from ..utils.units import to_si
 from ..version import __version__
 from . import CommandError, add_case_argument, add_out_argument, add_workers_argument, warn
 from .spectrum import MODELS
@@ -36,7 +37,8 @@ def register(subparsers) -> None:
     p.add_argument("--free", default="tension,scale,background", metavar="NAMES",
                    help=f"comma-separated free parameters from {', '.join(PARAMETERS)} "
                         "(default: tension,scale,background)")
-    p.add_argument("--range", default=None, metavar="LO:HI", help="frequency range in Hz")
+    p.add_argument("--range", default=None, metavar="LO:HI",
+                   help="frequency range: numbers in Hz or quantities (114kHz:266kHz)")
     p.add_argument("--model", default=None, choices=sorted(MODELS) + ["table"],
                    help="hydrodynamic model (default: table if floor_gap is free, "
                         "else sader-blade)")
@@ -54,12 +56,17 @@ def register(subparsers) -> None:
 
 
 def _range(text):
+    """``LO:HI`` as two frequencies in Hz (numbers in Hz, or quantities such as ``114kHz``)."""
     if text is None:
         return None
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise CommandError(f"--range must be LO:HI (numbers in Hz or quantities such as "
+                           f"114kHz:266kHz), got {text!r}")
     try:
-        lo, hi = (float(v) for v in text.split(":"))
-    except ValueError:
-        raise CommandError(f"--range must be LO:HI in Hz, got {text!r}") from None
+        lo, hi = (float(to_si("--range", part, "Hz")) for part in parts)
+    except ValueError as exc:
+        raise CommandError(str(exc)) from None
     return lo, hi
 
 

@@ -76,13 +76,14 @@ def check_spectrum(frequencies, psd, source: str = "spectrum") -> tuple[np.ndarr
         f, p, dropped = f[1:], p[1:], True
     if f.size < 8:
         raise ValueError(f"{source}: need at least 8 frequency bins, got {f.size}")
-    if np.any(f <= 0.0):
-        raise ValueError(f"{source}: frequencies must be > 0 Hz (besides one DC bin), got "
-                         f"{f[f <= 0.0][0]!r}")
+    # the order first: a descending column ends at its DC bin, which is no "f <= 0" problem
     if np.any(np.diff(f) <= 0.0):
         i = int(np.flatnonzero(np.diff(f) <= 0.0)[0])
         raise ValueError(f"{source}: frequencies must be strictly increasing; f[{i}] = "
                          f"{f[i]!r} Hz >= f[{i + 1}] = {f[i + 1]!r} Hz")
+    if np.any(f <= 0.0):
+        raise ValueError(f"{source}: frequencies must be > 0 Hz (besides one DC bin), got "
+                         f"{f[f <= 0.0][0]!r}")
     if np.any(p < 0.0):
         raise ValueError(f"{source}: psd must be >= 0 (a power spectral density), got "
                          f"{int((p < 0).sum())} negative value(s), first {p[p < 0][0]!r}")
